@@ -1,0 +1,86 @@
+// Conversion between NumPy arrays and the core's contiguous buffers, with errors that name
+// the argument. Everything here runs with the GIL held, before a kernel releases it.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include "lianpu/errors.hpp"
+#include "lianpu/lattice.hpp"
+
+namespace lianpu::bindings {
+
+namespace py = pybind11;
+
+using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+inline std::string shape_string(const py::array& a) {
+    std::string s = "(";
+    for (py::ssize_t d = 0; d < a.ndim(); ++d) s += (d ? ", " : "") + std::to_string(a.shape(d));
+    return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+// Any array-like of real numbers as a C-contiguous float64 array (no copy when it already
+// is one). Complex, boolean, string and object data are refused rather than cast.
+inline Doubles as_doubles(py::handle obj, const char* name) {
+    py::array arr;
+    if (py::isinstance<py::array>(obj)) {
+        arr = py::reinterpret_borrow<py::array>(obj);
+    } else {
+        try {
+            arr = py::module_::import("numpy").attr("asarray")(obj);
+        } catch (py::error_already_set&) {
+            fail(name, "expected an array-like of real numbers, got " +
+                           std::string(py::str(py::type::of(obj).attr("__name__"))));
+        }
+    }
+    const char kind = arr.dtype().kind();
+    if (kind != 'f' && kind != 'i' && kind != 'u')
+        fail(name, "expected real numbers, got an array of dtype " +
+                       std::string(py::str(arr.dtype())));
+    return Doubles::ensure(arr);
+}
+
+// Checks the shape against `expected`, where -1 accepts any length; returns the array.
+inline Doubles shaped(py::handle obj, const char* name, std::vector<py::ssize_t> expected,
+                      const std::string& description) {
+    Doubles a = as_doubles(obj, name);
+    bool ok = a.ndim() == static_cast<py::ssize_t>(expected.size());
+    for (std::size_t d = 0; ok && d < expected.size(); ++d)
+        ok = expected[d] < 0 || a.shape(d) == expected[d];
+    if (!ok) fail(name, "expected shape " + description + ", got " + shape_string(a));
+    return a;
+}
+
+inline Doubles points_array(py::handle obj, const char* name) {
+    return shaped(obj, name, {-1, 2}, "(N, 2)");
+}
+
+inline const Vec2* vec2s(const Doubles& a) { return reinterpret_cast<const Vec2*>(a.data()); }
+
+template <typename T>
+py::array_t<T> empty(std::vector<py::ssize_t> shape) {
+    return py::array_t<T>(shape);
+}
+
+template <typename T>
+Vec2* vec2s(py::array_t<T>& a) {
+    return reinterpret_cast<Vec2*>(a.mutable_data());
+}
+
+// A sequence of exactly N real numbers, such as a box or a degree.
+template <std::size_t N>
+std::array<double, N> numbers(py::handle obj, const char* name, const char* description) {
+    Doubles a = as_doubles(obj, name);
+    if (a.ndim() != 1 || a.shape(0) != static_cast<py::ssize_t>(N))
+        fail(name, std::string("expected ") + description + ", got shape " + shape_string(a));
+    std::array<double, N> out{};
+    for (std::size_t k = 0; k < N; ++k) out[k] = a.data()[k];
+    return out;
+}
+
+}  // namespace lianpu::bindings

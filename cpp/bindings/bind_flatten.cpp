@@ -1,0 +1,62 @@
+#include "arrays.hpp"
+#include "lianpu/flatten.hpp"
+
+namespace lianpu::bindings {
+
+void bind_flatten(py::module_& m) {
+    m.def(
+        "flatten_cubics",
+        [](py::handle ctrl_obj, double tol) {
+            const Doubles ctrl = shaped(ctrl_obj, "ctrl", {-1, 4, 2}, "(S, 4, 2)");
+            const auto segments = static_cast<std::size_t>(ctrl.shape(0));
+            Flattening f;
+            {
+                py::gil_scoped_release release;
+                f = flatten_cubics(vec2s(ctrl), segments, tol);
+            }
+            const auto n = static_cast<py::ssize_t>(f.points.size());
+            auto points = empty<double>({n, 2});
+            auto segment = empty<std::int64_t>({n});
+            auto t = empty<double>({n});
+            std::copy(f.points.begin(), f.points.end(), vec2s(points));
+            std::copy(f.segment.begin(), f.segment.end(), segment.mutable_data());
+            std::copy(f.t.begin(), f.t.end(), t.mutable_data());
+            return py::make_tuple(points, segment, t);
+        },
+        py::arg("ctrl"), py::arg("tol") = 0.25,
+        R"doc(Flatten cubic Bézier segments into a polyline within a tolerance.
+
+Parameters
+----------
+ctrl : array_like, shape (S, 4, 2)
+    Control points of S cubic segments, canvas units.
+tol : float, default 0.25
+    Maximum distance, in canvas units, from any point of the curves to the polyline.
+
+Returns
+-------
+points : ndarray, shape (P, 2)
+    Polyline vertices; each is a point of its curve.
+segment : ndarray of int64, shape (P,)
+    Index of the segment each vertex lies on.
+t : ndarray, shape (P,)
+    Parameter of each vertex on its segment, in [0, 1].
+
+Notes
+-----
+Segment ``s + 1`` continues segment ``s`` when ``ctrl[s + 1, 0] == ctrl[s, 3]``; the shared
+point is emitted once, as ``(s + 1, 0.0)``. A sub-path whose end equals its start is
+closed and does not repeat its first point; an open one ends with its ``t = 1`` point.
+Points are placed by curvature (near the optimal count ``∫√κ ds / √(8 tol)``) and every
+piece is certified against a rigorous bound on its distance from its chord.
+
+Examples
+--------
+>>> import lianpu
+>>> points, segment, t = lianpu.flatten_cubics([[[0, 0], [0, 1], [1, 1], [1, 0]]], 0.01)
+>>> bool(points.shape[0] > 2 and t[-1] == 1.0)
+True
+)doc");
+}
+
+}  // namespace lianpu::bindings

@@ -1,0 +1,48 @@
+// Expressions as accumulated actions (DESIGN.md step 5; Cai & Yu 2010 eq. 3).
+//
+// An action unit a stores, per pattern class, relative control-point displacements
+// D_a = (dx / W, dy / H). An expression with intensities alpha_a and global intensity g
+// moves the class's control points by dP = g * sum_a alpha_a * D_a (*) (W, H).
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "bound.hpp"
+
+namespace lianpu {
+
+// dP[f] = gain * sum_a alpha[f * aus + a] * D[a] (*) box_size, for f < frames.
+// D holds aus * count vectors (count = control points per lattice); dP frames * count.
+void accumulate(const Vec2* D, std::size_t aus, std::size_t count, const double* alpha,
+                std::size_t frames, Vec2 box_size, double gain, Vec2* dP);
+
+// All pattern classes of a makeup, bound, with their actions over one shared list of AUs:
+// intensities go in, every deformed point of every class comes out, in one call.
+class Rig {
+  public:
+    explicit Rig(std::size_t aus) : aus_(aus) {}
+
+    // Adds a class; D holds aus * lattice.count() relative displacements (zero for AUs
+    // that do not act on it). Returns the index of its first point in evaluate()'s output.
+    std::size_t add(BoundPoints bound, std::vector<Vec2> D);
+
+    std::size_t aus() const { return aus_; }
+    std::size_t size() const { return size_; }
+    std::size_t classes() const { return parts_.size(); }
+
+    // out[f * size() + p] for alpha of frames * aus() intensities.
+    void evaluate(const double* alpha, std::size_t frames, double gain, Vec2* out) const;
+
+  private:
+    struct Part {
+        BoundPoints bound;
+        std::vector<Vec2> D;
+        std::size_t offset;
+    };
+    std::size_t aus_;
+    std::size_t size_ = 0;
+    std::vector<Part> parts_;
+};
+
+}  // namespace lianpu

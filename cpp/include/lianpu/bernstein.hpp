@@ -1,0 +1,72 @@
+// Bernstein polynomials B_i^n(s) = C(n, i) s^i (1 - s)^(n - i) and their derivatives.
+#pragma once
+
+#include <array>
+#include <cstddef>
+
+#include "simd.hpp"
+
+namespace lianpu {
+
+constexpr int kMaxDegree = 12;
+
+// C(n, i) for n <= kMaxDegree, exact in double.
+inline double binomial(int n, int i) {
+    double c = 1.0;
+    for (int k = 1; k <= i; ++k) c = c * (n - i + k) / k;
+    return c;
+}
+
+// Binomial rows C(n, 0..n) for every n <= kMaxDegree, computed once.
+struct BinomialTable {
+    std::array<std::array<double, kMaxDegree + 1>, kMaxDegree + 1> c{};
+    BinomialTable() {
+        for (int n = 0; n <= kMaxDegree; ++n)
+            for (int i = 0; i <= n; ++i) c[n][i] = binomial(n, i);
+    }
+};
+inline const BinomialTable& binomials() {
+    static const BinomialTable table;
+    return table;
+}
+
+// b[i] = B_i^n(s), i = 0..n, for any real s (the polynomial extends beyond [0, 1]).
+inline void bernstein(int n, double s, double* b) {
+    const double u = 1.0 - s;
+    const auto& c = binomials().c[n];
+    // b[i] holds s^i first, then is multiplied by u^(n-i) from the top down.
+    double p = 1.0;
+    for (int i = 0; i <= n; ++i, p *= s) b[i] = p;
+    double q = 1.0;
+    for (int i = n; i >= 0; --i, q *= u) b[i] *= q * c[i];
+}
+
+// b[i] = B_i^n(s) and db[i] = d/ds B_i^n(s) = n (B_{i-1}^{n-1}(s) - B_i^{n-1}(s)).
+inline void bernstein_with_derivative(int n, double s, double* b, double* db) {
+    double lower[kMaxDegree + 1];
+    bernstein(n - 1, s, lower);
+    const double u = 1.0 - s;
+    for (int i = 0; i <= n; ++i) {
+        const double left = i > 0 ? lower[i - 1] : 0.0;
+        const double right = i < n ? lower[i] : 0.0;
+        b[i] = u * right + s * left;
+        db[i] = n * (left - right);
+    }
+}
+
+// The same as bernstein(), for a block of `count` parameters at once; b is laid out
+// b[i * stride + k] so that the loops over k vectorise.
+LIANPU_INLINE void bernstein_block(int n, const double* s, int count, double* b, int stride) {
+    const auto& c = binomials().c[n];
+    for (int k = 0; k < count; ++k) b[k] = 1.0;
+    for (int i = 1; i <= n; ++i)
+        for (int k = 0; k < count; ++k) b[i * stride + k] = b[(i - 1) * stride + k] * s[k];
+    double q[64];  // (1 - s)^(n - i) while row i is finished
+    for (int k = 0; k < count; ++k) q[k] = 1.0;
+    for (int i = n; i >= 0; --i) {
+        for (int k = 0; k < count; ++k) b[i * stride + k] *= q[k] * c[i];
+        for (int k = 0; k < count; ++k) q[k] *= 1.0 - s[k];
+    }
+}
+
+}  // namespace lianpu

@@ -1,0 +1,39 @@
+// Adaptive flattening of cubic Bézier segments into polylines with a guaranteed tolerance.
+//
+// Guarantee: every point of every curve lies within `tol` of the polyline, and every
+// polyline vertex is a point of the curve (evaluated by De Casteljau at its parameter).
+// Points are first placed where curvature needs them (equal shares of the integral of
+// sqrt(curvature) ds, which is optimal for small tolerances), then every piece is certified
+// with a rigorous bound on its distance from its chord and bisected until it passes.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <glm/vec2.hpp>
+
+namespace lianpu {
+
+using Vec2 = glm::dvec2;
+
+struct Flattening {
+    std::vector<Vec2> points;
+    std::vector<std::int64_t> segment;  // index of the segment each point lies on
+    std::vector<double> t;              // its parameter on that segment
+};
+
+// ctrl holds `segments` cubics of 4 control points each. Segment s + 1 continues segment s
+// when its first control point equals the last of s exactly: the shared point is emitted
+// once, as (s + 1, t = 0). A sub-path whose end equals its start exactly is closed: its
+// closing point is not repeated. Open sub-paths end with their last segment's t = 1 point.
+Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, double tol);
+
+// A rigorous upper bound on the distance from any point of the cubic p[0..3] to its chord
+// p[0]p[3]: exact distance from the chord's line, plus any overshoot past its ends.
+double chord_distance_bound(const Vec2* p);
+
+// A point of the cubic p[0..3] at parameter t (De Casteljau).
+Vec2 cubic_point(const Vec2* p, double t);
+
+}  // namespace lianpu

@@ -1,0 +1,267 @@
+// Lattice::inverse_map: the backward map of an FFD over a whole pixel grid, for cv2.remap.
+//
+// Solving Newton at every pixel is exact but slow (about 10^6 solves for 1024^2). The
+// inverse G of the map is smooth wherever the lattice does not fold, so we solve it exactly
+// on a coarse node grid only, where Newton also gives its derivatives for free
+// (J_G = J_F^-1), and fill the cells with bicubic Hermite patches (cross derivatives by
+// central differences). Each cell is checked against an exact solve at its centre; while a
+// check fails the grid is refined, and cells that still fail, or touch a node where Newton
+// failed or the lattice folds, are solved exactly pixel by pixel.
+//
+// The patches interpolate the *extended* inverse (the rational polynomial map continued
+// beyond the box), which stays smooth across the box edge; each pixel is then classified
+// exactly as Lattice::invert would: a source inside the box wins, otherwise a target
+// outside the box maps to itself, otherwise there is no pre-image.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/mat2x2.hpp>
+
+#include "lianpu/errors.hpp"
+#include "lianpu/lattice.hpp"
+
+namespace lianpu {
+
+namespace {
+
+struct Node {
+    Vec2 u;          // source - target, in pixels
+    Vec2 u_c, u_r;   // derivatives of u along columns and rows (pixels per pixel)
+    Vec2 source;     // canvas units
+    bool ok = false; // Newton converged and the lattice does not fold there
+};
+
+// Cubic Hermite basis on [0, 1]: value at 0, value at 1, slope at 0, slope at 1.
+struct Hermite {
+    double h00, h01, h10, h11;
+    explicit Hermite(double u) {
+        const double u2 = u * u, u3 = u2 * u;
+        h00 = 2 * u3 - 3 * u2 + 1;
+        h01 = -2 * u3 + 3 * u2;
+        h10 = u3 - 2 * u2 + u;
+        h11 = u3 - u2;
+    }
+    Vec2 operator()(Vec2 f0, Vec2 f1, Vec2 d0, Vec2 d1) const {
+        return h00 * f0 + h01 * f1 + h10 * d0 + h11 * d1;
+    }
+};
+
+struct Grid {
+    int c0, r0;       // pixel of node (0, 0)
+    int step;         // node spacing in pixels
+    int nc, nr;       // nodes per row / column
+    std::vector<Node> nodes;
+    std::vector<Vec2> twist;  // d2u / dc dr per node
+    const Node& at(int a, int b) const { return nodes[b * nc + a]; }
+};
+
+}  // namespace
+
+void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double tol,
+                          float* map_x, float* map_y, InverseStatus* status,
+                          float missing) const {
+    if (rows < 1 || cols < 1)
+        fail("shape", "expected a positive (rows, cols), got (" + std::to_string(rows) + ", " +
+                          std::to_string(cols) + ")");
+    if (!(rect.x1 > rect.x0) || !(rect.y1 > rect.y0) ||
+        !(std::isfinite(rect.x0) && std::isfinite(rect.x1) && std::isfinite(rect.y0) &&
+          std::isfinite(rect.y1)))
+        fail("rect", "expected a finite (x0, y0, x1, y1) with x1 > x0 and y1 > y0");
+    if (!(tol > 0.0) || !std::isfinite(tol))
+        fail("tol", "expected a positive finite tolerance in pixels, got " +
+                        std::to_string(tol));
+    check_displacements(*this, dP, 1, "dP");
+    const auto dPw = weighted(dP);
+    const double sx = rect.width() / cols, sy = rect.height() / rows;
+    const auto canvas = [&](double c, double r) {
+        return Vec2(rect.x0 + (c + 0.5) * sx, rect.y0 + (r + 0.5) * sy);
+    };
+    const auto pixel = [&](Vec2 p) {
+        return Vec2((p.x - rect.x0) / sx - 0.5, (p.y - rect.y0) / sy - 0.5);
+    };
+    const double slack = 1e-9 * scale();
+    const auto in_box = [&](Vec2 p) {
+        return p.x >= box_.x0 - slack && p.x <= box_.x1 + slack && p.y >= box_.y0 - slack &&
+               p.y <= box_.y1 + slack;
+    };
+
+    // Everything starts as the identity; only the region that the box or its deformed
+    // control hull covers (the convex-hull property bounds F(box)) can differ.
+    for (int r = 0; r < rows; ++r)
+        for (int c = 0; c < cols; ++c) {
+            const std::size_t q = static_cast<std::size_t>(r) * cols + c;
+            map_x[q] = static_cast<float>(c);
+            map_y[q] = static_cast<float>(r);
+            status[q] = InverseStatus::outside;
+        }
+    Vec2 lo(box_.x0, box_.y0), hi(box_.x1, box_.y1);
+    for (int i = 0; i <= l_; ++i)
+        for (int j = 0; j <= m_; ++j) {
+            const Vec2 p = rest_point(i, j) + dP[i * (m_ + 1) + j];
+            lo = glm::min(lo, p);
+            hi = glm::max(hi, p);
+        }
+    const Vec2 plo = pixel(lo), phi = pixel(hi);
+    const int c0 = std::max(0, static_cast<int>(std::floor(plo.x)) - 1);
+    const int r0 = std::max(0, static_cast<int>(std::floor(plo.y)) - 1);
+    const int c1 = std::min(cols - 1, static_cast<int>(std::ceil(phi.x)) + 1);
+    const int r1 = std::min(rows - 1, static_cast<int>(std::ceil(phi.y)) + 1);
+    if (c0 > c1 || r0 > r1) return;  // the region lies off the image
+
+    // The exact extended inverse at pixel (c, r), seeded at `seed` (canvas units).
+    const auto solve = [&](double c, double r, Vec2 seed, Node& node) {
+        const Vec2 y = canvas(c, r);
+        Vec2 x = seed;
+        bool ok = newton(y, x, dPw.data());
+        if (!ok) {
+            x = y - (map_point(y, dPw.data()) - y);
+            ok = newton(y, x, dPw.data());
+        }
+        node.ok = false;
+        if (!ok) return;
+        const FieldSample f =
+            field((x.x - box_.x0) / box_.width(), (x.y - box_.y0) / box_.height(), dPw.data());
+        const glm::dmat2 J(Vec2(1.0 + f.d_s.x / box_.width(), f.d_s.y / box_.width()),
+                           Vec2(f.d_t.x / box_.height(), 1.0 + f.d_t.y / box_.height()));
+        const double det = J[0][0] * J[1][1] - J[1][0] * J[0][1];
+        if (!(det > 0.0)) return;
+        const glm::dmat2 G = glm::inverse(J);  // dG/dy, canvas per canvas
+        node.source = x;
+        node.u = pixel(x) - Vec2(c, r);
+        // Column derivative of the source pixel: (1/sx) dG/dX * sx, etc.
+        node.u_c = Vec2(G[0][0] - 1.0, G[0][1] * sx / sy);
+        node.u_r = Vec2(G[1][0] * sy / sx, G[1][1] - 1.0);
+        node.ok = true;
+    };
+
+    const int span = std::max(c1 - c0, r1 - r0);
+    int step = 1;
+    while (step < 32 && step * 2 <= span) step *= 2;
+    std::vector<char> bad_cell;
+    Grid g;
+    for (;; step /= 2) {
+        g.c0 = c0, g.r0 = r0, g.step = step;
+        g.nc = (c1 - c0 + step - 1) / step + 1;
+        g.nr = (r1 - r0 + step - 1) / step + 1;
+        g.nodes.assign(static_cast<std::size_t>(g.nc) * g.nr, Node{});
+        Vec2 seed = canvas(c0, r0);
+        seed = seed - (map_point(seed, dPw.data()) - seed);
+        for (int b = 0; b < g.nr; ++b) {
+            for (int a = 0; a < g.nc; ++a) {
+                Node& node = g.nodes[b * g.nc + a];
+                // Seed from the neighbour already solved: one or two Newton steps suffice.
+                const Node* near = a > 0 ? &g.at(a - 1, b) : b > 0 ? &g.at(a, b - 1) : nullptr;
+                if (near && near->ok) seed = near->source;
+                solve(c0 + a * step, r0 + b * step, seed, node);
+            }
+        }
+        g.twist.assign(g.nodes.size(), Vec2(0.0));
+        for (int b = 0; b < g.nr; ++b)
+            for (int a = 0; a < g.nc; ++a) {
+                const int a0 = std::max(a - 1, 0), a1 = std::min(a + 1, g.nc - 1);
+                const int b0 = std::max(b - 1, 0), b1 = std::min(b + 1, g.nr - 1);
+                const Node &l = g.at(a0, b), &r = g.at(a1, b), &u = g.at(a, b0),
+                           &d = g.at(a, b1);
+                if (!(l.ok && r.ok && u.ok && d.ok) || a1 == a0 || b1 == b0) continue;
+                // Average of the two central differences of the first derivatives.
+                g.twist[b * g.nc + a] = 0.5 * ((r.u_r - l.u_r) / double((a1 - a0) * step) +
+                                               (d.u_c - u.u_c) / double((b1 - b0) * step));
+            }
+        // Check each cell at its centre against an exact solve.
+        const int cells_c = g.nc - 1, cells_r = g.nr - 1;
+        bad_cell.assign(static_cast<std::size_t>(std::max(cells_c, 1)) * std::max(cells_r, 1), 0);
+        bool refine = false;
+        for (int b = 0; b < cells_r; ++b)
+            for (int a = 0; a < cells_c; ++a) {
+                const Node &n00 = g.at(a, b), &n10 = g.at(a + 1, b), &n01 = g.at(a, b + 1),
+                           &n11 = g.at(a + 1, b + 1);
+                char& bad = bad_cell[b * cells_c + a];
+                if (!(n00.ok && n10.ok && n01.ok && n11.ok)) {
+                    bad = 1;
+                    continue;
+                }
+                const Hermite hu(0.5), hv(0.5);
+                const double hs = step;
+                const Vec2 e0 = hv(n00.u, n01.u, hs * n00.u_r, hs * n01.u_r);
+                const Vec2 e1 = hv(n10.u, n11.u, hs * n10.u_r, hs * n11.u_r);
+                const Vec2 s0 = hv(hs * n00.u_c, hs * n01.u_c, hs * hs * g.twist[b * g.nc + a],
+                                   hs * hs * g.twist[(b + 1) * g.nc + a]);
+                const Vec2 s1 = hv(hs * n10.u_c, hs * n11.u_c,
+                                   hs * hs * g.twist[b * g.nc + a + 1],
+                                   hs * hs * g.twist[(b + 1) * g.nc + a + 1]);
+                const Vec2 interp = hu(e0, e1, s0, s1);
+                const double cc = c0 + (a + 0.5) * step, rr = r0 + (b + 0.5) * step;
+                Node exact;
+                solve(cc, rr, n00.source, exact);
+                if (!exact.ok) {
+                    bad = 1;
+                } else if (glm::length(interp - exact.u) > tol) {
+                    bad = 1;
+                    refine = true;
+                }
+            }
+        if (!refine || step <= 2) break;
+    }
+
+    // Fill the region.
+    const int cells_c = g.nc - 1, cells_r = g.nr - 1;
+    std::vector<Hermite> hu;
+    for (int k = 0; k <= step; ++k) hu.emplace_back(double(k) / step);
+    const double hs = step;
+    for (int r = r0; r <= r1; ++r) {
+        const int b = std::min((r - r0) / step, std::max(cells_r - 1, 0));
+        const Hermite hv(double(r - r0 - b * step) / step);
+        for (int a = 0; a * step + c0 <= c1; ++a) {
+            const int ca = std::min(a, std::max(cells_c - 1, 0));
+            const int cs = c0 + a * step, ce = std::min(c1, cs + step - 1);
+            const bool single = cells_c == 0 || cells_r == 0;
+            const bool bad = single || bad_cell[b * cells_c + ca];
+            Vec2 e0, e1, s0, s1;
+            if (!bad) {
+                const Node &n00 = g.at(ca, b), &n10 = g.at(ca + 1, b), &n01 = g.at(ca, b + 1),
+                           &n11 = g.at(ca + 1, b + 1);
+                e0 = hv(n00.u, n01.u, hs * n00.u_r, hs * n01.u_r);
+                e1 = hv(n10.u, n11.u, hs * n10.u_r, hs * n11.u_r);
+                s0 = hv(hs * n00.u_c, hs * n01.u_c, hs * hs * g.twist[b * g.nc + ca],
+                        hs * hs * g.twist[(b + 1) * g.nc + ca]);
+                s1 = hv(hs * n10.u_c, hs * n11.u_c, hs * hs * g.twist[b * g.nc + ca + 1],
+                        hs * hs * g.twist[(b + 1) * g.nc + ca + 1]);
+            }
+            for (int c = cs; c <= ce; ++c) {
+                const std::size_t q = static_cast<std::size_t>(r) * cols + c;
+                const Vec2 y = canvas(c, r);
+                Vec2 x;
+                InverseStatus st;
+                if (bad) {
+                    invert(&y, 1, dP, &x, &st);
+                } else {
+                    const Vec2 u = hu[c - (c0 + ca * step)](e0, e1, s0, s1);
+                    const Vec2 src_pix = Vec2(c, r) + u;
+                    x = Vec2(rect.x0 + (src_pix.x + 0.5) * sx, rect.y0 + (src_pix.y + 0.5) * sy);
+                    const bool y_outside = !box_.contains(y);
+                    if (in_box(x)) {
+                        st = y_outside ? InverseStatus::overlap : InverseStatus::inside;
+                    } else if (y_outside) {
+                        st = InverseStatus::outside;
+                        x = y;
+                    } else {
+                        st = InverseStatus::no_preimage;
+                    }
+                }
+                status[q] = st;
+                if (st == InverseStatus::no_preimage) {
+                    map_x[q] = map_y[q] = missing;
+                } else {
+                    const Vec2 p = pixel(x);
+                    map_x[q] = static_cast<float>(p.x);
+                    map_y[q] = static_cast<float>(p.y);
+                }
+            }
+        }
+    }
+}
+
+}  // namespace lianpu

@@ -1,0 +1,41 @@
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "lianpu/accumulate.hpp"
+
+using namespace lianpu;
+
+TEST(Accumulate, WeightedSumScaledByBox) {
+    // Two actions on a 2x2 lattice.
+    std::vector<Vec2> D = {{0.1, 0}, {0, 0.2}, {0.3, 0.3}, {0, 0},
+                           {-0.1, 0.1}, {0.5, 0}, {0, 0}, {0, -0.4}};
+    const double alpha[4] = {1.0, 0.5, 0.0, 1.0};  // two frames
+    std::vector<Vec2> dP(8);
+    accumulate(D.data(), 2, 4, alpha, 2, Vec2(200, 100), 0.5, dP.data());
+    for (int q = 0; q < 4; ++q) {
+        const Vec2 f0 = 0.5 * (1.0 * D[q] + 0.5 * D[4 + q]) * Vec2(200, 100);
+        const Vec2 f1 = 0.5 * D[4 + q] * Vec2(200, 100);
+        EXPECT_NEAR(dP[q].x, f0.x, 1e-12);
+        EXPECT_NEAR(dP[q].y, f0.y, 1e-12);
+        EXPECT_NEAR(dP[4 + q].x, f1.x, 1e-12);
+        EXPECT_NEAR(dP[4 + q].y, f1.y, 1e-12);
+    }
+}
+
+TEST(Accumulate, RigEqualsAccumulateThenApply) {
+    Lattice a(Box{0, 0, 10, 10}, 2, 2), b(Box{20, 0, 40, 10}, 3, 1);
+    std::vector<Vec2> pa = {{1, 1}, {5, 5}, {9, 2}}, pb = {{25, 5}, {39, 9}};
+    std::vector<Vec2> Da(2 * 9), Db(2 * 8);
+    for (std::size_t q = 0; q < Da.size(); ++q) Da[q] = Vec2(0.01 * q, -0.02 * q);
+    for (std::size_t q = 0; q < Db.size(); ++q) Db[q] = Vec2(-0.01 * q, 0.03);
+    Rig rig(2);
+    EXPECT_EQ(rig.add(BoundPoints(a, pa.data(), 3), Da), 0u);
+    EXPECT_EQ(rig.add(BoundPoints(b, pb.data(), 2), Db), 3u);
+    const double alpha[2] = {0.7, 0.2};
+    std::vector<Vec2> out(5), dP(9), expect(3);
+    rig.evaluate(alpha, 1, 1.0, out.data());
+    accumulate(Da.data(), 2, 9, alpha, 1, Vec2(10, 10), 1.0, dP.data());
+    a.deform(pa.data(), 3, dP.data(), 1, expect.data());
+    for (int p = 0; p < 3; ++p) EXPECT_EQ(out[p], expect[p]);
+}

@@ -1,0 +1,33 @@
+"""lianpu (脸谱): expressive Peking-opera facial makeup.
+
+Vector patterns are flattened to polylines, bound to free-form deformation (FFD) lattices
+per pattern class, and deformed by expressions accumulated from FACS action units. The
+kernels are compiled (``lianpu._core``); ``lianpu._reference`` holds their NumPy twins.
+Coordinates are face-canvas user units (SVG, y down) throughout.
+"""
+
+from lianpu._core import (
+    BoundPoints,
+    InverseStatus,
+    Lattice,
+    Rig,
+    accumulate,
+    flatten_cubics,
+)
+from lianpu.errors import AUBankError, InputError, LianpuError, PatternError, SvgError
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "AUBankError",
+    "BoundPoints",
+    "InputError",
+    "InverseStatus",
+    "Lattice",
+    "LianpuError",
+    "PatternError",
+    "Rig",
+    "SvgError",
+    "accumulate",
+    "flatten_cubics",
+]

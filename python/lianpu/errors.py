@@ -1,0 +1,28 @@
+"""The exceptions lianpu raises for bad input.
+
+Every error a user can cause is a subclass of :class:`LianpuError` and also of the built-in
+:class:`ValueError` (or :class:`TypeError`), so ``except ValueError`` keeps working. Each
+message names the argument, file or field, what was expected and what came.
+"""
+
+__all__ = ["AUBankError", "InputError", "LianpuError", "PatternError", "SvgError"]
+
+
+class LianpuError(Exception):
+    """Base class of every error lianpu raises on purpose."""
+
+
+class InputError(LianpuError, ValueError):
+    """An argument has the wrong shape, dtype or value (raised by the compiled core too)."""
+
+
+class PatternError(LianpuError, ValueError):
+    """A pattern of the bank is malformed."""
+
+
+class SvgError(PatternError):
+    """An SVG file cannot be read as a pattern."""
+
+
+class AUBankError(LianpuError, ValueError):
+    """An action-unit bank file is malformed."""

@@ -72,6 +72,32 @@ Vec2* vec2s(py::array_t<T>& a) {
     return reinterpret_cast<Vec2*>(a.mutable_data());
 }
 
+// A caller-supplied output array: float64, C-contiguous, writeable, of exactly `shape`.
+inline py::array_t<double> output(py::handle obj, std::vector<py::ssize_t> shape) {
+    if (!py::isinstance<py::array>(obj))
+        fail("out", "expected a NumPy array, got " +
+                        std::string(py::str(py::type::of(obj).attr("__name__"))));
+    auto a = py::reinterpret_borrow<py::array>(obj);
+    std::string want = "(";
+    for (std::size_t d = 0; d < shape.size(); ++d) want += (d ? ", " : "") + std::to_string(shape[d]);
+    want += ")";
+    if (!a.dtype().is(py::dtype::of<double>()))
+        fail("out", "expected dtype float64, got " + std::string(py::str(a.dtype())));
+    if (!(a.flags() & py::array::c_style)) fail("out", "expected a C-contiguous array");
+    if (!a.writeable()) fail("out", "expected a writeable array");
+    bool same = a.ndim() == static_cast<py::ssize_t>(shape.size());
+    for (std::size_t d = 0; same && d < shape.size(); ++d) same = a.shape(d) == shape[d];
+    if (!same) fail("out", "expected shape " + want + ", got " + shape_string(a));
+    return py::reinterpret_borrow<py::array_t<double>>(a);
+}
+
+// Whether two buffers share any byte.
+inline bool overlap(const void* a, std::size_t a_bytes, const void* b, std::size_t b_bytes) {
+    const auto* x = static_cast<const char*>(a);
+    const auto* y = static_cast<const char*>(b);
+    return x < y + b_bytes && y < x + a_bytes;
+}
+
 // A sequence of exactly N real numbers, such as a box or a degree.
 template <std::size_t N>
 std::array<double, N> numbers(py::handle obj, const char* name, const char* description) {

@@ -55,10 +55,11 @@ std::pair<Doubles, std::size_t> displacements(const Lattice& lat, py::handle obj
                    " for this lattice, got " + shape_string(a));
 }
 
-py::array_t<double> deformed(std::size_t frames, std::size_t n) {
-    if (frames == 0) return empty<double>({static_cast<py::ssize_t>(n), 2});
-    return empty<double>(
-        {static_cast<py::ssize_t>(frames), static_cast<py::ssize_t>(n), 2});
+// The result array of deform/apply: new, or the caller's `out` checked for shape.
+py::array_t<double> deformed(std::size_t frames, std::size_t n, py::handle out) {
+    std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(n), 2};
+    if (frames) shape.insert(shape.begin(), static_cast<py::ssize_t>(frames));
+    return out.is_none() ? empty<double>(shape) : output(out, shape);
 }
 
 }  // namespace
@@ -96,7 +97,7 @@ Examples
 >>> dP = np.zeros(lat.shape + (2,))
 >>> dP[1, 1] = (0, -10)
 >>> lat.deform([[50, 25]], dP).round(3).tolist()
-[[50.0, 21.25]]
+[[50.0, 23.125]]
 )doc")
         .def(py::init([](py::handle box, py::handle degree, py::handle weights) {
                  return make_lattice(box, degree, weights);
@@ -154,17 +155,22 @@ ndarray, shape (N, K)
 )doc")
         .def(
             "deform",
-            [](const Lattice& lat, py::handle pts, py::handle dP_obj) {
+            [](const Lattice& lat, py::handle pts, py::handle dP_obj, py::handle out_obj) {
                 const Doubles p = points_array(pts, "points");
                 const auto [dP, frames] = displacements(lat, dP_obj, true);
                 const auto n = static_cast<std::size_t>(p.shape(0));
-                auto out = deformed(frames, n);
+                auto out = deformed(frames, n, out_obj);
                 Vec2* o = vec2s(out);
+                // In place is fine for one frame (each chunk is read before it is written).
+                const std::size_t bytes = sizeof(Vec2) * n;
+                if (!out_obj.is_none() && !(frames == 0 && o == vec2s(p)) &&
+                    overlap(o, bytes * std::max<std::size_t>(frames, 1), vec2s(p), bytes))
+                    fail("out", "must not overlap points (except points itself, for one frame)");
                 py::gil_scoped_release release;
                 lat.deform(vec2s(p), n, vec2s(dP), std::max<std::size_t>(frames, 1), o);
                 return out;
             },
-            py::arg("points"), py::arg("dP"),
+            py::arg("points"), py::arg("dP"), py::arg("out") = py::none(),
             R"doc(Deform points by absolute control-point displacements.
 
 Parameters
@@ -173,6 +179,9 @@ points : array_like, shape (N, 2)
     Canvas units.
 dP : array_like, shape (l+1, m+1, 2) or (F, l+1, m+1, 2)
     Control-point displacements in canvas units, one set or one per frame.
+out : ndarray, optional
+    Where to write the result (float64, C-contiguous, the result's shape); may be
+    ``points`` itself for one frame.
 
 Returns
 -------
@@ -336,21 +345,23 @@ BoundPoints
         .def("__len__", &BoundPoints::size)
         .def(
             "apply",
-            [](const BoundPoints& b, py::handle dP_obj) {
+            [](const BoundPoints& b, py::handle dP_obj, py::handle out_obj) {
                 const auto [dP, frames] = displacements(b.lattice(), dP_obj, true);
-                auto out = deformed(frames, b.size());
+                auto out = deformed(frames, b.size(), out_obj);
                 Vec2* o = vec2s(out);
                 py::gil_scoped_release release;
                 b.apply(vec2s(dP), std::max<std::size_t>(frames, 1), o);
                 return out;
             },
-            py::arg("dP"),
-            R"doc(The bound points deformed by dP; equal to Lattice.deform bit for bit.
+            py::arg("dP"), py::arg("out") = py::none(),
+            R"doc(The bound points deformed by dP; equal to Lattice.deform up to rounding.
 
 Parameters
 ----------
 dP : array_like, shape (l+1, m+1, 2) or (F, l+1, m+1, 2)
     Control-point displacements in canvas units.
+out : ndarray, optional
+    Where to write the result (float64, C-contiguous, the result's shape).
 
 Returns
 -------

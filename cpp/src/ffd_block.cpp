@@ -1,76 +1,257 @@
 #include "ffd_block.hpp"
 
 #include <algorithm>
-#include <cmath>
-#include <limits>
+#include <cstring>
+
+#include "lianpu/simd.hpp"
 
 namespace lianpu::detail {
 
-// The basis of one block: bs[i * kBlock + k] = B_i^l(s_k) * inside_k / den_k and
-// bt[j * kBlock + k] = B_j^m(t_k), so that the displacement of point k is
-// sum_i bs_i sum_j bt_j (w_ij dP_ij). Outside points get bs = 0, hence exactly no motion.
-// Returns false when a coordinate is not finite.
-LIANPU_HOT bool block_basis(const Lattice& lat, const Vec2* points, int count, double* bs,
-                               double* bt) {
-    const Box& b = lat.box();
-    const double inv_w = 1.0 / b.width(), inv_h = 1.0 / b.height();
-    double s[kBlock], t[kBlock], inside[kBlock];
-    bool finite = true;
-    for (int k = 0; k < count; ++k) {
-        const double x = points[k].x, y = points[k].y;
-        finite &= std::fabs(x) <= std::numeric_limits<double>::max();
-        finite &= std::fabs(y) <= std::numeric_limits<double>::max();
-        const bool in = x >= b.x0 && x <= b.x1 && y >= b.y0 && y <= b.y1;
-        inside[k] = in ? 1.0 : 0.0;
-        // Clamped so that the basis of outside (or non-finite) points stays finite.
-        s[k] = std::clamp((x - b.x0) * inv_w, 0.0, 1.0);
-        t[k] = std::clamp((y - b.y0) * inv_h, 0.0, 1.0);
-        if (!(s[k] == s[k])) s[k] = 0.0;  // NaN input: caught by `finite`
-        if (!(t[k] == t[k])) t[k] = 0.0;
-    }
-    const int l = lat.l(), m = lat.m();
-    bernstein_block(l, s, count, bs, kBlock);
-    bernstein_block(m, t, count, bt, kBlock);
-    if (lat.rational()) {
-        // den = sum_i bs_i sum_j w_ij bt_j, folded into bs.
-        const double* w = lat.weights().data();
-        double den[kBlock] = {};
-        for (int i = 0; i <= l; ++i) {
-            double row[kBlock] = {};
-            for (int j = 0; j <= m; ++j) {
-                const double wij = w[i * (m + 1) + j];
-                for (int k = 0; k < count; ++k) row[k] += wij * bt[j * kBlock + k];
-            }
-            for (int k = 0; k < count; ++k) den[k] += bs[i * kBlock + k] * row[k];
+namespace {
+
+typedef double V4 __attribute__((vector_size(32)));
+typedef long long I4 __attribute__((vector_size(32)));
+static_assert(kChunk == 4, "one V4 per quantity");
+
+LIANPU_INLINE V4 splat(double v) { return V4{v, v, v, v}; }
+
+LIANPU_INLINE V4 load(const double* p) {
+    V4 v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+LIANPU_INLINE void store(double* p, V4 v) { std::memcpy(p, &v, sizeof v); }
+
+// The x and y coordinates of up to four points; a short chunk repeats its last point
+// (valid memory, never stored).
+LIANPU_INLINE void load_points(const Vec2* points, int count, V4& x, V4& y) {
+    double buffer[8];
+    if (count == kChunk) {
+        std::memcpy(buffer, points, sizeof buffer);
+    } else {
+        for (int k = 0; k < kChunk; ++k) {
+            const Vec2 p = points[k < count ? k : count - 1];
+            buffer[2 * k] = p.x, buffer[2 * k + 1] = p.y;
         }
-        for (int k = 0; k < count; ++k) inside[k] /= den[k];
     }
-    for (int i = 0; i <= l; ++i)
-        for (int k = 0; k < count; ++k) bs[i * kBlock + k] *= inside[k];
-    return finite;
+    const V4 a = load(buffer), b = load(buffer + 4);
+    x = __builtin_shuffle(a, b, I4{0, 2, 4, 6});
+    y = __builtin_shuffle(a, b, I4{1, 3, 5, 7});
 }
 
-// out[k] = points[k] + sum_i bs_i sum_j bt_j dPw_ij for one block and one frame.
-LIANPU_HOT void block_apply(int l, int m, const double* bs, const double* bt,
-                               const Vec2* points, int count, const Vec2* dPw, Vec2* out) {
-    double dx[kBlock] = {}, dy[kBlock] = {};
-    for (int i = 0; i <= l; ++i) {
-        double ax[kBlock] = {}, ay[kBlock] = {};
-        for (int j = 0; j <= m; ++j) {
-            const Vec2 c = dPw[i * (m + 1) + j];
-            const double* btj = bt + j * kBlock;
-            for (int k = 0; k < count; ++k) {
-                ax[k] += btj[k] * c.x;
-                ay[k] += btj[k] * c.y;
-            }
+LIANPU_INLINE void store_points(Vec2* out, int count, V4 x, V4 y) {
+    double buffer[8];
+    store(buffer, __builtin_shuffle(x, y, I4{0, 4, 1, 5}));
+    store(buffer + 4, __builtin_shuffle(x, y, I4{2, 6, 3, 7}));
+    if (count == kChunk)
+        std::memcpy(out, buffer, sizeof buffer);  // a fixed size: two vector stores
+    else
+        for (int k = 0; k < count; ++k) out[k] = Vec2(buffer[2 * k], buffer[2 * k + 1]);
+}
+
+// Parameters clamped to [0, 1] (so that the basis of outside points stays finite), the
+// exact box test on the coordinates (1.0 inside, 0.0 outside), and a running sum that
+// turns NaN when a coordinate is not finite (x * 0 is NaN exactly then).
+LIANPU_INLINE void setup(const Box& b, V4 inv_w, V4 inv_h, V4 x, V4 y, V4& s, V4& t,
+                         V4& inside, V4& poison) {
+    poison += x * 0.0 + y * 0.0;
+    const I4 in = (x >= b.x0) & (x <= b.x1) & (y >= b.y0) & (y <= b.y1);  // all-ones lanes
+    inside = in ? splat(1.0) : splat(0.0);
+    s = (x - b.x0) * inv_w;
+    t = (y - b.y0) * inv_h;
+    // max(0, NaN) is 0 with this comparison order.
+    s = s > 0.0 ? s : splat(0.0);
+    t = t > 0.0 ? t : splat(0.0);
+    s = s < 1.0 ? s : splat(1.0);
+    t = t < 1.0 ? t : splat(1.0);
+}
+
+// b[i] = B_i^n(s); N > 0 fixes the degree at compile time, N = 0 takes it from n.
+template <int N>
+LIANPU_INLINE void basis(int n, V4 s, V4* b) {
+    if constexpr (N > 0) n = N;
+    const auto& c = binomials().c[n];
+    b[0] = splat(1.0);
+#pragma GCC unroll 16
+    for (int i = 1; i <= n; ++i) b[i] = b[i - 1] * s;
+    V4 q = splat(1.0);  // (1 - s)^(n - i) while row i is finished
+    const V4 u = 1.0 - s;
+#pragma GCC unroll 16
+    for (int i = n; i >= 0; --i) {
+        b[i] *= q * c[i];
+        q *= u;
+    }
+}
+
+// Folds inside / den into bs (den = sum_i bs_i sum_j w_ij bt_j for rational lattices).
+template <int L, int M>
+LIANPU_INLINE void normalise(const Lattice& lat, V4* bs, const V4* bt, V4 inside) {
+    const int l = L > 0 ? L : lat.l(), m = M > 0 ? M : lat.m();
+    if (lat.rational()) {
+        const double* w = lat.weights().data();
+        V4 den = splat(0.0);
+#pragma GCC unroll 16
+        for (int i = 0; i <= l; ++i) {
+            V4 row = splat(0.0);
+#pragma GCC unroll 16
+            for (int j = 0; j <= m; ++j) row += w[i * (m + 1) + j] * bt[j];
+            den += bs[i] * row;
         }
-        const double* bsi = bs + i * kBlock;
-        for (int k = 0; k < count; ++k) {
-            dx[k] += bsi[k] * ax[k];
-            dy[k] += bsi[k] * ay[k];
+        inside /= den;
+    }
+#pragma GCC unroll 16
+    for (int i = 0; i <= l; ++i) bs[i] *= inside;
+}
+
+// The displacement sum_i bs_i sum_j bt_j dPw_ij of a chunk. Even and odd terms go to
+// separate accumulators: the sums are latency-bound, and two chains halve their depth.
+template <int L, int M>
+LIANPU_INLINE void combine(int l, int m, const V4* bs, const V4* bt, const Vec2* dPw, V4& dx,
+                           V4& dy) {
+    if constexpr (L > 0) l = L;
+    if constexpr (M > 0) m = M;
+    V4 dx0 = splat(0.0), dy0 = splat(0.0), dx1 = splat(0.0), dy1 = splat(0.0);
+#pragma GCC unroll 16
+    for (int i = 0; i <= l; ++i) {
+        V4 ax0 = splat(0.0), ay0 = splat(0.0), ax1 = splat(0.0), ay1 = splat(0.0);
+        const Vec2* row = dPw + i * (m + 1);
+#pragma GCC unroll 16
+        for (int j = 0; j + 1 <= m; j += 2) {
+            ax0 += bt[j] * row[j].x;
+            ay0 += bt[j] * row[j].y;
+            ax1 += bt[j + 1] * row[j + 1].x;
+            ay1 += bt[j + 1] * row[j + 1].y;
+        }
+        if ((m + 1) % 2) {
+            ax0 += bt[m] * row[m].x;
+            ay0 += bt[m] * row[m].y;
+        }
+        const V4 ax = ax0 + ax1, ay = ay0 + ay1;
+        if (i % 2) {
+            dx1 += bs[i] * ax;
+            dy1 += bs[i] * ay;
+        } else {
+            dx0 += bs[i] * ax;
+            dy0 += bs[i] * ay;
         }
     }
-    for (int k = 0; k < count; ++k) out[k] = Vec2(points[k].x + dx[k], points[k].y + dy[k]);
+    dx = dx0 + dx1;
+    dy = dy0 + dy1;
 }
+
+template <int L, int M>
+LIANPU_INLINE bool deform_with(const Lattice& lat, const Vec2* points, std::size_t n,
+                               const Vec2* dPw, std::size_t frames, Vec2* out,
+                               std::size_t stride) {
+    const Box& b = lat.box();
+    const V4 inv_w = splat(1.0 / b.width()), inv_h = splat(1.0 / b.height());
+    const int l = lat.l(), m = lat.m(), k_count = lat.count();
+    V4 poison = splat(0.0);
+    V4 bs[kMaxDegree + 1], bt[kMaxDegree + 1];
+    for (std::size_t p = 0; p < n; p += kChunk) {
+        const int count = static_cast<int>(std::min<std::size_t>(kChunk, n - p));
+        V4 x, y, s, t, inside;
+        load_points(points + p, count, x, y);
+        setup(b, inv_w, inv_h, x, y, s, t, inside, poison);
+        basis<L>(l, s, bs);
+        basis<M>(m, t, bt);
+        normalise<L, M>(lat, bs, bt, inside);
+        for (std::size_t f = 0; f < frames; ++f) {
+            V4 dx, dy;
+            combine<L, M>(l, m, bs, bt, dPw + f * k_count, dx, dy);
+            store_points(out + f * stride + p, count, x + dx, y + dy);
+        }
+    }
+    return poison[0] == 0.0 && poison[1] == 0.0 && poison[2] == 0.0 && poison[3] == 0.0;
+}
+
+template <int L, int M>
+LIANPU_INLINE bool bind_with(const Lattice& lat, const Vec2* points, std::size_t n,
+                             double* basis_out) {
+    const Box& b = lat.box();
+    const V4 inv_w = splat(1.0 / b.width()), inv_h = splat(1.0 / b.height());
+    const int l = lat.l(), m = lat.m();
+    const std::size_t size = chunk_doubles(lat);
+    V4 poison = splat(0.0);
+    V4 bs[kMaxDegree + 1], bt[kMaxDegree + 1];
+    for (std::size_t p = 0, c = 0; p < n; p += kChunk, ++c) {
+        const int count = static_cast<int>(std::min<std::size_t>(kChunk, n - p));
+        V4 x, y, s, t, inside;
+        load_points(points + p, count, x, y);
+        setup(b, inv_w, inv_h, x, y, s, t, inside, poison);
+        basis<L>(l, s, bs);
+        basis<M>(m, t, bt);
+        normalise<L, M>(lat, bs, bt, inside);
+        double* chunk = basis_out + c * size;
+        for (int i = 0; i <= l; ++i) store(chunk + kChunk * i, bs[i]);
+        for (int j = 0; j <= m; ++j) store(chunk + kChunk * (l + 1 + j), bt[j]);
+    }
+    return poison[0] == 0.0 && poison[1] == 0.0 && poison[2] == 0.0 && poison[3] == 0.0;
+}
+
+template <int L, int M>
+LIANPU_INLINE void apply_with(const Lattice& lat, const double* basis_in, const Vec2* points,
+                              std::size_t n, const Vec2* dPw, std::size_t frames, Vec2* out,
+                              std::size_t stride) {
+    const int l = lat.l(), m = lat.m(), k_count = lat.count();
+    const std::size_t size = chunk_doubles(lat);
+    // 64 points at a time through every frame, so that their basis stays in L1.
+    constexpr std::size_t kGroup = 16;
+    V4 bs[kMaxDegree + 1], bt[kMaxDegree + 1];
+    for (std::size_t g = 0; g < chunks(n); g += kGroup) {
+        const std::size_t g_end = std::min(chunks(n), g + kGroup);
+        for (std::size_t f = 0; f < frames; ++f)
+            for (std::size_t c = g; c < g_end; ++c) {
+                const std::size_t p = c * kChunk;
+                const int count = static_cast<int>(std::min<std::size_t>(kChunk, n - p));
+                const double* chunk = basis_in + c * size;
+                for (int i = 0; i <= (L > 0 ? L : l); ++i) bs[i] = load(chunk + kChunk * i);
+                for (int j = 0; j <= (M > 0 ? M : m); ++j)
+                    bt[j] = load(chunk + kChunk * ((L > 0 ? L : l) + 1 + j));
+                V4 x, y, dx, dy;
+                load_points(points + p, count, x, y);
+                combine<L, M>(l, m, bs, bt, dPw + f * k_count, dx, dy);
+                store_points(out + f * stride + p, count, x + dx, y + dy);
+            }
+    }
+}
+
+// Expands to `return FN<L, M> ARGS;` for the lattice's degree when both are at most
+// kFixedDegree, else `return FN<0, 0> ARGS;` (the generic path).
+#define LIANPU_CASE(FN, ARGS, L, M) \
+    case (L)*16 + (M):              \
+        return FN<L, M> ARGS;
+#define LIANPU_ROW(FN, ARGS, L)                                                        \
+    LIANPU_CASE(FN, ARGS, L, 1) LIANPU_CASE(FN, ARGS, L, 2) LIANPU_CASE(FN, ARGS, L, 3) \
+    LIANPU_CASE(FN, ARGS, L, 4) LIANPU_CASE(FN, ARGS, L, 5)
+#define LIANPU_DISPATCH(LAT, FN, ARGS)                                                 \
+    static_assert(kFixedDegree == 5, "the case table lists degrees 1..5");             \
+    switch ((LAT).l() * 16 + (LAT).m()) {                                              \
+        LIANPU_ROW(FN, ARGS, 1) LIANPU_ROW(FN, ARGS, 2) LIANPU_ROW(FN, ARGS, 3)        \
+        LIANPU_ROW(FN, ARGS, 4) LIANPU_ROW(FN, ARGS, 5) default : return FN<0, 0> ARGS; \
+    }
+
+}  // namespace
+
+LIANPU_HOT bool deform_points(const Lattice& lat, const Vec2* points, std::size_t n,
+                              const Vec2* dPw, std::size_t frames, Vec2* out,
+                              std::size_t stride) {
+    LIANPU_DISPATCH(lat, deform_with, (lat, points, n, dPw, frames, out, stride))
+}
+
+LIANPU_HOT bool bind_points(const Lattice& lat, const Vec2* points, std::size_t n,
+                            double* basis_out) {
+    LIANPU_DISPATCH(lat, bind_with, (lat, points, n, basis_out))
+}
+
+LIANPU_HOT void apply_bound(const Lattice& lat, const double* basis_in, const Vec2* points,
+                            std::size_t n, const Vec2* dPw, std::size_t frames, Vec2* out,
+                            std::size_t stride) {
+    LIANPU_DISPATCH(lat, apply_with, (lat, basis_in, points, n, dPw, frames, out, stride))
+}
+
+#undef LIANPU_DISPATCH
+#undef LIANPU_ROW
+#undef LIANPU_CASE
 
 }  // namespace lianpu::detail

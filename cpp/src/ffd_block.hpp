@@ -1,25 +1,40 @@
-// Block kernels shared by Lattice::deform and BoundPoints: the points are processed 64 at a
-// time in structure-of-arrays form so that every inner loop runs over the block and
-// vectorises, whatever the lattice degree.
+// The FFD inner loops shared by Lattice::deform, Lattice::weights_matrix and BoundPoints.
+//
+// Points go through in chunks of four, one vector register per quantity (GCC vector
+// extensions: AVX2 in the x86-64-v3 clone, SSE2 pairs in the baseline one). Lattices of
+// degree up to kFixedDegree per axis get code compiled for their exact degree, so that a
+// chunk's whole basis stays in registers; larger ones share a generic path. The bound and
+// unbound paths run the same arithmetic in the same order (up to the compiler's choice of
+// fused multiply-adds).
 #pragma once
 
+#include <cstddef>
+
 #include "lianpu/lattice.hpp"
-#include "lianpu/simd.hpp"
 
 namespace lianpu::detail {
 
-constexpr int kBlock = 64;
+constexpr int kChunk = 4;
+constexpr int kFixedDegree = 5;
 
-// The basis of one block: bs[i * kBlock + k] = B_i^l(s_k) * inside_k / den_k and
-// bt[j * kBlock + k] = B_j^m(t_k), so that the displacement of point k is
-// sum_i bs_i sum_j bt_j (w_ij dP_ij). Outside points get bs = 0, hence exactly no motion.
-// Returns false when a coordinate is not finite.
-bool block_basis(const Lattice& lat, const Vec2* points, int count, double* bs, double* bt);
+// Doubles of bound basis per chunk of kChunk points: (l+1) rows of B_i^l(s) * inside / den,
+// then (m+1) rows of B_j^m(t), each kChunk wide.
+inline std::size_t chunk_doubles(const Lattice& lat) {
+    return static_cast<std::size_t>(lat.l() + lat.m() + 2) * kChunk;
+}
+inline std::size_t chunks(std::size_t n) { return (n + kChunk - 1) / kChunk; }
 
-// out[k] = points[k] + sum_i bs_i sum_j bt_j dPw_ij for one block and one frame.
-void block_apply(int l, int m, const double* bs, const double* bt, const Vec2* points,
-                 int count, const Vec2* dPw, Vec2* out);
+// out[f * stride + p] = deformed points[p] under frame f of dPw (weighted displacements,
+// w_ij dP_ij). Returns false when a coordinate is not finite (the output is then garbage).
+bool deform_points(const Lattice& lat, const Vec2* points, std::size_t n, const Vec2* dPw,
+                   std::size_t frames, Vec2* out, std::size_t stride);
 
-// Both are out of line and runtime-dispatched, and Lattice::deform and BoundPoints call the
-// same two, so that bound and unbound results agree bit for bit.
+// Fills basis with chunks(n) * chunk_doubles(lat) doubles. Returns false when a coordinate
+// is not finite.
+bool bind_points(const Lattice& lat, const Vec2* points, std::size_t n, double* basis);
+
+// The bound counterpart of deform_points.
+void apply_bound(const Lattice& lat, const double* basis, const Vec2* points, std::size_t n,
+                 const Vec2* dPw, std::size_t frames, Vec2* out, std::size_t stride);
+
 }  // namespace lianpu::detail

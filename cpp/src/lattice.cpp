@@ -89,24 +89,22 @@ std::vector<Vec2> Lattice::weighted(const Vec2* dP) const {
 
 void Lattice::weights_matrix(const Vec2* points, std::size_t n, double* R) const {
     using namespace detail;
-    double bs[(kMaxDegree + 1) * kBlock], bt[(kMaxDegree + 1) * kBlock];
+    std::vector<double> basis(chunks(n) * chunk_doubles(*this));
+    if (!bind_points(*this, points, n, basis.data())) check_points(points, n, "points");
     const int k_count = count();
-    for (std::size_t start = 0; start < n; start += kBlock) {
-        const int c = static_cast<int>(std::min<std::size_t>(kBlock, n - start));
-        if (!block_basis(*this, points + start, c, bs, bt)) check_points(points, n, "points");
-        for (int k = 0; k < c; ++k) {
-            double* row = R + (start + k) * k_count;
-            for (int i = 0; i <= l_; ++i)
-                for (int j = 0; j <= m_; ++j)
-                    row[i * (m_ + 1) + j] =
-                        bs[i * kBlock + k] * bt[j * kBlock + k] * weights_[i * (m_ + 1) + j];
-        }
+    for (std::size_t p = 0; p < n; ++p) {
+        const double* bs = basis.data() + (p / kChunk) * chunk_doubles(*this) + p % kChunk;
+        const double* bt = bs + (l_ + 1) * kChunk;
+        double* row = R + p * k_count;
+        for (int i = 0; i <= l_; ++i)
+            for (int j = 0; j <= m_; ++j)
+                row[i * (m_ + 1) + j] =
+                    bs[i * kChunk] * bt[j * kChunk] * weights_[i * (m_ + 1) + j];
     }
 }
 
-void Lattice::deform(const Vec2* points, std::size_t n, const Vec2* dP,
-                                std::size_t frames, Vec2* out) const {
-    using namespace detail;
+void Lattice::deform(const Vec2* points, std::size_t n, const Vec2* dP, std::size_t frames,
+                     Vec2* out) const {
     check_displacements(*this, dP, frames, "dP");
     std::vector<Vec2> dPw;
     dPw.reserve(frames * count());
@@ -114,16 +112,8 @@ void Lattice::deform(const Vec2* points, std::size_t n, const Vec2* dP,
         const auto w = weighted(dP + f * count());
         dPw.insert(dPw.end(), w.begin(), w.end());
     }
-    double bs[(kMaxDegree + 1) * kBlock], bt[(kMaxDegree + 1) * kBlock];
-    bool all_finite = true;
-    for (std::size_t start = 0; start < n; start += kBlock) {
-        const int c = static_cast<int>(std::min<std::size_t>(kBlock, n - start));
-        all_finite &= block_basis(*this, points + start, c, bs, bt);
-        for (std::size_t f = 0; f < frames; ++f)
-            block_apply(l_, m_, bs, bt, points + start, c, dPw.data() + f * count(),
-                        out + f * n + start);
-    }
-    if (!all_finite) check_points(points, n, "points");
+    if (!detail::deform_points(*this, points, n, dPw.data(), frames, out, n))
+        check_points(points, n, "points");
 }
 
 FieldSample Lattice::field(double s, double t, const Vec2* dPw) const {

@@ -10,25 +10,19 @@ namespace lianpu {
 
 constexpr int kMaxDegree = 12;
 
-// C(n, i) for n <= kMaxDegree, exact in double.
-inline double binomial(int n, int i) {
-    double c = 1.0;
-    for (int k = 1; k <= i; ++k) c = c * (n - i + k) / k;
-    return c;
-}
-
-// Binomial rows C(n, 0..n) for every n <= kMaxDegree, computed once.
+// Binomial rows C(n, 0..n) for every n <= kMaxDegree, exact in double, built at compile
+// time (Pascal's triangle).
 struct BinomialTable {
     std::array<std::array<double, kMaxDegree + 1>, kMaxDegree + 1> c{};
-    BinomialTable() {
-        for (int n = 0; n <= kMaxDegree; ++n)
-            for (int i = 0; i <= n; ++i) c[n][i] = binomial(n, i);
+    constexpr BinomialTable() {
+        for (int n = 0; n <= kMaxDegree; ++n) {
+            c[n][0] = 1.0;
+            for (int i = 1; i <= n; ++i) c[n][i] = c[n - 1][i - 1] + (i < n ? c[n - 1][i] : 0.0);
+        }
     }
 };
-inline const BinomialTable& binomials() {
-    static const BinomialTable table;
-    return table;
-}
+inline constexpr BinomialTable kBinomials{};
+inline const BinomialTable& binomials() { return kBinomials; }
 
 // b[i] = B_i^n(s), i = 0..n, for any real s (the polynomial extends beyond [0, 1]).
 inline void bernstein(int n, double s, double* b) {

@@ -18,14 +18,15 @@ class BoundPoints {
     std::size_t size() const { return points_.size(); }
 
     // out[f * stride + p]: the points under displacements dP[f * count() ...], f < frames;
-    // stride 0 means size(). Identical, bit for bit, to Lattice::deform on the same points.
+    // stride 0 means size(). Equal to Lattice::deform on the same points up to rounding
+    // (the same operations, but the compiler may fuse them differently).
     void apply(const Vec2* dP, std::size_t frames, Vec2* out, std::size_t stride = 0) const;
 
   private:
     Lattice lattice_;
     std::vector<Vec2> points_;
-    // Per block of kBlock points: (l+1) rows of B_i^l(s) * inside / den, then (m+1) rows of
-    // B_j^m(t), each kBlock wide.
+    // Per chunk of four points: (l+1) rows of B_i^l(s) * inside / den, then (m+1) rows of
+    // B_j^m(t), each four wide (see cpp/src/ffd_block.hpp).
     std::vector<double> basis_;
 };
 

@@ -199,16 +199,22 @@ def test_bad_displacement_shape_is_rejected(impl):
         lat.jacobian_det([[0.5, 0.5]], np.zeros((2, 3, 4, 2)))
 
 
-def test_empty_inputs(impl):
+def test_empty_inputs_are_refused(impl):
+    # Issue 2: empty arrays are bad input, refused with a ValueError naming the argument.
     lat = impl.Lattice((0, 0, 1, 1), (2, 3))
     none = np.zeros((0, 2))
     dP = np.zeros((3, 4, 2))
-    assert lat.deform(none, dP).shape == (0, 2)
-    assert lat.deform(none, np.zeros((2, 3, 4, 2))).shape == (2, 0, 2)
-    assert lat.weights_matrix(none).shape == (0, 12)
-    assert lat.jacobian_det(none, dP).shape == (0,)
-    points, segment, t = impl.flatten_cubics(np.zeros((0, 4, 2)), 0.1)
-    assert points.shape == (0, 2) and segment.shape == (0,) and t.shape == (0,)
+    for call, name in [
+        (lambda: lat.deform(none, dP), "points"),
+        (lambda: lat.deform(none, np.zeros((2, 3, 4, 2))), "points"),
+        (lambda: lat.weights_matrix(none), "points"),
+        (lambda: lat.jacobian_det(none, dP), "points"),
+        (lambda: lat.invert(none, dP), "targets"),
+        (lambda: lat.bind(none), "points"),
+        (lambda: impl.flatten_cubics(np.zeros((0, 4, 2)), 0.1), "ctrl"),
+    ]:
+        with pytest.raises(ValueError, match=name):
+            call()
 
 
 def test_reference_status_constants():

@@ -56,8 +56,16 @@ inline Doubles shaped(py::handle obj, const char* name, std::vector<py::ssize_t>
     return a;
 }
 
+// Checks the shape as shaped() does, and that the leading axis is not empty.
+inline Doubles nonempty(py::handle obj, const char* name, std::vector<py::ssize_t> expected,
+                        const std::string& description) {
+    Doubles a = shaped(obj, name, std::move(expected), description);
+    if (a.shape(0) == 0) fail(name, "expected at least one row of " + description + ", got none");
+    return a;
+}
+
 inline Doubles points_array(py::handle obj, const char* name) {
-    return shaped(obj, name, {-1, 2}, "(N, 2)");
+    return nonempty(obj, name, {-1, 2}, "(N, 2)");
 }
 
 inline const Vec2* vec2s(const Doubles& a) { return reinterpret_cast<const Vec2*>(a.data()); }

@@ -7,7 +7,7 @@ void bind_flatten(py::module_& m) {
     m.def(
         "flatten_cubics",
         [](py::handle ctrl_obj, double tol) {
-            const Doubles ctrl = shaped(ctrl_obj, "ctrl", {-1, 4, 2}, "(S, 4, 2)");
+            const Doubles ctrl = nonempty(ctrl_obj, "ctrl", {-1, 4, 2}, "(S, 4, 2)");
             const auto segments = static_cast<std::size_t>(ctrl.shape(0));
             Flattening f;
             {

@@ -58,6 +58,8 @@ def _as_points(points, name):
     array = np.asarray(points, dtype=np.float64)
     if array.ndim != 2 or array.shape[1] != 2:
         raise ValueError(f"{name} must have shape (N, 2), got {array.shape}")
+    if len(array) == 0:
+        raise ValueError(f"{name} must hold at least one point, got none")
     return array
 
 
@@ -235,6 +237,8 @@ def flatten_cubics(ctrl, tol):
     ctrl = np.asarray(ctrl, dtype=np.float64)
     if ctrl.ndim != 3 or ctrl.shape[1:] != (4, 2):
         raise ValueError(f"ctrl must have shape (S, 4, 2), got {ctrl.shape}")
+    if len(ctrl) == 0:
+        raise ValueError("ctrl must hold at least one segment, got none")
     if not np.all(np.isfinite(ctrl)):
         raise ValueError("ctrl must be finite")
     tol = float(tol)
@@ -594,7 +598,8 @@ class Lattice:
         x0, y0, x1, y1 = self._box
         x = np.column_stack([np.clip(x[:, 0], x0, x1), np.clip(x[:, 1], y0, y1)])
         det = np.ones(len(x))
-        det[found] = self.jacobian_det(x[found], dP)
+        if found.any():
+            det[found] = self.jacobian_det(x[found], dP)
         target_inside = self._inside(targets)
         status = np.select(
             [found & ~(det > 0.0), found & target_inside, found, target_inside],

@@ -259,10 +259,12 @@ status : ndarray of int8, shape (N,)
                 const auto dP = displacements(lat, dP_obj, false).first;
                 auto mx = empty<float>({rows, cols});
                 auto my = empty<float>({rows, cols});
-                auto status = empty<std::int8_t>({rows, cols});
+                auto status = return_status ? empty<std::int8_t>({rows, cols})
+                                            : py::array_t<std::int8_t>();
                 float* x = mx.mutable_data();
                 float* y = my.mutable_data();
-                auto* st = reinterpret_cast<InverseStatus*>(status.mutable_data());
+                auto* st = return_status ? reinterpret_cast<InverseStatus*>(status.mutable_data())
+                                         : nullptr;
                 {
                     py::gil_scoped_release release;
                     lat.inverse_map(rows, cols, vec2s(dP), rect, tol, x, y, st);

@@ -88,15 +88,8 @@ void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double t
                p.y <= box_.y1 + slack;
     };
 
-    // Everything starts as the identity; only the region that the box or its deformed
-    // control hull covers (the convex-hull property bounds F(box)) can differ.
-    for (int r = 0; r < rows; ++r)
-        for (int c = 0; c < cols; ++c) {
-            const std::size_t q = static_cast<std::size_t>(r) * cols + c;
-            map_x[q] = static_cast<float>(c);
-            map_y[q] = static_cast<float>(r);
-            status[q] = InverseStatus::outside;
-        }
+    // Only the region that the box or its deformed control hull covers (the convex-hull
+    // property bounds F(box)) can differ from the identity.
     Vec2 lo(box_.x0, box_.y0), hi(box_.x1, box_.y1);
     for (int i = 0; i <= l_; ++i)
         for (int j = 0; j <= m_; ++j) {
@@ -109,7 +102,20 @@ void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double t
     const int r0 = std::max(0, static_cast<int>(std::floor(plo.y)) - 1);
     const int c1 = std::min(cols - 1, static_cast<int>(std::ceil(phi.x)) + 1);
     const int r1 = std::min(rows - 1, static_cast<int>(std::ceil(phi.y)) + 1);
-    if (c0 > c1 || r0 > r1) return;  // the region lies off the image
+    // The identity outside the region (all of the image if the region lies off it).
+    const bool off_image = c0 > c1 || r0 > r1;
+    for (int r = 0; r < rows; ++r) {
+        const bool band = !off_image && r >= r0 && r <= r1;
+        for (int c = 0; c < cols; ++c) {
+            if (band && c == c0) c = c1 + 1;  // the region is filled below
+            if (c >= cols) break;
+            const std::size_t q = static_cast<std::size_t>(r) * cols + c;
+            map_x[q] = static_cast<float>(c);
+            map_y[q] = static_cast<float>(r);
+            if (status) status[q] = InverseStatus::outside;
+        }
+    }
+    if (off_image) return;
 
     // The exact extended inverse at pixel (c, r), seeded at `seed` (canvas units).
     const auto solve = [&](double c, double r, Vec2 seed, Node& node) {
@@ -206,60 +212,73 @@ void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double t
         if (!refine || step <= 2) break;
     }
 
-    // Fill the region.
+    // Fill the region row by row: patch values into a row buffer, then classify every pixel
+    // without branches, as Lattice::invert would (a source inside the box wins; else a
+    // target outside the box maps to itself; else nothing maps there).
     const int cells_c = g.nc - 1, cells_r = g.nr - 1;
+    const bool single = cells_c == 0 || cells_r == 0;
     std::vector<Hermite> hu;
     for (int k = 0; k <= step; ++k) hu.emplace_back(double(k) / step);
     const double hs = step;
+    // The box in pixel coordinates (with the same slack as invert), for sources and targets.
+    const double bx0 = (box_.x0 - slack - rect.x0) / sx - 0.5, bx1 = (box_.x1 + slack - rect.x0) / sx - 0.5;
+    const double by0 = (box_.y0 - slack - rect.y0) / sy - 0.5, by1 = (box_.y1 + slack - rect.y0) / sy - 0.5;
+    const int width = c1 - c0 + 1;
+    std::vector<double> ux(width), uy(width);
+    std::vector<unsigned char> target_out(width);
+    for (int c = c0; c <= c1; ++c) {
+        const double x = rect.x0 + (c + 0.5) * sx;
+        target_out[c - c0] = !(x >= box_.x0 && x <= box_.x1);
+    }
     for (int r = r0; r <= r1; ++r) {
         const int b = std::min((r - r0) / step, std::max(cells_r - 1, 0));
         const Hermite hv(double(r - r0 - b * step) / step);
+        const double y = rect.y0 + (r + 0.5) * sy;
+        const bool row_out = !(y >= box_.y0 && y <= box_.y1);
+        std::vector<int> bad_columns;
         for (int a = 0; a * step + c0 <= c1; ++a) {
             const int ca = std::min(a, std::max(cells_c - 1, 0));
             const int cs = c0 + a * step, ce = std::min(c1, cs + step - 1);
-            const bool single = cells_c == 0 || cells_r == 0;
-            const bool bad = single || bad_cell[b * cells_c + ca];
-            Vec2 e0, e1, s0, s1;
-            if (!bad) {
-                const Node &n00 = g.at(ca, b), &n10 = g.at(ca + 1, b), &n01 = g.at(ca, b + 1),
-                           &n11 = g.at(ca + 1, b + 1);
-                e0 = hv(n00.u, n01.u, hs * n00.u_r, hs * n01.u_r);
-                e1 = hv(n10.u, n11.u, hs * n10.u_r, hs * n11.u_r);
-                s0 = hv(hs * n00.u_c, hs * n01.u_c, hs * hs * g.twist[b * g.nc + ca],
-                        hs * hs * g.twist[(b + 1) * g.nc + ca]);
-                s1 = hv(hs * n10.u_c, hs * n11.u_c, hs * hs * g.twist[b * g.nc + ca + 1],
-                        hs * hs * g.twist[(b + 1) * g.nc + ca + 1]);
+            if (single || bad_cell[b * cells_c + ca]) {
+                for (int c = cs; c <= ce; ++c) bad_columns.push_back(c);
+                continue;
             }
-            for (int c = cs; c <= ce; ++c) {
-                const std::size_t q = static_cast<std::size_t>(r) * cols + c;
-                const Vec2 y = canvas(c, r);
-                Vec2 x;
-                InverseStatus st;
-                if (bad) {
-                    invert(&y, 1, dP, &x, &st);
-                } else {
-                    const Vec2 u = hu[c - (c0 + ca * step)](e0, e1, s0, s1);
-                    const Vec2 src_pix = Vec2(c, r) + u;
-                    x = Vec2(rect.x0 + (src_pix.x + 0.5) * sx, rect.y0 + (src_pix.y + 0.5) * sy);
-                    const bool y_outside = !box_.contains(y);
-                    if (in_box(x)) {
-                        st = y_outside ? InverseStatus::overlap : InverseStatus::inside;
-                    } else if (y_outside) {
-                        st = InverseStatus::outside;
-                        x = y;
-                    } else {
-                        st = InverseStatus::no_preimage;
-                    }
-                }
-                status[q] = st;
-                if (st == InverseStatus::no_preimage) {
-                    map_x[q] = map_y[q] = missing;
-                } else {
-                    const Vec2 p = pixel(x);
-                    map_x[q] = static_cast<float>(p.x);
-                    map_y[q] = static_cast<float>(p.y);
-                }
+            const Node &n00 = g.at(ca, b), &n10 = g.at(ca + 1, b), &n01 = g.at(ca, b + 1),
+                       &n11 = g.at(ca + 1, b + 1);
+            const Vec2 e0 = hv(n00.u, n01.u, hs * n00.u_r, hs * n01.u_r);
+            const Vec2 e1 = hv(n10.u, n11.u, hs * n10.u_r, hs * n11.u_r);
+            const Vec2 s0 = hv(hs * n00.u_c, hs * n01.u_c, hs * hs * g.twist[b * g.nc + ca],
+                               hs * hs * g.twist[(b + 1) * g.nc + ca]);
+            const Vec2 s1 = hv(hs * n10.u_c, hs * n11.u_c, hs * hs * g.twist[b * g.nc + ca + 1],
+                               hs * hs * g.twist[(b + 1) * g.nc + ca + 1]);
+            const Hermite* h = hu.data() + (cs - (c0 + ca * step));
+            for (int c = cs; c <= ce; ++c, ++h) {
+                ux[c - c0] = c + h->h00 * e0.x + h->h01 * e1.x + h->h10 * s0.x + h->h11 * s1.x;
+                uy[c - c0] = r + h->h00 * e0.y + h->h01 * e1.y + h->h10 * s0.y + h->h11 * s1.y;
             }
+        }
+        float* mx = map_x + static_cast<std::size_t>(r) * cols + c0;
+        float* my = map_y + static_cast<std::size_t>(r) * cols + c0;
+        InverseStatus* st = status ? status + static_cast<std::size_t>(r) * cols + c0 : nullptr;
+        for (int k = 0; k < width; ++k) {
+            const bool src_in = ux[k] >= bx0 && ux[k] <= bx1 && uy[k] >= by0 && uy[k] <= by1;
+            const bool y_out = row_out || target_out[k];
+            const int code = src_in ? (y_out ? 2 : 0) : (y_out ? 1 : 4);
+            if (st) st[k] = static_cast<InverseStatus>(code);
+            mx[k] = static_cast<float>(src_in ? ux[k] : y_out ? double(c0 + k) : double(missing));
+            my[k] = static_cast<float>(src_in ? uy[k] : y_out ? double(r) : double(missing));
+        }
+        // Cells that failed their checks: exact solves, pixel by pixel.
+        for (int c : bad_columns) {
+            const std::size_t q = static_cast<std::size_t>(r) * cols + c;
+            const Vec2 target = canvas(c, r);
+            Vec2 x;
+            InverseStatus st1;
+            invert(&target, 1, dP, &x, &st1);
+            if (status) status[q] = st1;
+            const Vec2 pix = st1 == InverseStatus::no_preimage ? Vec2(missing) : pixel(x);
+            map_x[q] = static_cast<float>(pix.x);
+            map_y[q] = static_cast<float>(pix.y);
         }
     }
 }

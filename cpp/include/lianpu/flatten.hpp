@@ -33,6 +33,10 @@ Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, double tol);
 // p[0]p[3]: exact distance from the chord's line, plus any overshoot past its ends.
 double chord_distance_bound(const Vec2* p);
 
+// Whether every point of the cubic p[0..3] lies within tol of its chord (a cheap sufficient
+// test, then chord_distance_bound).
+bool within_tolerance(const Vec2* p, double tol);
+
 // A point of the cubic p[0..3] at parameter t (De Casteljau).
 Vec2 cubic_point(const Vec2* p, double t);
 

@@ -1,0 +1,85 @@
+"""Expressions: ``accumulate`` of many action units, and the fused ``Rig`` against the
+same work composed in Python (``accumulate`` then ``apply`` per class, then concatenated).
+
+The rig is makeup-like: 12 classes of 1500-2500 points, each on its own lattice (degrees
+from (1, 1) to (5, 5), boxes scattered over a 1000-unit canvas), 50 AUs of which 8 random
+ones act on each class.
+"""
+
+from functools import partial
+
+import numpy as np
+
+import lianpu
+from fixtures import check_close, rng
+from lianpu import _reference
+from report import Row
+
+AUS = 50
+ACCUMULATE_TARGET = 0.25  # ms
+DEGREES = ((3, 3), (3, 2), (5, 5), (1, 1), (4, 4), (2, 3), (3, 3), (5, 3), (2, 2), (4, 3),
+           (3, 4), (1, 2))
+LOOP = "accumulate+apply per class (Python loop)"
+
+
+def accumulate(timer, quick):
+    """Rows of ms per ``accumulate`` of 50 AUs x 10 000 control points, and its read rate."""
+    del quick
+    gen = rng("accumulate")
+    D = gen.normal(0.0, 0.02, (AUS, 100, 100, 2))
+    alpha = gen.uniform(0.0, 1.0, AUS)
+    size = (320.0, 240.0)
+    check_close(lianpu.accumulate(D, alpha, size), _reference.accumulate(D, alpha, size),
+                "accumulate")
+    t = timer.best(partial(lianpu.accumulate, D, alpha, size))
+    t_ref = timer.best(partial(_reference.accumulate, D, alpha, size))
+    case = f"A={AUS} K=10000 (D {D.nbytes / 1e6:.0f} MB)"
+    return [
+        Row("accumulate", case, t * 1e3, "ms", "_reference.accumulate", t_ref / t,
+            ("<=", ACCUMULATE_TARGET)),
+        Row("accumulate", case, D.nbytes / t / 1e9, "GB/s read"),
+    ]
+
+
+def _makeup(gen):
+    """A list of (BoundPoints, D) per class."""
+    classes = []
+    for degree in DEGREES:
+        corner = gen.uniform(0.0, 700.0, 2)
+        box = tuple(corner) + tuple(corner + gen.uniform(80.0, 300.0, 2))
+        lattice = lianpu.Lattice(box, degree)
+        n = int(gen.integers(1500, 2501))
+        pts = gen.uniform(box[:2], box[2:], (n, 2))
+        D = np.zeros((AUS,) + lattice.shape + (2,))
+        acting = gen.choice(AUS, 8, replace=False)
+        D[acting] = gen.normal(0.0, 0.03, (8,) + lattice.shape + (2,))
+        classes.append((lattice.bind(pts), D))
+    return classes
+
+
+def _loop(classes, alpha):
+    """The rig's work composed in Python: per class accumulate, apply; concatenate."""
+    parts = []
+    for bound, D in classes:
+        x0, y0, x1, y1 = bound.lattice.box
+        parts.append(bound.apply(lianpu.accumulate(D, alpha, (x1 - x0, y1 - y0))))
+    return np.concatenate(parts, axis=-2)
+
+
+def rig(timer, quick):
+    """Rows of ``Rig.evaluate`` time for 1 and 1000 frames against the Python loop."""
+    del quick
+    gen = rng("rig")
+    classes = _makeup(gen)
+    the_rig = lianpu.Rig(AUS)
+    for bound, D in classes:
+        the_rig.add(bound, D)
+    case = f"{len(classes)} classes {the_rig.size} pts A={AUS}"
+    rows = []
+    for frames, scale, unit in ((1, 1e6, "us"), (1000, 1e3, "ms")):
+        alpha = gen.uniform(0.0, 1.0, (AUS,) if frames == 1 else (frames, AUS))
+        check_close(the_rig.evaluate(alpha), _loop(classes, alpha), f"rig F={frames}")
+        t = timer.best(partial(the_rig.evaluate, alpha))
+        t_loop = timer.best(partial(_loop, classes, alpha))
+        rows.append(Row("rig", f"{case} F={frames}", t * scale, unit, LOOP, t_loop / t))
+    return rows

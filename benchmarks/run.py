@@ -1,0 +1,117 @@
+"""Benchmarks of lianpu's compiled core, with ratios against baselines run alongside.
+
+Usage::
+
+    python benchmarks/run.py [--quick] [--out DIR] [--only NAME ...]
+
+What is measured (one function per benchmark, registered in :data:`BENCHMARKS`):
+
+deform
+    ``Lattice.deform`` on N = 1e3..1e6 points (``--quick``: 1e4, 1e6), control-point grids
+    2x2, 4x3, 4x4, 6x6, 8x8, plain and with random weights in [0.5, 2], with ``out=`` and
+    allocating: M points/s against ``_reference.Lattice.deform``; at the largest N the
+    rational path's cost relative to the plain one.
+apply
+    ``BoundPoints.apply`` (one frame) on the same grid against ``_reference``, and its
+    effective bandwidth against ``np.copyto`` of a 256 MB array.
+frames
+    One ``apply`` of F = 1..1000 frames (4x3, N = 1e4) against F single-frame calls.
+overhead
+    Median microseconds per ``deform`` call on 10 and 1000 points.
+flatten
+    ``flatten_cubics`` on 2000 random and 470 adversarial cubics at tol 1, 0.25, 0.05:
+    points/s, pieces against the optimal count and Wang's bound, error / tol.
+inverse_map
+    ``Lattice.inverse_map`` of a 1024 x 1024 image: ms, max error in pixels against the
+    exact inverse, against the exact per-pixel route and against the warp (``cv2.remap``).
+accumulate, rig
+    ``accumulate`` of 50 AUs x 10 000 control points; ``Rig.evaluate`` of a 12-class
+    makeup for 1 and 1000 frames against the same work composed in Python.
+
+How: every input comes from a generator seeded by the benchmark's name. Times are
+:func:`time.perf_counter`, best of several samples after a warm-up (``timing.Timer``),
+on one thread: the thread-count variables of OpenBLAS and OpenMP are set before NumPy
+loads, OpenCV is told ``setNumThreads(1)``, and lianpu's kernels are single-threaded.
+A call slower than the time budget (the NumPy baselines at 1e6 points) is timed once.
+Compiled results are checked against their baselines before they are timed.
+
+Output: a header describing the machine, then one row per measurement: value and unit,
+the baseline and ``ratio = baseline time / measured time`` (> 1: faster than the
+baseline), and where a target applies, the target, ``measured / target`` and ``ok`` or
+``MISS``. The same table goes to ``DIR/bench-<mode>.csv`` and ``.json`` (default
+``benchmarks/results/``). Missed targets are reported, not fatal: the exit status is 0
+unless a benchmark fails.
+"""
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+for _variable in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_variable] = "1"
+
+
+# Imported after the thread counts are pinned: these modules import NumPy.
+import bench_bound  # noqa: E402
+import bench_deform  # noqa: E402
+import bench_flatten  # noqa: E402
+import bench_inverse  # noqa: E402
+import bench_rig  # noqa: E402
+import machine  # noqa: E402
+import report  # noqa: E402
+from timing import Timer  # noqa: E402
+
+#: The registry, ``{name: function(timer, quick) -> list of Row}``, in run order.
+BENCHMARKS = {
+    "deform": bench_deform.deform,
+    "apply": bench_bound.apply,
+    "frames": bench_bound.frames,
+    "overhead": bench_deform.overhead,
+    "flatten": bench_flatten.flatten,
+    "inverse_map": bench_inverse.inverse_map,
+    "accumulate": bench_rig.accumulate,
+    "rig": bench_rig.rig,
+}
+
+
+def main(argv=None):
+    """Run the selected benchmarks, print the table, write CSV and JSON."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
+    parser.add_argument("--quick", action="store_true", help="smaller grid, about a minute")
+    parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results",
+                        help="directory for the CSV and JSON (default: %(default)s)")
+    parser.add_argument("--only", action="append", choices=BENCHMARKS, metavar="NAME",
+                        help=f"run only this benchmark (repeatable): {', '.join(BENCHMARKS)}")
+    args = parser.parse_args(argv)
+
+    timer = Timer(budget=0.05, repeat=3, blocks=100) if args.quick else Timer()
+    mode = "quick" if args.quick else "full"
+    info = machine.describe(mode)
+    rows = []
+    started = time.perf_counter()
+    for name in args.only or BENCHMARKS:
+        t0 = time.perf_counter()
+        rows += BENCHMARKS[name](timer, args.quick)
+        print(f"  {name}: {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
+    info["wall time"] = f"{time.perf_counter() - started:.1f} s"
+
+    width = max(map(len, info))
+    print("\n".join(f"{key:<{width}}  {value}" for key, value in info.items()))
+    print()
+    print(report.table(rows))
+    missed = [r for r in rows if r.ok is False]
+    print(f"\n{len(missed)} of {sum(r.ok is not None for r in rows)} targets missed"
+          + "".join(f"\n  MISS {r.bench} {r.case}: {report.fmt(r.value)} {r.unit}, "
+                    f"target {r.target_text}" for r in missed))
+
+    args.out.mkdir(parents=True, exist_ok=True)
+    stem = "bench-" + mode + "".join(f"-{name}" for name in args.only or ())
+    paths = report.write(rows, info, args.out / stem)
+    print("\nwrote " + ", ".join(map(str, paths)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -316,17 +316,17 @@ class Lattice:
 
     @property
     def box(self):
-        """tuple of float: ``(x0, y0, x1, y1)``, user units."""
+        """Tuple of float: ``(x0, y0, x1, y1)``, user units."""
         return self._box
 
     @property
     def degree(self):
-        """tuple of int: ``(l, m)``, the degrees along x and y."""
+        """Tuple of int: ``(l, m)``, the degrees along x and y."""
         return self._degree
 
     @property
     def shape(self):
-        """tuple of int: ``(l+1, m+1)``, the control-point grid shape."""
+        """Tuple of int: ``(l+1, m+1)``, the control-point grid shape."""
         return (self._degree[0] + 1, self._degree[1] + 1)
 
     @property

@@ -6,7 +6,9 @@ Per set (random, adversarial) and tolerance:
   on the set's first segments;
 - pieces (chords) per segment against the optimal count ``∫√κ ds / √(8 tol)``, rounded up
   to a whole number of pieces and at least 1: median and max of the per-segment ratio,
-  and the ratio of the totals (unrounded);
+  and the ratio of the totals (unrounded). On the adversarial set the max comes from
+  straight curves that double back: their ``∫√κ ds`` is ~0, so the yardstick says 1 piece
+  where at least 3 are needed;
 - mean pieces per segment, with the ratio of Wang's uniform count to it;
 - the largest curve-to-chord distance over tol, by dense sampling of every piece of the
   checked segments (must be <= 1).
@@ -65,7 +67,8 @@ def _rows(timer, name, ctrl, checked, tol):
 def flatten(timer, quick):
     """Rows for the random and the adversarial sets at every tolerance."""
     gen = rng("flatten")
-    sets = {"random": cubics.random_cubics(gen, 2000), "adversarial": cubics.adversarial_cubics(gen)}
+    sets = {"random": cubics.random_cubics(gen, 2000),
+            "adversarial": cubics.adversarial_cubics(gen)}
     checked = {"random": 200 if quick else 2000, "adversarial": len(sets["adversarial"])}
     return [row for tol in TOLERANCES for name, ctrl in sets.items()
             for row in _rows(timer, name, ctrl, checked[name], tol)]

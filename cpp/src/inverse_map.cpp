@@ -49,13 +49,34 @@ struct Hermite {
     }
 };
 
+// A cell's bicubic patch restricted to one row: u(c) = h00 e0 + h01 e1 + h10 s0 + h11 s1
+// with the Hermite basis in the column fraction.
+struct RowPatch {
+    Vec2 e0, e1, s0, s1;  // values and column slopes (times the step) at the cell's sides
+    Vec2 at(const Hermite& h) const { return h(e0, e1, s0, s1); }
+};
+
 struct Grid {
-    int c0, r0;       // pixel of node (0, 0)
     int step;         // node spacing in pixels
     int nc, nr;       // nodes per row / column
     std::vector<Node> nodes;
     std::vector<Vec2> twist;  // d2u / dc dr per node
     const Node& at(int a, int b) const { return nodes[b * nc + a]; }
+    const Vec2& twist_at(int a, int b) const { return twist[b * nc + a]; }
+    bool cell_ok(int a, int b) const {
+        return at(a, b).ok && at(a + 1, b).ok && at(a, b + 1).ok && at(a + 1, b + 1).ok;
+    }
+    // The patch of cell (a, b) along the row at fraction hv between its node rows.
+    RowPatch row_patch(int a, int b, const Hermite& hv) const {
+        const double h = step, h2 = h * h;
+        const Node &n00 = at(a, b), &n10 = at(a + 1, b), &n01 = at(a, b + 1),
+                   &n11 = at(a + 1, b + 1);
+        return {hv(n00.u, n01.u, h * n00.u_r, h * n01.u_r),
+                hv(n10.u, n11.u, h * n10.u_r, h * n11.u_r),
+                hv(h * n00.u_c, h * n01.u_c, h2 * twist_at(a, b), h2 * twist_at(a, b + 1)),
+                hv(h * n10.u_c, h * n11.u_c, h2 * twist_at(a + 1, b),
+                   h2 * twist_at(a + 1, b + 1))};
+    }
 };
 
 }  // namespace
@@ -83,10 +104,6 @@ void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double t
         return Vec2((p.x - rect.x0) / sx - 0.5, (p.y - rect.y0) / sy - 0.5);
     };
     const double slack = 1e-9 * scale();
-    const auto in_box = [&](Vec2 p) {
-        return p.x >= box_.x0 - slack && p.x <= box_.x1 + slack && p.y >= box_.y0 - slack &&
-               p.y <= box_.y1 + slack;
-    };
 
     // Only the region that the box or its deformed control hull covers (the convex-hull
     // property bounds F(box)) can differ from the identity.
@@ -149,7 +166,7 @@ void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double t
     std::vector<char> bad_cell;
     Grid g;
     for (;; step /= 2) {
-        g.c0 = c0, g.r0 = r0, g.step = step;
+        g.step = step;
         g.nc = (c1 - c0 + step - 1) / step + 1;
         g.nr = (r1 - r0 + step - 1) / step + 1;
         g.nodes.assign(static_cast<std::size_t>(g.nc) * g.nr, Node{});
@@ -182,26 +199,15 @@ void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double t
         bool refine = false;
         for (int b = 0; b < cells_r; ++b)
             for (int a = 0; a < cells_c; ++a) {
-                const Node &n00 = g.at(a, b), &n10 = g.at(a + 1, b), &n01 = g.at(a, b + 1),
-                           &n11 = g.at(a + 1, b + 1);
                 char& bad = bad_cell[b * cells_c + a];
-                if (!(n00.ok && n10.ok && n01.ok && n11.ok)) {
+                if (!g.cell_ok(a, b)) {
                     bad = 1;
                     continue;
                 }
-                const Hermite hu(0.5), hv(0.5);
-                const double hs = step;
-                const Vec2 e0 = hv(n00.u, n01.u, hs * n00.u_r, hs * n01.u_r);
-                const Vec2 e1 = hv(n10.u, n11.u, hs * n10.u_r, hs * n11.u_r);
-                const Vec2 s0 = hv(hs * n00.u_c, hs * n01.u_c, hs * hs * g.twist[b * g.nc + a],
-                                   hs * hs * g.twist[(b + 1) * g.nc + a]);
-                const Vec2 s1 = hv(hs * n10.u_c, hs * n11.u_c,
-                                   hs * hs * g.twist[b * g.nc + a + 1],
-                                   hs * hs * g.twist[(b + 1) * g.nc + a + 1]);
-                const Vec2 interp = hu(e0, e1, s0, s1);
+                const Vec2 interp = g.row_patch(a, b, Hermite(0.5)).at(Hermite(0.5));
                 const double cc = c0 + (a + 0.5) * step, rr = r0 + (b + 0.5) * step;
                 Node exact;
-                solve(cc, rr, n00.source, exact);
+                solve(cc, rr, g.at(a, b).source, exact);
                 if (!exact.ok) {
                     bad = 1;
                 } else if (glm::length(interp - exact.u) > tol) {
@@ -219,7 +225,6 @@ void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double t
     const bool single = cells_c == 0 || cells_r == 0;
     std::vector<Hermite> hu;
     for (int k = 0; k <= step; ++k) hu.emplace_back(double(k) / step);
-    const double hs = step;
     // The box in pixel coordinates (with the same slack as invert), for sources and targets.
     const double bx0 = (box_.x0 - slack - rect.x0) / sx - 0.5, bx1 = (box_.x1 + slack - rect.x0) / sx - 0.5;
     const double by0 = (box_.y0 - slack - rect.y0) / sy - 0.5, by1 = (box_.y1 + slack - rect.y0) / sy - 0.5;
@@ -243,18 +248,12 @@ void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double t
                 for (int c = cs; c <= ce; ++c) bad_columns.push_back(c);
                 continue;
             }
-            const Node &n00 = g.at(ca, b), &n10 = g.at(ca + 1, b), &n01 = g.at(ca, b + 1),
-                       &n11 = g.at(ca + 1, b + 1);
-            const Vec2 e0 = hv(n00.u, n01.u, hs * n00.u_r, hs * n01.u_r);
-            const Vec2 e1 = hv(n10.u, n11.u, hs * n10.u_r, hs * n11.u_r);
-            const Vec2 s0 = hv(hs * n00.u_c, hs * n01.u_c, hs * hs * g.twist[b * g.nc + ca],
-                               hs * hs * g.twist[(b + 1) * g.nc + ca]);
-            const Vec2 s1 = hv(hs * n10.u_c, hs * n11.u_c, hs * hs * g.twist[b * g.nc + ca + 1],
-                               hs * hs * g.twist[(b + 1) * g.nc + ca + 1]);
+            const RowPatch patch = g.row_patch(ca, b, hv);
             const Hermite* h = hu.data() + (cs - (c0 + ca * step));
             for (int c = cs; c <= ce; ++c, ++h) {
-                ux[c - c0] = c + h->h00 * e0.x + h->h01 * e1.x + h->h10 * s0.x + h->h11 * s1.x;
-                uy[c - c0] = r + h->h00 * e0.y + h->h01 * e1.y + h->h10 * s0.y + h->h11 * s1.y;
+                const Vec2 u = patch.at(*h);
+                ux[c - c0] = c + u.x;
+                uy[c - c0] = r + u.y;
             }
         }
         float* mx = map_x + static_cast<std::size_t>(r) * cols + c0;

@@ -1,9 +1,11 @@
 """Bound ``BoundPoints.apply``: throughput, memory-bandwidth bound, and many frames.
 
-The bandwidth bound: ``apply`` must read each point's bound basis, ``(l+1) + (m+1)``
-doubles, plus the point (16 bytes), and write the result (16 bytes). Its effective
-bandwidth (those bytes / time) is compared with ``np.copyto`` of a 256 MB float64 array
-(counted as 512 MB moved: read + write) measured in the same run.
+The bandwidth bound: a bound point keeps only its coordinates (re-evaluating the basis was
+measured faster than streaming a stored one; see ``cpp/include/lianpu/bound.hpp``), so
+``apply`` must read 16 bytes and write 16 bytes per point. Its effective bandwidth (those
+bytes / time) is compared with ``np.copyto`` of a 256 MB float64 array (counted as 512 MB
+moved: read + write) measured in the same run; below the bound, ``apply`` is limited by
+arithmetic, not memory.
 """
 
 from functools import partial
@@ -45,7 +47,7 @@ def apply(timer, quick):
             rows.append(Row("apply", case, n / t / 1e6, "M pt/s",
                             "_reference.BoundPoints.apply", t_ref / t))
             if n == sizes[-1]:
-                per_point = 8 * (grid[0] + grid[1]) + 32
+                per_point = 32  # read (x, y), write (x', y')
                 achieved = per_point * n / t
                 rows.append(Row("apply_bandwidth", f"{case} {per_point} B/pt", achieved / 1e9,
                                 "GB/s", "np.copyto", achieved / bandwidth,

@@ -170,7 +170,7 @@ def test_out_is_written_and_returned():
     np.testing.assert_array_equal(in_place, out)
     bound_out = np.empty((2, 2))
     LAT.bind(PTS).apply(dP, out=bound_out)
-    np.testing.assert_allclose(bound_out, out, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(bound_out, out)
 
 
 def test_float32_non_contiguous_and_integer_input_are_converted():

@@ -319,8 +319,10 @@ Examples
             py::arg("points"),
             R"doc(Bind points to this lattice for repeated deformation.
 
-The basis of every point is evaluated once; each later :meth:`BoundPoints.apply` costs a
-small product per point, and many frames at once are one call.
+The points are checked and copied once; each later :meth:`BoundPoints.apply` deforms
+them, and many frames at once are one call (each point's basis is evaluated once for all
+frames). Re-evaluating the Bernstein basis from a point was measured faster than storing
+and streaming it, so the binding keeps only the points.
 
 Returns
 -------
@@ -356,7 +358,7 @@ BoundPoints
                 return out;
             },
             py::arg("dP"), py::arg("out") = py::none(),
-            R"doc(The bound points deformed by dP; equal to Lattice.deform up to rounding.
+            R"doc(The bound points deformed by dP; identical to Lattice.deform on them.
 
 Parameters
 ----------

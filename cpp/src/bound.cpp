@@ -8,9 +8,7 @@ namespace lianpu {
 
 BoundPoints::BoundPoints(Lattice lattice, const Vec2* points, std::size_t n)
     : lattice_(std::move(lattice)), points_(points, points + n) {
-    basis_.assign(detail::chunks(n) * detail::chunk_doubles(lattice_), 0.0);
-    if (!detail::bind_points(lattice_, points_.data(), n, basis_.data()))
-        check_points(points, n, "points");
+    check_points(points, n, "points");
 }
 
 void BoundPoints::apply(const Vec2* dP, std::size_t frames, Vec2* out,
@@ -23,8 +21,8 @@ void BoundPoints::apply(const Vec2* dP, std::size_t frames, Vec2* out,
         const auto w = lattice_.weighted(dP + f * k);
         dPw.insert(dPw.end(), w.begin(), w.end());
     }
-    detail::apply_bound(lattice_, basis_.data(), points_.data(), points_.size(), dPw.data(),
-                        frames, out, stride == 0 ? points_.size() : stride);
+    detail::deform_points(lattice_, points_.data(), points_.size(), dPw.data(), frames, out,
+                          stride == 0 ? points_.size() : stride);
 }
 
 }  // namespace lianpu

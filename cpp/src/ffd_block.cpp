@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <vector>
 
 #include "lianpu/simd.hpp"
 
@@ -23,30 +24,37 @@ LIANPU_INLINE V4 load(const double* p) {
 LIANPU_INLINE void store(double* p, V4 v) { std::memcpy(p, &v, sizeof v); }
 
 // The x and y coordinates of up to four points; a short chunk repeats its last point
-// (valid memory, never stored).
+// (valid memory, never stored). A full chunk is two unaligned loads and two shuffles.
 LIANPU_INLINE void load_points(const Vec2* points, int count, V4& x, V4& y) {
-    double buffer[8];
+    V4 a, b;
     if (count == kChunk) {
-        std::memcpy(buffer, points, sizeof buffer);
+        a = load(&points[0].x);
+        b = load(&points[2].x);
     } else {
+        double buffer[8];
         for (int k = 0; k < kChunk; ++k) {
             const Vec2 p = points[k < count ? k : count - 1];
             buffer[2 * k] = p.x, buffer[2 * k + 1] = p.y;
         }
+        a = load(buffer);
+        b = load(buffer + 4);
     }
-    const V4 a = load(buffer), b = load(buffer + 4);
     x = __builtin_shuffle(a, b, I4{0, 2, 4, 6});
     y = __builtin_shuffle(a, b, I4{1, 3, 5, 7});
 }
 
 LIANPU_INLINE void store_points(Vec2* out, int count, V4 x, V4 y) {
+    const V4 a = __builtin_shuffle(x, y, I4{0, 4, 1, 5});
+    const V4 b = __builtin_shuffle(x, y, I4{2, 6, 3, 7});
+    if (count == kChunk) {
+        store(&out[0].x, a);
+        store(&out[2].x, b);
+        return;
+    }
     double buffer[8];
-    store(buffer, __builtin_shuffle(x, y, I4{0, 4, 1, 5}));
-    store(buffer + 4, __builtin_shuffle(x, y, I4{2, 6, 3, 7}));
-    if (count == kChunk)
-        std::memcpy(out, buffer, sizeof buffer);  // a fixed size: two vector stores
-    else
-        for (int k = 0; k < count; ++k) out[k] = Vec2(buffer[2 * k], buffer[2 * k + 1]);
+    store(buffer, a);
+    store(buffer + 4, b);
+    for (int k = 0; k < count; ++k) out[k] = Vec2(buffer[2 * k], buffer[2 * k + 1]);
 }
 
 // Parameters clamped to [0, 1] (so that the basis of outside points stays finite), the
@@ -103,28 +111,44 @@ LIANPU_INLINE void normalise(const Lattice& lat, V4* bs, const V4* bt, V4 inside
     for (int i = 0; i <= l; ++i) bs[i] *= inside;
 }
 
-// The displacement sum_i bs_i sum_j bt_j dPw_ij of a chunk. Even and odd terms go to
-// separate accumulators: the sums are latency-bound, and two chains halve their depth.
+// dPw with every coordinate splatted across a register, so that the products in combine()
+// take their displacement straight from memory.
+// (Plain doubles, four per value: a std::vector<V4> would drop V4's 32-byte alignment,
+// since GCC ignores attributes on template arguments.)
+struct Splat {
+    std::vector<double> x, y;
+    Splat(const Vec2* dPw, std::size_t n) : x(kChunk * n), y(kChunk * n) {
+        for (std::size_t q = 0; q < n; ++q)
+            for (int k = 0; k < kChunk; ++k) x[kChunk * q + k] = dPw[q].x, y[kChunk * q + k] = dPw[q].y;
+    }
+    const double* x_of(std::size_t frame, int count) const { return x.data() + kChunk * frame * count; }
+    const double* y_of(std::size_t frame, int count) const { return y.data() + kChunk * frame * count; }
+};
+
+// The displacement sum_i bs_i sum_j bt_j dPw_ij of a chunk (cx, cy: one frame of Splat).
+// Even and odd terms go to separate accumulators: the sums are latency-bound, and two
+// chains halve their depth.
 template <int L, int M>
-LIANPU_INLINE void combine(int l, int m, const V4* bs, const V4* bt, const Vec2* dPw, V4& dx,
-                           V4& dy) {
+LIANPU_INLINE void combine(int l, int m, const V4* bs, const V4* bt, const double* cx,
+                           const double* cy, V4& dx, V4& dy) {
     if constexpr (L > 0) l = L;
     if constexpr (M > 0) m = M;
     V4 dx0 = splat(0.0), dy0 = splat(0.0), dx1 = splat(0.0), dy1 = splat(0.0);
 #pragma GCC unroll 16
     for (int i = 0; i <= l; ++i) {
         V4 ax0 = splat(0.0), ay0 = splat(0.0), ax1 = splat(0.0), ay1 = splat(0.0);
-        const Vec2* row = dPw + i * (m + 1);
+        const double* rx = cx + kChunk * i * (m + 1);
+        const double* ry = cy + kChunk * i * (m + 1);
 #pragma GCC unroll 16
         for (int j = 0; j + 1 <= m; j += 2) {
-            ax0 += bt[j] * row[j].x;
-            ay0 += bt[j] * row[j].y;
-            ax1 += bt[j + 1] * row[j + 1].x;
-            ay1 += bt[j + 1] * row[j + 1].y;
+            ax0 += bt[j] * load(rx + kChunk * j);
+            ay0 += bt[j] * load(ry + kChunk * j);
+            ax1 += bt[j + 1] * load(rx + kChunk * (j + 1));
+            ay1 += bt[j + 1] * load(ry + kChunk * (j + 1));
         }
         if ((m + 1) % 2) {
-            ax0 += bt[m] * row[m].x;
-            ay0 += bt[m] * row[m].y;
+            ax0 += bt[m] * load(rx + kChunk * m);
+            ay0 += bt[m] * load(ry + kChunk * m);
         }
         const V4 ax = ax0 + ax1, ay = ay0 + ay1;
         if (i % 2) {
@@ -146,6 +170,7 @@ LIANPU_INLINE bool deform_with(const Lattice& lat, const Vec2* points, std::size
     const Box& b = lat.box();
     const V4 inv_w = splat(1.0 / b.width()), inv_h = splat(1.0 / b.height());
     const int l = lat.l(), m = lat.m(), k_count = lat.count();
+    const Splat c(dPw, frames * k_count);
     V4 poison = splat(0.0);
     V4 bs[kMaxDegree + 1], bt[kMaxDegree + 1];
     for (std::size_t p = 0; p < n; p += kChunk) {
@@ -158,62 +183,11 @@ LIANPU_INLINE bool deform_with(const Lattice& lat, const Vec2* points, std::size
         normalise<L, M>(lat, bs, bt, inside);
         for (std::size_t f = 0; f < frames; ++f) {
             V4 dx, dy;
-            combine<L, M>(l, m, bs, bt, dPw + f * k_count, dx, dy);
+            combine<L, M>(l, m, bs, bt, c.x_of(f, k_count), c.y_of(f, k_count), dx, dy);
             store_points(out + f * stride + p, count, x + dx, y + dy);
         }
     }
     return poison[0] == 0.0 && poison[1] == 0.0 && poison[2] == 0.0 && poison[3] == 0.0;
-}
-
-template <int L, int M>
-LIANPU_INLINE bool bind_with(const Lattice& lat, const Vec2* points, std::size_t n,
-                             double* basis_out) {
-    const Box& b = lat.box();
-    const V4 inv_w = splat(1.0 / b.width()), inv_h = splat(1.0 / b.height());
-    const int l = lat.l(), m = lat.m();
-    const std::size_t size = chunk_doubles(lat);
-    V4 poison = splat(0.0);
-    V4 bs[kMaxDegree + 1], bt[kMaxDegree + 1];
-    for (std::size_t p = 0, c = 0; p < n; p += kChunk, ++c) {
-        const int count = static_cast<int>(std::min<std::size_t>(kChunk, n - p));
-        V4 x, y, s, t, inside;
-        load_points(points + p, count, x, y);
-        setup(b, inv_w, inv_h, x, y, s, t, inside, poison);
-        basis<L>(l, s, bs);
-        basis<M>(m, t, bt);
-        normalise<L, M>(lat, bs, bt, inside);
-        double* chunk = basis_out + c * size;
-        for (int i = 0; i <= l; ++i) store(chunk + kChunk * i, bs[i]);
-        for (int j = 0; j <= m; ++j) store(chunk + kChunk * (l + 1 + j), bt[j]);
-    }
-    return poison[0] == 0.0 && poison[1] == 0.0 && poison[2] == 0.0 && poison[3] == 0.0;
-}
-
-template <int L, int M>
-LIANPU_INLINE void apply_with(const Lattice& lat, const double* basis_in, const Vec2* points,
-                              std::size_t n, const Vec2* dPw, std::size_t frames, Vec2* out,
-                              std::size_t stride) {
-    const int l = lat.l(), m = lat.m(), k_count = lat.count();
-    const std::size_t size = chunk_doubles(lat);
-    // 64 points at a time through every frame, so that their basis stays in L1.
-    constexpr std::size_t kGroup = 16;
-    V4 bs[kMaxDegree + 1], bt[kMaxDegree + 1];
-    for (std::size_t g = 0; g < chunks(n); g += kGroup) {
-        const std::size_t g_end = std::min(chunks(n), g + kGroup);
-        for (std::size_t f = 0; f < frames; ++f)
-            for (std::size_t c = g; c < g_end; ++c) {
-                const std::size_t p = c * kChunk;
-                const int count = static_cast<int>(std::min<std::size_t>(kChunk, n - p));
-                const double* chunk = basis_in + c * size;
-                for (int i = 0; i <= (L > 0 ? L : l); ++i) bs[i] = load(chunk + kChunk * i);
-                for (int j = 0; j <= (M > 0 ? M : m); ++j)
-                    bt[j] = load(chunk + kChunk * ((L > 0 ? L : l) + 1 + j));
-                V4 x, y, dx, dy;
-                load_points(points + p, count, x, y);
-                combine<L, M>(l, m, bs, bt, dPw + f * k_count, dx, dy);
-                store_points(out + f * stride + p, count, x + dx, y + dy);
-            }
-    }
 }
 
 // Expands to `return FN<L, M> ARGS;` for the lattice's degree when both are at most
@@ -237,17 +211,6 @@ LIANPU_HOT bool deform_points(const Lattice& lat, const Vec2* points, std::size_
                               const Vec2* dPw, std::size_t frames, Vec2* out,
                               std::size_t stride) {
     LIANPU_DISPATCH(lat, deform_with, (lat, points, n, dPw, frames, out, stride))
-}
-
-LIANPU_HOT bool bind_points(const Lattice& lat, const Vec2* points, std::size_t n,
-                            double* basis_out) {
-    LIANPU_DISPATCH(lat, bind_with, (lat, points, n, basis_out))
-}
-
-LIANPU_HOT void apply_bound(const Lattice& lat, const double* basis_in, const Vec2* points,
-                            std::size_t n, const Vec2* dPw, std::size_t frames, Vec2* out,
-                            std::size_t stride) {
-    LIANPU_DISPATCH(lat, apply_with, (lat, basis_in, points, n, dPw, frames, out, stride))
 }
 
 #undef LIANPU_DISPATCH

@@ -88,18 +88,26 @@ std::vector<Vec2> Lattice::weighted(const Vec2* dP) const {
 }
 
 void Lattice::weights_matrix(const Vec2* points, std::size_t n, double* R) const {
-    using namespace detail;
-    std::vector<double> basis(chunks(n) * chunk_doubles(*this));
-    if (!bind_points(*this, points, n, basis.data())) check_points(points, n, "points");
+    check_points(points, n, "points");
     const int k_count = count();
+    double bs[kMaxDegree + 1], bt[kMaxDegree + 1];
     for (std::size_t p = 0; p < n; ++p) {
-        const double* bs = basis.data() + (p / kChunk) * chunk_doubles(*this) + p % kChunk;
-        const double* bt = bs + (l_ + 1) * kChunk;
         double* row = R + p * k_count;
+        if (!box_.contains(points[p])) {
+            std::fill(row, row + k_count, 0.0);
+            continue;
+        }
+        bernstein(l_, (points[p].x - box_.x0) / box_.width(), bs);
+        bernstein(m_, (points[p].y - box_.y0) / box_.height(), bt);
+        double den = 0.0;
         for (int i = 0; i <= l_; ++i)
-            for (int j = 0; j <= m_; ++j)
-                row[i * (m_ + 1) + j] =
-                    bs[i * kChunk] * bt[j * kChunk] * weights_[i * (m_ + 1) + j];
+            for (int j = 0; j <= m_; ++j) {
+                const int q = i * (m_ + 1) + j;
+                row[q] = weights_[q] * bs[i] * bt[j];
+                den += row[q];
+            }
+        if (rational_)
+            for (int q = 0; q < k_count; ++q) row[q] /= den;
     }
 }
 

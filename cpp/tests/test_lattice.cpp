@@ -75,7 +75,7 @@ TEST(Lattice, AffineDisplacementGivesTheAffineMap) {
     }
 }
 
-TEST(Lattice, BoundApplyEqualsDeform) {
+TEST(Lattice, BoundApplyEqualsDeformBitForBit) {
     // Fixed-degree kernels (<= 5) and the generic path (6, 7), plain and rational.
     for (auto [l, m] : {std::pair{3, 2}, {5, 5}, {6, 5}, {7, 3}})
         for (bool weighted : {false, true}) {
@@ -84,11 +84,9 @@ TEST(Lattice, BoundApplyEqualsDeform) {
             std::vector<Vec2> a(c.points.size()), b(c.points.size());
             c.lattice.deform(c.points.data(), c.points.size(), c.dP.data(), 1, a.data());
             bound.apply(c.dP.data(), 1, b.data());
-            for (std::size_t p = 0; p < a.size(); ++p) {
-                EXPECT_NEAR(a[p].x, b[p].x, 1e-13 * 100);
-                EXPECT_NEAR(a[p].y, b[p].y, 1e-13 * 100);
+            EXPECT_EQ(a, b);
+            for (std::size_t p = 0; p < a.size(); ++p)
                 if (!c.lattice.box().contains(c.points[p])) EXPECT_EQ(b[p], c.points[p]);
-            }
         }
 }
 

@@ -1,5 +1,11 @@
-// Points bound to a lattice: the basis is evaluated once, so that every later deformation
-// (an expression, an animation frame) costs a small product per point.
+// Points bound to a lattice: checked and copied once, then deformed again and again (an
+// expression, an animation frame), many frames per call.
+//
+// What the binding keeps is the points themselves. Storing each point's Bernstein basis
+// ((l+1) + (m+1) doubles) and streaming it back was measured slower than evaluating it
+// again from the point (16 bytes) with the fixed-degree kernels: the product is cheap and
+// memory is not (benchmarks/, "apply" against "deform"). With several frames the basis of
+// each chunk of points is evaluated once and applied to every frame.
 #pragma once
 
 #include <cstddef>
@@ -18,16 +24,12 @@ class BoundPoints {
     std::size_t size() const { return points_.size(); }
 
     // out[f * stride + p]: the points under displacements dP[f * count() ...], f < frames;
-    // stride 0 means size(). Equal to Lattice::deform on the same points up to rounding
-    // (the same operations, but the compiler may fuse them differently).
+    // stride 0 means size(). Identical to Lattice::deform on the same points.
     void apply(const Vec2* dP, std::size_t frames, Vec2* out, std::size_t stride = 0) const;
 
   private:
     Lattice lattice_;
     std::vector<Vec2> points_;
-    // Per chunk of four points: (l+1) rows of B_i^l(s) * inside / den, then (m+1) rows of
-    // B_j^m(t), each four wide (see cpp/src/ffd_block.hpp).
-    std::vector<double> basis_;
 };
 
 }  // namespace lianpu

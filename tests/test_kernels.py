@@ -689,3 +689,20 @@ def test_flatten_rejects_bad_or_unreachable_tolerance(impl, tol):
 def test_flatten_rejects_bad_shape(impl):
     with pytest.raises(ValueError):
         impl.flatten_cubics(np.zeros((2, 3, 2)), 0.1)
+
+
+# Found by hypothesis: near-cusps with tiny (or denormal) coordinates made the sampled
+# sqrt(curvature) explode, and the core refused with "would need over 10 000 000 points".
+# Wang's bound now caps the placement.
+@pytest.mark.parametrize(
+    "ctrl",
+    [
+        [[[0, 0], [1, 0], [0, 4.7597139e-168], [0, 0]]],
+        [[[7.58e-165, 7.58e-165], [7.58e-165, 7.58e-165], [7.58e-165, 1.0], [0, 0]]],
+        [[[1e-300, 0], [0, 1e-300], [1e-300, 1e-300], [0, 0]]],
+        [[[0, 0], [1e-12, 0], [2e-12, 1e-12], [1e3, 1e3]]],
+    ],
+)
+def test_flattening_tiny_coordinates_near_cusps(impl, ctrl):
+    points, _, _ = check_flattening(impl, ctrl, 1.0)
+    assert len(points) <= 8

@@ -21,7 +21,6 @@ namespace {
 constexpr double kPlacementShare = 0.8;
 constexpr int kSamples = 16;  // samples of sqrt(curvature) per segment
 constexpr int kMaxDepth = 60;  // bisections of one piece; 2^-60 is below double precision
-constexpr std::size_t kMaxPointsPerSegment = 10'000'000;
 
 LIANPU_INLINE double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
 LIANPU_INLINE Vec2 lerp(Vec2 a, Vec2 b, double t) { return a + t * (b - a); }
@@ -200,11 +199,15 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
                 cumulative[k] = cumulative[k - 1] + 0.5 * (density[k - 1] + density[k]) / kSamples;
             const double total = cumulative[kSamples];
             const double wanted = total / std::sqrt(8.0 * kPlacementShare * tol);
-            if (std::isfinite(wanted) && wanted > 1.0) {
-                if (wanted > double(kMaxPointsPerSegment))
-                    fail("tol", "segment " + std::to_string(s) + " would need over " +
-                                    std::to_string(kMaxPointsPerSegment) +
-                                    " points at tolerance " + std::to_string(tol));
+            // Wang's bound: n uniform pieces with n^2 >= 3 * 2 / 8 * max |second difference|
+            // / tol are always within tol. It caps the estimate where sampling sqrt(kappa)
+            // goes wrong (near cusps, or with tiny coordinates), and bounds the output.
+            const double second = std::max(glm::length(p[2] - 2.0 * p[1] + p[0]),
+                                           glm::length(p[3] - 2.0 * p[2] + p[1]));
+            const double wang = std::ceil(std::sqrt(0.75 * second / tol));
+            if (!(wanted < wang)) {
+                for (double q = 1; q < wang; ++q) ts.push_back(q / wang);
+            } else if (wanted > 1.0) {
                 const auto pieces = static_cast<std::size_t>(std::ceil(wanted));
                 int k = 0;
                 for (std::size_t q = 1; q < pieces; ++q) {

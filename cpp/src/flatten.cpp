@@ -208,15 +208,18 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
             if (!(wanted < wang)) {
                 for (double q = 1; q < wang; ++q) ts.push_back(q / wang);
             } else if (wanted > 1.0) {
-                const auto pieces = static_cast<std::size_t>(std::ceil(wanted));
-                int k = 0;
-                for (std::size_t q = 1; q < pieces; ++q) {
-                    const double target = total * double(q) / double(pieces);
-                    while (k < kSamples - 1 && cumulative[k + 1] < target) ++k;
+                // Cut q of `pieces` sits where the cumulative density reaches q * step; walk
+                // the sample intervals once, placing the cuts that fall in each.
+                const double pieces = std::ceil(wanted), step = total / pieces;
+                double q = 1.0;
+                for (int k = 0; k < kSamples && q < pieces; ++k) {
                     const double span = cumulative[k + 1] - cumulative[k];
-                    const double frac = span > 0.0 ? (target - cumulative[k]) / span : 0.0;
-                    const double t = (k + std::clamp(frac, 0.0, 1.0)) / kSamples;
-                    if (t > ts.back() && t < 1.0) ts.push_back(t);
+                    if (!(span > 0.0)) continue;
+                    const double inv = 1.0 / (span * kSamples);
+                    for (; q < pieces && q * step <= cumulative[k + 1]; ++q) {
+                        const double t = k / double(kSamples) + (q * step - cumulative[k]) * inv;
+                        if (t > ts.back() && t < 1.0) ts.push_back(t);
+                    }
                 }
             }
         }
@@ -252,7 +255,6 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
                       (nmax * nmax <= tol2 * len2) & (len2 > 0.0);
         }
 
-        reserve(n + 1);
         // Emit left to right; pieces that fail the fast test get the exact bound, then
         // bisection.
         for (std::size_t k = 0; k + 1 < n; ++k) {

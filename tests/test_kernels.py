@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import lianpu._reference as reference
+from curves import bezier, distance_to_polyline, subpaths
 
 # Status codes of Lattice.invert, as numbered in the spec.
 INSIDE, OUTSIDE, OVERLAP, FOLD, NONE = 0, 1, 2, 3, 4
@@ -519,37 +520,6 @@ def test_accumulate(impl, gain):
 
 
 # ------------------------------------------------------------------ flattening
-
-
-def bezier(ctrl, t):
-    """Cubic Bezier ``ctrl (4, 2)`` at parameters ``t (n,)``, Bernstein form."""
-    t = np.asarray(t, dtype=np.float64)[:, None]
-    return ((1 - t) ** 3 * ctrl[0] + 3 * (1 - t) ** 2 * t * ctrl[1]
-            + 3 * (1 - t) * t**2 * ctrl[2] + t**3 * ctrl[3])
-
-
-def subpaths(ctrl):
-    """``[(first, last, closed)]`` by the spec's exact-equality rules."""
-    out, first = [], 0
-    for s in range(1, len(ctrl) + 1):
-        if s == len(ctrl) or not np.array_equal(ctrl[s, 0], ctrl[s - 1, 3]):
-            out.append((first, s - 1, bool(np.array_equal(ctrl[s - 1, 3], ctrl[first, 0]))))
-            first = s
-    return out
-
-
-def distance_to_polyline(samples, vertices, closed):
-    """Distance from each sample to the nearest edge of a polyline (chunked)."""
-    a = vertices if closed else vertices[:-1]
-    b = np.roll(vertices, -1, axis=0) if closed else vertices[1:]
-    ab = b - a
-    length2 = np.maximum((ab**2).sum(axis=1), np.finfo(float).tiny)
-    out = np.empty(len(samples))
-    for start in range(0, len(samples), 256):
-        p = samples[start:start + 256, None, :]
-        u = np.clip(((p - a) * ab).sum(axis=2) / length2, 0.0, 1.0)
-        out[start:start + 256] = np.hypot(*(p - a - u[..., None] * ab).transpose(2, 0, 1)).min(1)
-    return out
 
 
 def check_flattening(impl, ctrl, tol, samples=2049):

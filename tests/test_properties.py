@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import lianpu._reference as reference
+from curves import bezier, distance_to_polyline, subpaths
 
 INSIDE, OVERLAP = 0, 2  # Lattice.invert status codes (docs/core-api.md)
 
@@ -121,32 +122,6 @@ def test_invert_undoes_a_small_deformation(impl, args, data):
     inside = (box[0] <= x) & (x <= box[2]) & (box[1] <= y) & (y <= box[3])
     assert np.all(status == np.where(inside, INSIDE, OVERLAP))
     np.testing.assert_allclose(sources, points, rtol=0, atol=1e-9 * size.max())
-
-
-def bezier(ctrl, t):
-    t = t[:, None]
-    return ((1 - t) ** 3 * ctrl[0] + 3 * (1 - t) ** 2 * t * ctrl[1]
-            + 3 * (1 - t) * t**2 * ctrl[2] + t**3 * ctrl[3])
-
-
-def subpaths(ctrl):
-    """``[(first, last, closed)]`` by the spec's exact-equality rules."""
-    out, first = [], 0
-    for s in range(1, len(ctrl) + 1):
-        if s == len(ctrl) or not np.array_equal(ctrl[s, 0], ctrl[s - 1, 3]):
-            out.append((first, s - 1, bool(np.array_equal(ctrl[s - 1, 3], ctrl[first, 0]))))
-            first = s
-    return out
-
-
-def distance_to_polyline(samples, vertices, closed):
-    a = vertices if closed else vertices[:-1]
-    b = np.roll(vertices, -1, axis=0) if closed else vertices[1:]
-    ab = b - a
-    length2 = np.maximum((ab**2).sum(axis=1), np.finfo(float).tiny)
-    p = samples[:, None, :]
-    u = np.clip(((p - a) * ab).sum(axis=2) / length2, 0.0, 1.0)
-    return np.hypot(*(p - a - u[..., None] * ab).transpose(2, 0, 1)).min(axis=1)
 
 
 @PROPERTY

@@ -157,13 +157,8 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
                         " (1e-9 of the largest coordinate), got " + std::to_string(tol));
 
     Flattening out;
-    const auto reserve = [&](std::size_t more) {
-        if (out.points.size() + more <= out.points.capacity()) return;
-        const std::size_t want = 2 * out.points.capacity() + more;
-        out.points.reserve(want), out.segment.reserve(want), out.t.reserve(want);
-    };
-    reserve(segments * 8);
-    const auto emit = [&](const Vec2*, std::size_t s, double t, Vec2 point) {
+    out.points.reserve(segments * 8), out.segment.reserve(segments * 8), out.t.reserve(segments * 8);
+    const auto emit = [&](std::size_t s, double t, Vec2 point) {
         out.points.push_back(point);
         out.segment.push_back(static_cast<std::int64_t>(s));
         out.t.push_back(t);
@@ -260,14 +255,14 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
         for (std::size_t k = 0; k + 1 < n; ++k) {
             const Vec2 pa(xs[k], ys[k]), pb(xs[k + 1], ys[k + 1]);
             if (pass[k]) {
-                emit(p, s, ts[k], pa);
+                emit(s, ts[k], pa);
                 continue;
             }
             const double h3 = (ts[k + 1] - ts[k]) / 3.0;
             const Vec2 q[4] = {pa, pa + h3 * Vec2(dxs[k], dys[k]),
                                pb - h3 * Vec2(dxs[k + 1], dys[k + 1]), pb};
             if (chord_distance_bound(q) <= tol) {
-                emit(p, s, ts[k], pa);
+                emit(s, ts[k], pa);
                 continue;
             }
             int top = 0;
@@ -277,7 +272,7 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
                 Vec2 sub[4];
                 subcurve(p, piece.a, piece.b, piece.pa, piece.pb, sub);
                 if (within_tolerance_inline(sub, tol)) {
-                    emit(p, s, piece.a, piece.pa);
+                    emit(s, piece.a, piece.pa);
                     continue;
                 }
                 if (piece.depth >= kMaxDepth)
@@ -289,7 +284,7 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
                 stack[top++] = {piece.a, mid, piece.pa, pm, piece.depth + 1};
             }
         }
-        if (!continues && !closes) emit(p, s, 1.0, p[3]);
+        if (!continues && !closes) emit(s, 1.0, p[3]);
     }
     return out;
 }

@@ -58,6 +58,10 @@ if(LIANPU_BUILD_PYTHON)
   target_link_libraries(_core PRIVATE lianpu_core)
   target_compile_options(_core PRIVATE -O3)
   install(TARGETS _core LIBRARY DESTINATION lianpu)
+  # The pattern bank and the AU bank ship inside the package (lianpu/patterns, lianpu/au_bank)
+  # so that a pip-installed lianpu finds them; the authoring tools stay in the repository.
+  install(DIRECTORY patterns/ DESTINATION lianpu/patterns PATTERN "authoring" EXCLUDE)
+  install(DIRECTORY au_bank/ DESTINATION lianpu/au_bank)
 endif()
 
 if(LIANPU_BUILD_TESTS)

@@ -14,7 +14,10 @@ from lianpu._core import (
     accumulate,
     flatten_cubics,
 )
+from lianpu.bank import PatternBank
 from lianpu.errors import AUBankError, InputError, LianpuError, PatternError, SvgError
+from lianpu.makeup import Layer, Makeup
+from lianpu.pattern import Pattern
 
 __version__ = "0.1.0"
 
@@ -24,7 +27,11 @@ __all__ = [
     "InputError",
     "InverseStatus",
     "Lattice",
+    "Layer",
     "LianpuError",
+    "Makeup",
+    "Pattern",
+    "PatternBank",
     "PatternError",
     "Rig",
     "SvgError",

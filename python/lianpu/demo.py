@@ -1,10 +1,13 @@
-"""The demo: flatten two Bézier patterns, deform them with a lattice, write SVG and PNG.
+"""The demo: bank patterns flattened and deformed by one lattice, and the classic makeups.
 
-A straight brow (直眉) and a square-cornered eye socket (方角直眼窝), drawn with cubic
-Béziers on the face canvas (y down), share one 4 x 3 lattice; the "angry" action of
-Cai & Yu's Fig. 9(d) (inner brow end pressed down, outer end raised) moves its control
-points. The figure shows the neutral and the deformed patterns side by side with the
-lattice drawn over them.
+``render_demo`` writes, into one folder:
+
+- ``demo.svg`` / ``demo.png``: a straight brow (直眉) and a square-cornered eye socket
+  (方角直眼窝) from the bank, flattened and bound to one 4 x 3 lattice over both, neutral and
+  under the "angry" action of Cai & Yu's Fig. 9(d) (inner brow end pressed down, outer end
+  raised), with the lattice drawn over them;
+- ``gallery.png``: every classic makeup of the bank, rendered by the reference rasteriser;
+- ``makeups/<id>.svg``: each makeup as a layered SVG.
 """
 
 from __future__ import annotations
@@ -17,32 +20,14 @@ import numpy as np
 from lianpu._core import Lattice, flatten_cubics
 from lianpu._files import write_atomic
 
-__all__ = ["ANGRY_BROW", "BROW", "EYE_SOCKET", "render_demo"]
+__all__ = ["ANGRY_BROW", "DEGREE", "render_demo"]
 
-# Closed outlines as cubic segments (S, 4, 2), canvas units, the subject's right side.
-BROW = np.array(
-    [
-        [[300, 420], [340, 392], [420, 380], [470, 384]],
-        [[470, 384], [478, 392], [478, 404], [470, 410]],
-        [[470, 410], [420, 408], [350, 418], [306, 440]],
-        [[306, 440], [296, 436], [294, 426], [300, 420]],
-    ],
-    dtype=float,
-)
-EYE_SOCKET = np.array(
-    [
-        [[296, 462], [340, 440], [420, 432], [476, 440]],
-        [[476, 440], [484, 470], [470, 508], [440, 520]],
-        [[440, 520], [390, 528], [330, 518], [300, 500]],
-        [[300, 500], [288, 490], [288, 472], [296, 462]],
-    ],
-    dtype=float,
-)
-BOX = (280.0, 370.0, 500.0, 540.0)
 DEGREE = (3, 2)  # 4 x 3 = 12 control points, as the paper's eye-socket lattice
+DEMO_PATTERNS = ("zhi_mei", "fang_jiao_zhi_yan_wo")
 
-# Relative displacements (dx / W, dy / H), paper eq. 3: the outer (right, i = 0) end rises,
-# the inner end (i = 3, near the nose) is pressed down and in.
+# Relative displacements (dx / W, dy / H), paper eq. 3. On the subject's right side the
+# outer brow end is at the left (i = 0); the inner end (i = 3) is next to the nose: it is
+# pressed down and in, the outer end rises.
 ANGRY_BROW = np.zeros((4, 3, 2))
 ANGRY_BROW[0, 0] = (0.0, -0.10)
 ANGRY_BROW[0, 1] = (0.0, -0.06)
@@ -74,7 +59,7 @@ def _lattice_svg(grid: np.ndarray, dx: float) -> list[str]:
 
 
 def render_demo(out_dir: str | Path, *, tol: float = 0.25, overwrite: bool = False) -> dict:
-    """Flatten, deform and write ``demo.svg`` and ``demo.png`` into ``out_dir``.
+    """Write ``demo.svg``, ``demo.png``, ``gallery.png`` and ``makeups/*.svg`` into ``out_dir``.
 
     Parameters
     ----------
@@ -88,19 +73,29 @@ def render_demo(out_dir: str | Path, *, tol: float = 0.25, overwrite: bool = Fal
     Returns
     -------
     dict
-        Paths written and the vertex counts of the flattened patterns.
+        Paths written, the number of makeups and the vertex counts of the two patterns.
     """
+    from lianpu.bank import PatternBank
+    from lianpu.render import contact_sheet, encode_png, makeup_svg
+
     out_dir = Path(out_dir)
-    lattice = Lattice(BOX, DEGREE)
-    x0, y0, x1, y1 = BOX
+    bank = PatternBank()
+    brow, socket = (bank.pattern(k) for k in DEMO_PATTERNS)
+    shapes = {"brow": flatten_cubics(brow.subpaths[0], tol)[0],
+              "socket": flatten_cubics(socket.subpaths[0], tol)[0]}
+    everything = np.concatenate(list(shapes.values()))
+    x0, y0 = everything.min(axis=0) - 10.0
+    x1, y1 = everything.max(axis=0) + 10.0
+    lattice = Lattice((x0, y0, x1, y1), DEGREE)
     dP = ANGRY_BROW * (x1 - x0, y1 - y0)
-    shapes = {"brow": flatten_cubics(BROW, tol)[0], "socket": flatten_cubics(EYE_SOCKET, tol)[0]}
     deformed = {name: lattice.deform(pts, dP) for name, pts in shapes.items()}
     rest = lattice.rest_points
     moved = rest + dP
 
-    # Two panels, 260 units wide each, cropped around the box.
-    left, top, width, height, gap = 260.0, 340.0, 520.0, 230.0, 260.0
+    # Two panels side by side, cropped around the box.
+    gap = float(x1 - x0) + 40.0
+    left, top = float(x0) - 20.0, float(y0) - 40.0
+    width, height = 2.0 * gap, float(y1 - y0) + 80.0
     svg = [
         f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="{left} {top} {width} {height}" '
         f'width="{2 * width:.0f}" height="{2 * height:.0f}">',
@@ -139,9 +134,16 @@ def render_demo(out_dir: str | Path, *, tol: float = 0.25, overwrite: bool = Fal
     if not ok:  # pragma: no cover - OpenCV always encodes uint8 BGR
         raise RuntimeError("OpenCV could not encode the demo PNG")
     png_path = write_atomic(out_dir / "demo.png", png.tobytes(), overwrite=overwrite)
+    makeups = bank.makeups()
+    gallery = contact_sheet((), makeups, cell=200, columns=5)
+    gallery_path = write_atomic(out_dir / "gallery.png", encode_png(gallery), overwrite=overwrite)
+    for m in makeups:
+        write_atomic(out_dir / "makeups" / f"{m.id}.svg", makeup_svg(m), overwrite=overwrite)
     return {
         "svg": svg_path,
         "png": png_path,
+        "gallery": gallery_path,
+        "makeups": len(makeups),
         "vertices": {name: len(pts) for name, pts in shapes.items()},
     }
 

@@ -1,0 +1,54 @@
+"""Reading the bank's TOML files with errors that name the file."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+from lianpu.errors import PatternError
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+__all__ = ["read_toml"]
+
+MAX_BYTES = 1_000_000
+
+
+def read_toml(path: str | os.PathLike, *, max_bytes: int = MAX_BYTES) -> dict:
+    """Parse a TOML file of the bank.
+
+    Parameters
+    ----------
+    path : path-like
+        The file.
+    max_bytes : int, default 1_000_000
+        Largest accepted size, bytes.
+
+    Returns
+    -------
+    dict
+        The parsed document.
+
+    Raises
+    ------
+    PatternError
+        The file is missing, too large, not UTF-8 or not valid TOML.
+    """
+    path = Path(path)
+    try:
+        with open(path, "rb") as f:
+            data = f.read(max_bytes + 1)
+    except OSError as e:
+        raise PatternError(f"{path}: cannot be read: {e.strerror or e}") from None
+    if len(data) > max_bytes:
+        raise PatternError(f"{path}: too large: expected at most {max_bytes} bytes")
+    try:
+        return tomllib.loads(data.decode("utf-8"))
+    except UnicodeDecodeError as e:
+        raise PatternError(f"{path}: expected UTF-8 text, got {e.reason}") from None
+    except tomllib.TOMLDecodeError as e:
+        raise PatternError(f"{path}: not valid TOML: {e}") from None

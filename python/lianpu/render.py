@@ -1,0 +1,140 @@
+"""Rendering, in one place: SVG documents, reference rasters, figures and contact sheets.
+
+The work is done in :mod:`lianpu.svgout` (layered SVG), :mod:`lianpu.raster` (the
+reference rasteriser, ground truth for comparisons) and :mod:`lianpu.plot` (matplotlib);
+this module re-exports them and adds :func:`contact_sheet` (every pattern and every makeup
+of a bank on one image) and :func:`write_render` (a makeup to an ``.svg`` or ``.png``
+file, never overwriting silently).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from lianpu._files import write_atomic
+from lianpu.errors import InputError
+from lianpu.makeup import Makeup
+from lianpu.pattern import Pattern
+from lianpu.plot import plot
+from lianpu.raster import (
+    composite,
+    encode_png,
+    image_shape,
+    layer_coverages,
+    rasterize_makeup,
+    rasterize_pattern,
+    shape_coverage,
+)
+from lianpu.svgout import makeup_svg, pattern_svg
+
+__all__ = [
+    "composite",
+    "contact_sheet",
+    "encode_png",
+    "image_shape",
+    "layer_coverages",
+    "makeup_svg",
+    "pattern_svg",
+    "plot",
+    "rasterize_makeup",
+    "rasterize_pattern",
+    "shape_coverage",
+    "write_render",
+]
+
+_PAPER = "#f4efe6"
+
+
+def _label(tile: np.ndarray, text: str) -> None:
+    text = text if text.isascii() else text.encode("ascii", "replace").decode()
+    scale = 0.32 if tile.shape[1] < 160 else 0.42
+    cv2.putText(tile, text[:28], (3, tile.shape[0] - 5), cv2.FONT_HERSHEY_SIMPLEX, scale,
+                (40, 40, 40), 1, cv2.LINE_AA)
+
+
+def _pattern_tile(p: Pattern, cell: int) -> np.ndarray:
+    x0, y0, x1, y1 = p.bounds
+    cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+    half = 0.55 * max(x1 - x0, (y1 - y0) / 1.25, 20.0)
+    view = (cx - half, cy - 1.25 * half, 2 * half, 2.5 * half)
+    img = rasterize_pattern(p, cell, view=view, background=_PAPER, ss=4)
+    return np.ascontiguousarray(img[..., :3])
+
+
+def contact_sheet(
+    patterns: Sequence[Pattern], makeups: Sequence[Makeup] = (), *, cell: int = 128,
+    columns: int = 8,
+) -> np.ndarray:
+    """One RGB image with every pattern (zoomed to its box) and every makeup, labelled.
+
+    Parameters
+    ----------
+    patterns : sequence of Pattern
+        Drawn first, each zoomed to its bounding box, labelled with its id.
+    makeups : sequence of Makeup, default ()
+        Drawn after, whole canvas, labelled with their ids.
+    cell : int, default 128
+        Tile width, px (tiles are 1.25 as tall).
+    columns : int, default 8
+        Tiles per row.
+
+    Returns
+    -------
+    ndarray of shape (rows, columns * cell, 3), uint8
+        The sheet.
+    """
+    rows_px, _ = image_shape(cell)
+    tiles = []
+    for p in patterns:
+        t = _pattern_tile(p, cell)
+        _label(t, p.id)
+        tiles.append(t)
+    for m in makeups:
+        t = np.ascontiguousarray(rasterize_makeup(m, cell, background=_PAPER, ss=4)[..., :3])
+        _label(t, m.id)
+        tiles.append(t)
+    n = max(1, len(tiles))
+    grid_rows = -(-n // columns)
+    sheet = np.full((grid_rows * rows_px, columns * cell, 3), 255, np.uint8)
+    for k, t in enumerate(tiles):
+        r, c = divmod(k, columns)
+        sheet[r * rows_px:(r + 1) * rows_px, c * cell:(c + 1) * cell] = t
+        cv2.rectangle(sheet, (c * cell, r * rows_px), ((c + 1) * cell - 1, (r + 1) * rows_px - 1),
+                      (200, 200, 200), 1)
+    return sheet
+
+
+def write_render(makeup: Makeup, path: str | os.PathLike, *, size: int = 512,
+                 overwrite: bool = False) -> Path:
+    """Write a makeup as ``.svg`` (layered vector) or ``.png`` (reference raster).
+
+    Parameters
+    ----------
+    makeup : Makeup
+        The makeup.
+    path : path-like
+        Destination; the suffix chooses the format.
+    size : int, default 512
+        Width in px: the PNG's size, or the SVG's ``width`` attribute.
+    overwrite : bool, default False
+        Replace an existing file; without it an existing file is an error.
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix == ".svg":
+        data: bytes | str = makeup_svg(makeup, width=size)
+    elif suffix == ".png":
+        data = encode_png(rasterize_makeup(makeup, size))
+    else:
+        raise InputError(f"{path}: expected a .svg or .png file name, got suffix {suffix!r}")
+    return write_atomic(path, data, overwrite=overwrite)

@@ -382,14 +382,25 @@ def test_cli_render_never_overwrites_silently(tmp_path, capsys):
     assert main(["render", "--makeup", "no_such_makeup", "-o", str(svg), "--force"]) == 2
 
 
-def test_cli_bank_check(tmp_path, capsys, copy):
+def test_cli_bank_check(tmp_path, capsys, copy, monkeypatch):
+    monkeypatch.chdir(tmp_path)
     sheet = tmp_path / "sheet.png"
     assert main(["bank", "check", str(DATA), "--sheet", str(sheet), "--cell", "48"]) == 0
     out = capsys.readouterr().out
     assert "0 errors" in out and sheet.read_bytes()[:4] == b"\x89PNG"
+    # By default the sheet goes to bank-sheet.png, and is never replaced without --force.
+    assert main(["bank", "check", str(DATA), "--cell", "48"]) == 0
+    first = (tmp_path / "bank-sheet.png").read_bytes()
+    assert first[:4] == b"\x89PNG"
+    (tmp_path / "bank-sheet.png").write_bytes(b"mine")
+    assert main(["bank", "check", str(DATA), "--cell", "48"]) == 0
+    assert "not writing the contact sheet" in capsys.readouterr().out
+    assert (tmp_path / "bank-sheet.png").read_bytes() == b"mine"
+    assert main(["bank", "check", str(DATA), "--cell", "48", "--force"]) == 0
+    assert (tmp_path / "bank-sheet.png").read_bytes() == first
     (copy / "brow/brow/test_brow.svg").write_text("<svg", encoding="utf-8")
     (copy / "makeups/test_face.toml").unlink()
-    assert main(["bank", "check", str(copy)]) == 1
+    assert main(["bank", "check", str(copy), "--sheet", "-"]) == 1
     assert "not well-formed XML" in capsys.readouterr().out
 
 

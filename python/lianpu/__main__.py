@@ -39,7 +39,9 @@ def _cmd_bank_check(args) -> int:
     bank = _bank(args.dir)
     report = bank.check()
     print(report)
-    if args.sheet:
+    if args.sheet != "-":
+        from pathlib import Path
+
         from lianpu._files import write_atomic
         from lianpu.render import contact_sheet, encode_png
 
@@ -54,9 +56,14 @@ def _cmd_bank_check(args) -> int:
                 makeups.append(bank.makeup(name))
             except LianpuError:
                 pass
-        sheet = contact_sheet(patterns, makeups, cell=args.cell)
-        path = write_atomic(args.sheet, encode_png(sheet), overwrite=args.force)
-        print(f"wrote {path} ({len(patterns)} patterns, {len(makeups)} makeups)")
+        if Path(args.sheet).exists() and not args.force:
+            # The check itself stands; only the picture is not replaced without being told.
+            print(f"not writing the contact sheet: {args.sheet} exists "
+                  "(pass --force to replace it, or --sheet PATH)")
+        else:
+            sheet = contact_sheet(patterns, makeups, cell=args.cell)
+            path = write_atomic(args.sheet, encode_png(sheet), overwrite=args.force)
+            print(f"wrote {path} ({len(patterns)} patterns, {len(makeups)} makeups)")
     return 0 if report.ok else 1
 
 
@@ -85,7 +92,9 @@ def main(argv: list[str] | None = None) -> int:
     bank_cmds = bank.add_subparsers(dest="bank_command", required=True)
     check = bank_cmds.add_parser("check", help="validate the bank or a user folder")
     check.add_argument("dir", nargs="?", help="a user folder (checked with the bundled bank)")
-    check.add_argument("--sheet", metavar="PNG", help="write a contact sheet of everything")
+    check.add_argument("--sheet", metavar="PNG", default="bank-sheet.png",
+                       help="contact sheet of every pattern and makeup (default "
+                            "bank-sheet.png; '-' for none)")
     check.add_argument("--cell", type=int, default=128, help="sheet tile width, px")
     check.add_argument("--force", action="store_true", help="replace an existing sheet")
     check.set_defaults(run=_cmd_bank_check)

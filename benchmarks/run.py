@@ -27,10 +27,16 @@ inverse_map
 accumulate, rig
     ``accumulate`` of 50 AUs x 10 000 control points; ``Rig.evaluate`` of a 12-class
     makeup for 1 and 1000 frames against the same work composed in Python.
+pygem
+    ``deform`` at 1e6 points against a re-implementation of PyGeM's FFD algorithm
+    (``pygem_like.py``: Python loop over control points, NumPy over points).
+threads
+    ``deform`` of a large batch split over every core with Python threads (the kernels
+    release the GIL) against one call on one thread: the speed-up.
 
 How: every input comes from a generator seeded by the benchmark's name. Times are
 :func:`time.perf_counter`, best of several samples after a warm-up (``timing.Timer``),
-on one thread: the thread-count variables of OpenBLAS and OpenMP are set before NumPy
+on one thread (except ``threads``): the thread-count variables of OpenBLAS and OpenMP are set before NumPy
 loads, OpenCV is told ``setNumThreads(1)``, and lianpu's kernels are single-threaded.
 A call slower than the time budget (the NumPy baselines at 1e6 points) is timed once.
 Compiled results are checked against their baselines before they are timed.
@@ -59,6 +65,7 @@ import bench_deform  # noqa: E402
 import bench_flatten  # noqa: E402
 import bench_inverse  # noqa: E402
 import bench_rig  # noqa: E402
+import bench_scaling  # noqa: E402
 import machine  # noqa: E402
 import report  # noqa: E402
 from timing import Timer  # noqa: E402
@@ -73,6 +80,8 @@ BENCHMARKS = {
     "inverse_map": bench_inverse.inverse_map,
     "accumulate": bench_rig.accumulate,
     "rig": bench_rig.rig,
+    "pygem": bench_scaling.pygem,
+    "threads": bench_scaling.threads,
 }
 
 

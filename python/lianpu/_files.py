@@ -8,7 +8,35 @@ from pathlib import Path
 
 from lianpu.errors import InputError
 
-__all__ = ["write_atomic"]
+__all__ = ["read_bounded", "write_atomic"]
+
+
+def read_bounded(path: str | os.PathLike, max_bytes: int, error: type[Exception]) -> bytes:
+    """The bytes of a file that may come from anyone, refusing one larger than ``max_bytes``.
+
+    Parameters
+    ----------
+    path : path-like
+        The file.
+    max_bytes : int
+        The largest size accepted.
+    error : exception class
+        Raised (with the path and the reason) when the file cannot be read or is too large.
+
+    Returns
+    -------
+    bytes
+        The content.
+    """
+    path = Path(path)
+    try:
+        with open(path, "rb") as f:
+            data = f.read(max_bytes + 1)  # never more than the limit, whatever stat says
+    except OSError as e:
+        raise error(f"{path}: cannot be read: {e.strerror or e}") from None
+    if len(data) > max_bytes:
+        raise error(f"{path}: too large: expected at most {max_bytes} bytes")
+    return data
 
 
 def write_atomic(path: str | os.PathLike, data: bytes | str, *, overwrite: bool = False) -> Path:

@@ -6,6 +6,7 @@ import os
 import sys
 from pathlib import Path
 
+from lianpu._files import read_bounded
 from lianpu.errors import PatternError
 
 if sys.version_info >= (3, 11):
@@ -39,13 +40,7 @@ def read_toml(path: str | os.PathLike, *, max_bytes: int = MAX_BYTES) -> dict:
         The file is missing, too large, not UTF-8 or not valid TOML.
     """
     path = Path(path)
-    try:
-        with open(path, "rb") as f:
-            data = f.read(max_bytes + 1)
-    except OSError as e:
-        raise PatternError(f"{path}: cannot be read: {e.strerror or e}") from None
-    if len(data) > max_bytes:
-        raise PatternError(f"{path}: too large: expected at most {max_bytes} bytes")
+    data = read_bounded(path, max_bytes, PatternError)
     try:
         return tomllib.loads(data.decode("utf-8"))
     except UnicodeDecodeError as e:

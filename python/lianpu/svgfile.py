@@ -22,6 +22,7 @@ from xml.etree.ElementTree import ParseError
 import defusedxml
 import defusedxml.ElementTree as SafeET
 
+from lianpu._files import read_bounded
 from lianpu.errors import SvgError
 from lianpu.pattern import Pattern, Shape
 from lianpu.schema import CANVAS, CLASSES, FILL_RULES, MIDLINE, ROLES, is_snake_case
@@ -103,16 +104,7 @@ def read_pattern_svg(
         is not a valid pattern; the message names the file, element and reason.
     """
     path = Path(path)
-    try:
-        size = path.stat().st_size
-        if size > max_bytes:
-            raise SvgError(f"{path}: too large: expected at most {max_bytes} bytes, got {size}")
-        with open(path, "rb") as f:
-            data = f.read(max_bytes + 1)
-    except OSError as e:
-        raise SvgError(f"{path}: cannot be read: {e.strerror or e}") from None
-    if len(data) > max_bytes:
-        raise SvgError(f"{path}: too large: expected at most {max_bytes} bytes, got more")
+    data = read_bounded(path, max_bytes, SvgError)
     pattern = parse_pattern_svg(data, name=str(path), stem=path.stem, max_depth=max_depth,
                                 arc_tol=arc_tol, max_bytes=max_bytes)
     if bank_layout and (path.parent.name, path.parent.parent.name) != (

@@ -36,8 +36,9 @@ threads
 
 How: every input comes from a generator seeded by the benchmark's name. Times are
 :func:`time.perf_counter`, best of several samples after a warm-up (``timing.Timer``),
-on one thread (except ``threads``): the thread-count variables of OpenBLAS and OpenMP are set before NumPy
-loads, OpenCV is told ``setNumThreads(1)``, and lianpu's kernels are single-threaded.
+on one thread (except ``threads``): the thread-count variables of OpenBLAS and OpenMP are
+set before NumPy loads, OpenCV is told ``setNumThreads(1)``, and lianpu's kernels are
+single-threaded.
 A call slower than the time budget (the NumPy baselines at 1e6 points) is timed once.
 Compiled results are checked against their baselines before they are timed.
 

@@ -61,7 +61,7 @@ if(LIANPU_BUILD_PYTHON)
   # The pattern bank and the AU bank ship inside the package (lianpu/patterns, lianpu/au_bank)
   # so that a pip-installed lianpu finds them; the authoring tools stay in the repository.
   install(DIRECTORY patterns/ DESTINATION lianpu/patterns PATTERN "authoring" EXCLUDE)
-  install(DIRECTORY au_bank/ DESTINATION lianpu/au_bank)
+  install(DIRECTORY au_bank/ DESTINATION lianpu/au_bank PATTERN "authoring" EXCLUDE)
 endif()
 
 if(LIANPU_BUILD_TESTS)

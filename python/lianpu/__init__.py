@@ -14,15 +14,22 @@ from lianpu._core import (
     accumulate,
     flatten_cubics,
 )
+from lianpu.aubank import ActionUnit, AUBank
 from lianpu.bank import PatternBank
 from lianpu.errors import AUBankError, InputError, LianpuError, PatternError, SvgError
+from lianpu.express import MakeupRig, express
+from lianpu.expression import Expression, parse_expression, preset, presets
 from lianpu.makeup import Layer, Makeup
 from lianpu.pattern import Pattern
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "AUBank",
     "AUBankError",
+    "ActionUnit",
+    "Expression",
+    "MakeupRig",
     "BoundPoints",
     "InputError",
     "InverseStatus",
@@ -36,5 +43,9 @@ __all__ = [
     "Rig",
     "SvgError",
     "accumulate",
+    "express",
     "flatten_cubics",
+    "parse_expression",
+    "preset",
+    "presets",
 ]

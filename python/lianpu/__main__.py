@@ -25,12 +25,77 @@ def _cmd_makeups(args) -> int:
     return 0
 
 
+def _au_bank(folder: str | None):
+    from lianpu.aubank import AUBank
+
+    return AUBank(folder)
+
+
 def _cmd_render(args) -> int:
     from lianpu.render import write_render
 
     bank = _bank(args.bank)
-    path = write_render(bank.makeup(args.makeup), args.out, size=args.size,
-                        overwrite=args.force)
+    makeup = bank.makeup(args.makeup)
+    if args.expression is not None or args.intensity is not None:
+        from lianpu.express import express
+        from lianpu.expression import parse_expression
+
+        au_bank = _au_bank(args.au_bank)
+        expression = parse_expression(args.expression or "neutral", au_bank,
+                                      1.0 if args.intensity is None else args.intensity)
+        makeup = express(makeup, expression, au_bank=au_bank)
+    path = write_render(makeup, args.out, size=args.size, overwrite=args.force)
+    print(f"wrote {path}")
+    return 0
+
+
+def _cmd_aus(args) -> int:
+    au_bank = _au_bank(args.au_bank)
+    for name, au in au_bank.aus.items():
+        print(f"{name}\t{au.side}\t{au.facs_name}\t{','.join(au_bank.classes_moved(name))}")
+    return 0
+
+
+def _cmd_expressions(args) -> int:
+    from lianpu.expression import preset_descriptions, presets
+
+    au_bank = _au_bank(args.au_bank)
+    descriptions = preset_descriptions(au_bank)
+    for name, e in presets(au_bank).items():
+        aus = ",".join(f"{k}={v:g}" for k, v in e.intensities.items()) or "-"
+        print(f"{name}\t{aus}\t{descriptions[name]}")
+    return 0
+
+
+def _cmd_au_lattices(args) -> int:
+    from pathlib import Path
+
+    from lianpu._files import write_atomic
+    from lianpu.aubank import au_bank_path
+    from lianpu.aulattice import (
+        check_lattices,
+        compute_lattices,
+        format_lattices,
+        load_lattices,
+    )
+
+    bank = _bank(args.bank)
+    folder = Path(args.au_bank) if args.au_bank else au_bank_path()
+    if folder is None:
+        raise LianpuError("au_bank: not found; pass --au-bank DIR")
+    path = folder / "lattices.toml"
+    previous = load_lattices(path) if path.is_file() else {}
+    if args.check:
+        problems = check_lattices(previous, bank)
+        for p in problems:
+            print(p)
+        print(f"{path}: {len(previous)} lattices, {len(problems)} problems")
+        return 1 if problems else 0
+    specs = compute_lattices(bank, previous)
+    write_atomic(path, format_lattices(specs), overwrite=True)
+    for cls, s in specs.items():
+        print(f"{cls}\t{s.side}\tdegree {s.degree[0]}x{s.degree[1]}\tbox "
+              f"{', '.join(f'{v:g}' for v in s.box)}")
     print(f"wrote {path}")
     return 0
 
@@ -86,7 +151,33 @@ def main(argv: list[str] | None = None) -> int:
     render.add_argument("--size", type=int, default=512, help="width in px (default 512)")
     render.add_argument("--force", action="store_true", help="replace an existing file")
     render.add_argument("--bank", metavar="DIR", help="a user folder besides the bundled bank")
+    render.add_argument("--expression", metavar="SPEC",
+                        help="a preset (see `lianpu expressions`) or AU=value items, e.g. "
+                             "'happy' or 'AU12R=0.8,AU6=0.5' (AU12 = both sides)")
+    render.add_argument("--intensity", type=float, metavar="G",
+                        help="global intensity 0..1 (default 1)")
+    render.add_argument("--au-bank", metavar="DIR", help="an AU bank folder (default: bundled)")
     render.set_defaults(run=_cmd_render)
+
+    aus = commands.add_parser("aus", help="list the action units: name, side, FACS name, "
+                                          "classes moved")
+    aus.add_argument("--au-bank", metavar="DIR", help="an AU bank folder (default: bundled)")
+    aus.set_defaults(run=_cmd_aus)
+
+    expressions = commands.add_parser("expressions", help="list the preset expressions")
+    expressions.add_argument("--au-bank", metavar="DIR",
+                             help="an AU bank folder (default: bundled)")
+    expressions.set_defaults(run=_cmd_expressions)
+
+    au = commands.add_parser("au-bank", help="the action-unit bank")
+    au_cmds = au.add_subparsers(dest="au_command", required=True)
+    lat = au_cmds.add_parser("lattices", help="recompute the class lattice boxes from the "
+                                              "pattern bank into au_bank/lattices.toml")
+    lat.add_argument("--check", action="store_true",
+                     help="only check that every pattern lies in its class's box")
+    lat.add_argument("--au-bank", metavar="DIR", help="an AU bank folder (default: bundled)")
+    lat.add_argument("--bank", metavar="DIR", help="a user folder besides the bundled bank")
+    lat.set_defaults(run=_cmd_au_lattices)
 
     bank = commands.add_parser("bank", help="the pattern bank")
     bank_cmds = bank.add_subparsers(dest="bank_command", required=True)

@@ -31,6 +31,7 @@ from lianpu.aulattice import load_lattices  # noqa: E402
 MID = 500.0
 LIP = (998.0, 1012.0)  # the lip line band (upper lip above, lower lip below)
 EYE = (610.0, 640.0)  # the eye line band (upper lid above)
+SMOOTH = 0.1  # weight of the thin-plate term of the fit (relative to the data term)
 
 
 def smoothstep(u):
@@ -61,15 +62,19 @@ def pull(c, r, v, g=None):
     return f
 
 
-def squash(c, r, line_y, k, g=None):
-    """Move points near ``c`` a fraction ``k`` of the way to the line ``y = line_y``."""
+def squash(c, r, line, k, g=None, axis=1):
+    """Move points near ``c`` a fraction ``k`` of the way to the line ``y = line``.
+
+    With ``axis = 0`` the line is ``x = line``: squashing towards the midline moves points
+    near it less and less, so a brow drawn together cannot cross it.
+    """
     def f(p):
         w = bump(p, c, r) * gate(p[:, 1], g)
         out = np.zeros_like(p)
-        out[:, 1] = w * k * (line_y - p[:, 1])
+        out[:, axis] = w * k * (line - p[:, axis])
         return out
     f.centre = c
-    f.kind = ("squash", c, r, line_y, k, g)
+    f.kind = ("squash", c, r, line, k, g, axis)
     return f
 
 
@@ -87,38 +92,42 @@ def mirrored(f):
 BROW_CLASSES = ["brow_ground", "eye_ground", "brow", "socket"]
 MOUTH = ["mouth_corner", "cheek", "interior", "teeth"]
 R_AUS = {
-    "AU1R": ([pull((470, 545), (175, 175), (6, -44))], BROW_CLASSES + ["forehead"]),
-    "AU2R": ([pull((185, 420), (215, 190), (-6, -44))], BROW_CLASSES),
-    "AU4R": ([pull((465, 545), (175, 150), (15, 38)), pull((320, 470), (170, 120), (2, 12)),
-              pull((500, 565), (45, 110), (0, 9))],
+    "AU1R": ([pull((470, 540), (200, 200), (0, -95)),
+              squash((470, 540), (200, 200), MID, 0.15, axis=0)], BROW_CLASSES + ["forehead"]),
+    "AU2R": ([pull((185, 420), (240, 210), (0, -100)),
+              pull((100, 420), (120, 220), (38, 0))],  # inwards along the face edge
+             BROW_CLASSES),
+    "AU4R": ([pull((465, 555), (190, 175), (0, 62)),
+              squash((465, 555), (190, 175), MID, 0.4, axis=0),  # drawn together
+              pull((320, 470), (170, 120), (3, 24)), pull((500, 565), (45, 110), (0, 16))],
              BROW_CLASSES + ["forehead", "nose_ground"]),
-    "AU5R": ([pull((356, 600), (125, 90), (0, -11), "above_eye"),
-              pull((356, 560), (190, 90), (0, -6))],
+    "AU5R": ([pull((356, 600), (125, 90), (0, -22), "above_eye"),
+              pull((356, 560), (190, 90), (0, -12))],
              ["eye_ground", "socket", "eyeball", "lid"]),
-    "AU6R": ([pull((300, 780), (200, 150), (0, -20)),
-              pull((356, 652), (120, 40), (0, -7), "below_eye")],
+    "AU6R": ([pull((300, 780), (200, 150), (0, -40)),
+              pull((356, 652), (130, 45), (0, -20), "below_eye")],
              ["eye_ground", "socket", "cheek", "eyeball"]),
-    "AU7R": ([squash((356, 625), (135, 80), 612, 0.3)],
+    "AU7R": ([squash((356, 625), (135, 80), 612, 0.45)],
              ["eye_ground", "socket", "eyeball", "lid"]),
     "AU9R": ([pull((430, 830), (110, 130), (0, -18)), pull((470, 700), (80, 110), (4, -8)),
               pull((455, 560), (120, 90), (6, 14)), pull((430, 960), (110, 60), (0, -8), "upper")],
              ["nose_ground", "brow", "socket", "forehead", "nose", "mouth_corner", "cheek"]),
-    "AU10R": ([pull((440, 975), (120, 75), (0, -14), "upper"),
-               pull((420, 865), (90, 80), (-2, -7))],
+    "AU10R": ([pull((440, 975), (120, 75), (0, -26), "upper"),
+               pull((420, 865), (90, 80), (-3, -12))],
               ["nose_ground", "nose", "mouth_corner", "cheek", "interior", "teeth"]),
     "AU11R": ([pull((405, 905), (90, 100), (-5, -10))], ["nose", "mouth_corner", "cheek"]),
-    "AU12R": ([pull((392, 1000), (120, 95), (-28, -30)), pull((300, 840), (160, 150), (-4, -14)),
-               pull((330, 745), (160, 60), (0, -6))],
+    "AU12R": ([pull((392, 1000), (130, 105), (-45, -65)), pull((300, 840), (160, 150), (-6, -28)),
+               pull((330, 745), (160, 60), (0, -12))],
               ["eye_ground", "socket"] + MOUTH),
     "AU13R": ([pull((392, 995), (80, 90), (-6, -26)), pull((360, 930), (90, 60), (0, -8))],
               MOUTH),
     "AU14R": ([pull((390, 1000), (70, 60), (-12, -3)),
                squash((410, 1002), (70, 40), 1002, 0.35)], MOUTH),
-    "AU15R": ([pull((392, 1004), (110, 100), (-4, 30))], MOUTH),
+    "AU15R": ([pull((392, 1004), (120, 110), (-8, 65))], MOUTH),
     "AU16R": ([pull((450, 1025), (100, 80), (-3, 14), "lower")],
               ["mouth_corner", "cheek", "interior"]),
-    "AU20R": ([pull((392, 1002), (130, 90), (-24, 3)),
-               squash((430, 1002), (120, 40), 1002, 0.25)], MOUTH),
+    "AU20R": ([pull((392, 1002), (130, 90), (-40, 5)),
+               squash((430, 1002), (120, 40), 1002, 0.3)], MOUTH),
     # companions
     "AU41R": ([pull((356, 600), (130, 80), (0, 9), "above_eye")], ["eyeball", "lid"]),
     "AU45R": ([squash((356, 620), (200, 400), 646, 0.9)], ["eyeball", "pupil", "lid"]),
@@ -136,10 +145,10 @@ C_AUS = {
              LIPS),
     "AU24": ([squash((500, 1002), (170, 45), 1002, 0.8), pull((395, 1000), (70, 50), (3, 3))],
              LIPS),
-    "AU25": ([pull((500, 990), (150, 60), (0, -5), "upper"),
-              pull((500, 1015), (150, 70), (0, 16), "lower")], LIPS),
-    "AU26": ([pull((500, 1040), (260, 200), (0, 60), "lower"),
-              pull((500, 990), (150, 60), (0, -3), "upper")], JAW),
+    "AU25": ([pull((500, 990), (150, 60), (0, -10), "upper"),
+              pull((500, 1015), (150, 70), (0, 30), "lower")], LIPS),
+    "AU26": ([pull((500, 1040), (280, 230), (0, 100), "lower"),
+              pull((500, 990), (150, 60), (0, -6), "upper")], JAW),
     "AU27": ([pull((500, 1050), (280, 230), (0, 95), "lower"), pull((392, 1000), (90, 80), (10, 6)),
               pull((500, 985), (150, 60), (0, -6), "upper")], JAW),
     "AU28": ([squash((500, 1002), (170, 50), 1002, 0.9), pull((395, 1000), (80, 60), (5, 0))],
@@ -150,7 +159,7 @@ C_AUS = {
     "AU63": ([pull((356, 622), (400, 400), (0, -9))], ["pupil"]),
     "AU64": ([pull((356, 622), (400, 400), (0, 7)), pull((356, 600), (130, 80), (0, 5), "above_eye")],
              ["pupil", "lid"]),
-    "AU29": ([pull((500, 1008), (140, 40), (0, 12), "lower")], ["teeth", "interior"]),
+    "AU29": ([pull((500, 1008), (140, 40), (0, 18), "lower")], ["teeth", "interior"]),
 }
 # Not mirrored: both eyes turn the same way (subject's left = +X on the canvas).
 GAZE = {
@@ -182,9 +191,31 @@ def samples(spec, instance, pattern_points):
     return np.concatenate(pts)
 
 
-def fit(spec, instance, field, pattern_points, lam=0.3):
-    """Least squares over the box and the patterns, pulled towards the field sampled at the
-    control points themselves (which keeps the control net smooth, without oscillation)."""
+def second_differences(shape):
+    """The second differences of a control net ``shape = (l+1, m+1)`` along both axes.
+
+    A matrix on the flattened net (row-major, as ``reshape``).
+    """
+    n0, n1 = shape
+    idx = np.arange(n0 * n1).reshape(shape)
+    rows = []
+    triples = [*zip(idx[:-2].ravel(), idx[1:-1].ravel(), idx[2:].ravel(), strict=True),
+               *zip(idx[:, :-2].ravel(), idx[:, 1:-1].ravel(), idx[:, 2:].ravel(), strict=True)]
+    for a, b, c in triples:
+        r = np.zeros(n0 * n1)
+        r[[a, b, c]] = (1.0, -2.0, 1.0)
+        rows.append(r)
+    return np.array(rows).reshape(-1, n0 * n1)
+
+
+def fit(spec, instance, field, pattern_points, lam=0.3, smooth=SMOOTH):
+    """Least squares over the box and the patterns, regularised twice.
+
+    Pulled towards the field sampled at the control points themselves, plus a thin-plate
+    term on the control net (the second differences of the displacements along i and j,
+    weight ``smooth``), which keeps the nets of large boxes from oscillating around a
+    compact pull.
+    """
     lat = spec.lattice(instance)
     p = samples(spec, instance, pattern_points)
     R = lat.weights_matrix(p)
@@ -192,7 +223,11 @@ def fit(spec, instance, field, pattern_points, lam=0.3):
     P = lat.rest_points.reshape(-1, 2)
     A = R.T @ R
     mu = lam * np.trace(A) / len(A)
-    X = np.linalg.solve(A + mu * np.eye(len(A)), R.T @ F + mu * field(P))
+    L = second_differences(spec.shape)
+    T = L.T @ L
+    nu = smooth * np.trace(A) / len(A) if len(L) else 0.0
+    M = A + mu * np.eye(len(A)) + (nu * T if len(L) else 0.0)
+    X = np.linalg.solve(M, R.T @ F + mu * field(P))
     return X.reshape(spec.shape + (2,)) / np.array(spec.size)
 
 

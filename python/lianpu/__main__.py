@@ -198,7 +198,7 @@ def main(argv: list[str] | None = None) -> int:
             result = render_demo(args.out, tol=args.tol, overwrite=args.force)
             counts = ", ".join(f"{k} {v} vertices" for k, v in result["vertices"].items())
             print(f"wrote {result['svg']} and {result['png']} ({counts}), "
-                  f"{result['gallery']} and {result['makeups']} makeup SVGs")
+                  f"{result['gallery']}, expressions.png and {result['makeups']} makeup SVGs")
             return 0
         return args.run(args)
     except LianpuError as e:

@@ -7,6 +7,8 @@
   under the "angry" action of Cai & Yu's Fig. 9(d) (inner brow end pressed down, outer end
   raised), with the lattice drawn over them;
 - ``gallery.png``: every classic makeup of the bank, rendered by the reference rasteriser;
+- ``expressions.png``: three makeups under the presets neutral, happy, sad, angry and
+  surprise (rows: makeups; columns: presets);
 - ``makeups/<id>.svg``: each makeup as a layered SVG.
 """
 
@@ -24,6 +26,8 @@ __all__ = ["ANGRY_BROW", "DEGREE", "render_demo"]
 
 DEGREE = (3, 2)  # 4 x 3 = 12 control points, as the paper's eye-socket lattice
 DEMO_PATTERNS = ("zhi_mei", "fang_jiao_zhi_yan_wo")
+EXPRESSION_MAKEUPS = ("jiang_wei", "guan_yu", "zhang_fei")
+PRESETS = ("neutral", "happy", "sad", "angry", "surprise")
 
 # Relative displacements (dx / W, dy / H), paper eq. 3. On the subject's right side the
 # outer brow end is at the left (i = 0); the inner end (i = 3) is next to the nose: it is
@@ -59,7 +63,7 @@ def _lattice_svg(grid: np.ndarray, dx: float) -> list[str]:
 
 
 def render_demo(out_dir: str | Path, *, tol: float = 0.25, overwrite: bool = False) -> dict:
-    """Write ``demo.svg``, ``demo.png``, ``gallery.png`` and ``makeups/*.svg`` into ``out_dir``.
+    """Write ``demo.svg``, ``demo.png``, ``gallery.png``, ``expressions.png`` and makeup SVGs.
 
     Parameters
     ----------
@@ -76,6 +80,7 @@ def render_demo(out_dir: str | Path, *, tol: float = 0.25, overwrite: bool = Fal
         Paths written, the number of makeups and the vertex counts of the two patterns.
     """
     from lianpu.bank import PatternBank
+    from lianpu.express import express
     from lianpu.render import contact_sheet, encode_png, makeup_svg
 
     out_dir = Path(out_dir)
@@ -137,6 +142,9 @@ def render_demo(out_dir: str | Path, *, tol: float = 0.25, overwrite: bool = Fal
     makeups = bank.makeups()
     gallery = contact_sheet((), makeups, cell=200, columns=5)
     gallery_path = write_atomic(out_dir / "gallery.png", encode_png(gallery), overwrite=overwrite)
+    expressed = [express(bank.makeup(m), p) for m in EXPRESSION_MAKEUPS for p in PRESETS]
+    sheet = contact_sheet((), expressed, cell=200, columns=len(PRESETS))
+    write_atomic(out_dir / "expressions.png", encode_png(sheet), overwrite=overwrite)
     for m in makeups:
         write_atomic(out_dir / "makeups" / f"{m.id}.svg", makeup_svg(m), overwrite=overwrite)
     return {

@@ -8,7 +8,24 @@ from pathlib import Path
 
 from lianpu.errors import InputError
 
-__all__ = ["read_bounded", "write_atomic"]
+__all__ = ["bundled_folder", "read_bounded", "write_atomic"]
+
+
+def bundled_folder(name: str, markers: tuple[str, ...], env: str) -> Path | None:
+    """A data folder that ships with lianpu (``patterns``, ``au_bank``), or None.
+
+    Looked up in order: the environment variable ``env``; ``name/`` inside the installed
+    package (wheels); the repository's ``name/`` beside ``python/lianpu/`` (development
+    tree). A candidate counts when it holds one of the ``markers`` files.
+    """
+    override = os.environ.get(env)
+    if override:
+        return Path(override)
+    here = Path(__file__).resolve().parent
+    for candidate in (here / name, here.parent.parent / name):
+        if any((candidate / m).is_file() for m in markers):
+            return candidate
+    return None
 
 
 def read_bounded(path: str | os.PathLike, max_bytes: int, error: type[Exception]) -> bytes:

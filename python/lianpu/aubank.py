@@ -32,7 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
-from lianpu._toml import read_toml
+from lianpu._files import bundled_folder
+from lianpu._toml import check_fields, read_toml
 from lianpu.aulattice import LatticeSpec, check_lattices, load_lattices
 from lianpu.errors import AUBankError, PatternError
 
@@ -56,14 +57,7 @@ def au_bank_path() -> Path | None:
     Path or None
         The folder.
     """
-    env = os.environ.get("LIANPU_AU_BANK")
-    if env:
-        return Path(env)
-    here = Path(__file__).resolve().parent
-    for candidate in (here / "au_bank", here.parent.parent / "au_bank"):
-        if (candidate / "action_units.toml").is_file():
-            return candidate
-    return None
+    return bundled_folder("au_bank", ("action_units.toml",), "LIANPU_AU_BANK")
 
 
 def mirror_displacement(D) -> np.ndarray:
@@ -151,10 +145,7 @@ def _catalogue(path: Path) -> dict[str, ActionUnit]:
             raise AUBankError(f"{where}: expected a table")
         if isinstance(e.get("name"), str):
             where = f"{path}: {e['name']}"
-        unknown = set(e) - set(_AU_FIELDS)
-        if unknown:
-            raise AUBankError(f"{where}.{sorted(unknown)[0]}: unknown field: expected only "
-                              f"{sorted(_AU_FIELDS)}")
+        check_fields(e, where, _AU_FIELDS, error=AUBankError)
         e = {"arkit": "-", **e}  # no ARKit equivalent (AU11, AU13, ...)
         for field, kind in _AU_FIELDS.items():
             if field not in e:
@@ -241,10 +232,7 @@ class AUBank:
     # -- loading ----------------------------------------------------------------------------
     def _load_file(self, au: ActionUnit, path: Path) -> dict[str, dict[str, np.ndarray]]:
         doc = _read(path)
-        unknown = set(doc) - {"au", "action"}
-        if unknown:
-            raise AUBankError(f"{path}: {sorted(unknown)[0]}: unknown field: expected only "
-                              "au and [[action]]")
+        check_fields(doc, str(path), ("au", "action"), error=AUBankError)
         if doc.get("au") != au.name:
             raise AUBankError(f"{path}: au: expected {au.name!r} (the file name), got "
                               f"{doc.get('au')!r}")
@@ -256,13 +244,7 @@ class AUBank:
             where = f"{path}: action[{k}]"
             if not isinstance(a, dict):
                 raise AUBankError(f"{where}: expected a table")
-            unknown = set(a) - _ACTION_FIELDS
-            if unknown:
-                raise AUBankError(f"{where}.{sorted(unknown)[0]}: unknown field: expected "
-                                  f"only {sorted(_ACTION_FIELDS)}")
-            for field in ("class", "dx", "dy"):
-                if field not in a:
-                    raise AUBankError(f"{where}.{field}: missing field")
+            check_fields(a, where, _ACTION_FIELDS, ("class", "dx", "dy"), AUBankError)
             cls = a["class"]
             spec = self.lattices.get(cls) if isinstance(cls, str) else None
             if spec is None:

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from lianpu._core import Lattice
-from lianpu._toml import read_toml
+from lianpu._toml import check_fields, read_toml
 from lianpu.errors import AUBankError, PatternError
 from lianpu.schema import CLASSES, MIDLINE
 
@@ -272,13 +272,7 @@ def load_lattices(path: str | os.PathLike) -> dict[str, LatticeSpec]:
             raise AUBankError(f"{where}: unknown class: expected one of {sorted(CLASSES)}")
         if not isinstance(table, dict):
             raise AUBankError(f"{where}: expected a table, got {table!r}")
-        unknown = set(table) - _FIELDS
-        if unknown:
-            raise AUBankError(f"{where}.{sorted(unknown)[0]}: unknown field: expected only "
-                              f"{sorted(_FIELDS)}")
-        for field in ("side", "degree", "box"):
-            if field not in table:
-                raise AUBankError(f"{where}.{field}: missing field")
+        check_fields(table, where, _FIELDS, ("side", "degree", "box"), AUBankError)
         side = table["side"]
         if side not in ("right", "centre"):
             raise AUBankError(f"{where}.side: expected 'right' or 'centre', got {side!r}")

@@ -14,6 +14,7 @@ import dataclasses
 import os
 from pathlib import Path
 
+from lianpu._files import bundled_folder
 from lianpu.canvas import Canvas, load_canvas
 from lianpu.errors import LianpuError, PatternError
 from lianpu.makeup import Layer, Makeup, load_makeup
@@ -38,14 +39,7 @@ def bundled_path() -> Path | None:
     Path or None
         The folder.
     """
-    env = os.environ.get("LIANPU_PATTERNS")
-    if env:
-        return Path(env)
-    here = Path(__file__).resolve().parent
-    for candidate in (here / "patterns", here.parent.parent / "patterns"):
-        if (candidate / "FORMAT.md").is_file() or (candidate / "canvas.toml").is_file():
-            return candidate
-    return None
+    return bundled_folder("patterns", ("FORMAT.md", "canvas.toml"), "LIANPU_PATTERNS")
 
 
 @dataclasses.dataclass

@@ -27,7 +27,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from lianpu._toml import read_toml
+from lianpu._toml import check_fields, read_toml
 from lianpu.errors import AUBankError, InputError, PatternError
 
 __all__ = ["Expression", "parse_expression", "preset", "presets"]
@@ -243,10 +243,7 @@ def _load_presets(au_bank) -> dict[str, tuple[Expression, str]]:
         where = f"{path}: [{name}]"
         if not isinstance(table, dict) or not isinstance(table.get("aus"), dict):
             raise AUBankError(f"{where}.aus: missing field: expected a table AU = 0..1")
-        unknown = set(table) - {"aus", "description"}
-        if unknown:
-            raise AUBankError(f"{where}.{sorted(unknown)[0]}: unknown field: expected only "
-                              "aus and description")
+        check_fields(table, where, ("aus", "description"), error=AUBankError)
         desc = table.get("description", "")
         if not isinstance(desc, str):
             raise AUBankError(f"{where}.description: expected a string, got {desc!r}")

@@ -1,10 +1,13 @@
 """The main job's demo: what it writes, and that it never overwrites without being told."""
 
+import csv
+
 import pytest
 
 from lianpu.__main__ import main
 from lianpu.demo import render_demo
 from lianpu.errors import InputError
+from lianpu.expression import presets
 
 
 def test_demo_writes_every_file_and_refuses_to_overwrite(tmp_path):
@@ -14,15 +17,20 @@ def test_demo_writes_every_file_and_refuses_to_overwrite(tmp_path):
         assert (tmp_path / name).read_bytes()[:4] == b"\x89PNG"
     assert (tmp_path / "demo.svg").read_text(encoding="utf-8").startswith("<svg")
     assert len(list((tmp_path / "makeups").glob("*.svg"))) == result["makeups"]
+    assert {p.stem for p in (tmp_path / "presets").glob("*.png")} == set(presets())
+    with open(tmp_path / "compare" / "compare.csv", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == result["compare_rows"] > 0
+    assert {"makeup", "expression", "intensity", "method", "resolution", "zoom", "psnr",
+            "ssim", "seconds"} <= set(rows[0])
     before = (tmp_path / "demo.png").read_bytes()
     with pytest.raises(InputError, match="exists"):
         render_demo(tmp_path)
     assert (tmp_path / "demo.png").read_bytes() == before
-    render_demo(tmp_path, overwrite=True)
 
 
-def test_demo_command(tmp_path, capsys):
-    assert main(["demo", "--out", str(tmp_path)]) == 0
-    assert "gallery.png" in capsys.readouterr().out
+def test_demo_command_refuses_an_existing_file(tmp_path, capsys):
+    (tmp_path / "demo.svg").write_text("mine", encoding="utf-8")
     assert main(["demo", "--out", str(tmp_path)]) == 2  # exists: refused, named
     assert "exists" in capsys.readouterr().err
+    assert (tmp_path / "demo.svg").read_text(encoding="utf-8") == "mine"

@@ -21,6 +21,7 @@ from lianpu.express import MakeupRig, express
 from lianpu.expression import Expression, parse_expression, preset, presets
 from lianpu.makeup import Layer, Makeup
 from lianpu.pattern import Pattern
+from lianpu.sweep import compare
 
 __version__ = "0.1.0"
 
@@ -43,6 +44,7 @@ __all__ = [
     "Rig",
     "SvgError",
     "accumulate",
+    "compare",
     "express",
     "flatten_cubics",
     "parse_expression",

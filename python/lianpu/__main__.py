@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from lianpu.errors import LianpuError
@@ -132,6 +133,40 @@ def _cmd_bank_check(args) -> int:
     return 0 if report.ok else 1
 
 
+def _listed(values, convert=str):
+    """Repeatable options that also take comma lists: ``--x a --x b,c`` -> [a, b, c]."""
+    if not values:
+        return None
+    out = []
+    for v in values:
+        for item in v.split(","):
+            item = item.strip()
+            if item:
+                try:
+                    out.append(convert(item))
+                except ValueError:
+                    raise LianpuError(f"expected {convert.__name__} values, got {item!r}"
+                                      ) from None
+    return out
+
+
+def _cmd_compare(args) -> int:
+    from lianpu.sweep import compare
+
+    dask = None
+    if args.dask is not None:
+        dask = True if args.dask == "local" else args.dask
+    rows = compare(_listed(args.makeup), args.expression or None,
+                   _listed(args.intensity, float), _listed(args.method),
+                   _listed(args.resolution, int),
+                   zooms=_listed(args.zoom, int) or (1, 4, 8), out=args.out,
+                   force=args.force, jobs=args.jobs, dask=dask, bank=args.bank,
+                   au_bank=args.au_bank, figures=not args.no_figures)
+    extra = "" if args.no_figures else " and figures/"
+    print(f"{len(rows)} rows; wrote {args.out}/compare.csv, regions.csv{extra}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the ``lianpu`` command; returns the exit status."""
     parser = argparse.ArgumentParser(prog="lianpu", description=__doc__)
@@ -190,6 +225,34 @@ def main(argv: list[str] | None = None) -> int:
     check.add_argument("--force", action="store_true", help="replace an existing sheet")
     check.set_defaults(run=_cmd_bank_check)
 
+    cmp = commands.add_parser("compare", help="FFD against bitmap warps: sweep, measure, "
+                                              "write a CSV table and figures")
+    cmp.add_argument("--makeup", action="append", metavar="ID",
+                     help="makeup id(s), repeatable or comma list (default: all)")
+    cmp.add_argument("--expression", action="append", metavar="SPEC",
+                     help="a preset or AU spec ('AU12R=0.8,AU6=0.5'), repeatable (default: "
+                          "every preset)")
+    cmp.add_argument("--intensity", action="append", metavar="G",
+                     help="global intensity 0..1, repeatable or comma list (default 0.5,1)")
+    cmp.add_argument("--method", action="append", metavar="NAME",
+                     help="nearest, bilinear, bicubic, lanczos, tps, piecewise_affine, "
+                          "field_remap (default: all)")
+    cmp.add_argument("--resolution", action="append", metavar="PX",
+                     help="image width(s), px (default 256)")
+    cmp.add_argument("--zoom", action="append", metavar="Z",
+                     help="zoom factors; 1 is the whole image (default 1,4,8)")
+    cmp.add_argument("--out", required=True, metavar="DIR",
+                     help="folder for compare.csv, regions.csv and figures/")
+    cmp.add_argument("--force", action="store_true", help="replace existing files")
+    cmp.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
+                     help="local worker processes (default: one per CPU)")
+    cmp.add_argument("--dask", nargs="?", const="local", metavar="ADDRESS",
+                     help="run on Dask: a LocalCluster, or the scheduler at ADDRESS")
+    cmp.add_argument("--no-figures", action="store_true", help="only the tables")
+    cmp.add_argument("--bank", metavar="DIR", help="a user folder besides the bundled bank")
+    cmp.add_argument("--au-bank", metavar="DIR", help="an AU bank folder (default: bundled)")
+    cmp.set_defaults(run=_cmd_compare)
+
     args = parser.parse_args(argv)
     try:
         if args.command == "demo":
@@ -198,7 +261,9 @@ def main(argv: list[str] | None = None) -> int:
             result = render_demo(args.out, tol=args.tol, overwrite=args.force)
             counts = ", ".join(f"{k} {v} vertices" for k, v in result["vertices"].items())
             print(f"wrote {result['svg']} and {result['png']} ({counts}), "
-                  f"{result['gallery']}, expressions.png and {result['makeups']} makeup SVGs")
+                  f"{result['gallery']}, expressions.png, presets/, {result['makeups']} makeup "
+                  f"SVGs and the comparison report {result['compare']} "
+                  f"({result['compare_rows']} rows)")
             return 0
         return args.run(args)
     except LianpuError as e:

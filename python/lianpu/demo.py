@@ -9,6 +9,9 @@
 - ``gallery.png``: every classic makeup of the bank, rendered by the reference rasteriser;
 - ``expressions.png``: three makeups under the presets neutral, happy, sad, angry and
   surprise (rows: makeups; columns: presets);
+- ``presets/<preset>.png``: the gallery of every classic makeup under every preset;
+- ``compare/``: the FFD-versus-bitmap report (``compare.csv``, ``regions.csv`` and figures)
+  for 关羽 angry at 50 % and 100 %, every bitmap method, 256 px, zoom 1 and 4;
 - ``makeups/<id>.svg``: each makeup as a layered SVG.
 """
 
@@ -28,6 +31,7 @@ DEGREE = (3, 2)  # 4 x 3 = 12 control points, as the paper's eye-socket lattice
 DEMO_PATTERNS = ("zhi_mei", "fang_jiao_zhi_yan_wo")
 EXPRESSION_MAKEUPS = ("jiang_wei", "guan_yu", "zhang_fei")
 PRESETS = ("neutral", "happy", "sad", "angry", "surprise")
+COMPARE_MAKEUP, COMPARE_EXPRESSION, COMPARE_INTENSITIES = "guan_yu", "angry", (0.5, 1.0)
 
 # Relative displacements (dx / W, dy / H), paper eq. 3. On the subject's right side the
 # outer brow end is at the left (i = 0); the inner end (i = 3) is next to the nose: it is
@@ -63,7 +67,7 @@ def _lattice_svg(grid: np.ndarray, dx: float) -> list[str]:
 
 
 def render_demo(out_dir: str | Path, *, tol: float = 0.25, overwrite: bool = False) -> dict:
-    """Write ``demo.svg``, ``demo.png``, ``gallery.png``, ``expressions.png`` and makeup SVGs.
+    """Write the demo figures, the preset galleries and the comparison report into ``out_dir``.
 
     Parameters
     ----------
@@ -81,7 +85,9 @@ def render_demo(out_dir: str | Path, *, tol: float = 0.25, overwrite: bool = Fal
     """
     from lianpu.bank import PatternBank
     from lianpu.express import express
+    from lianpu.expression import presets
     from lianpu.render import contact_sheet, encode_png, makeup_svg
+    from lianpu.sweep import compare
 
     out_dir = Path(out_dir)
     bank = PatternBank()
@@ -145,6 +151,11 @@ def render_demo(out_dir: str | Path, *, tol: float = 0.25, overwrite: bool = Fal
     expressed = [express(bank.makeup(m), p) for m in EXPRESSION_MAKEUPS for p in PRESETS]
     sheet = contact_sheet((), expressed, cell=200, columns=len(PRESETS))
     write_atomic(out_dir / "expressions.png", encode_png(sheet), overwrite=overwrite)
+    for name in presets():
+        sheet = contact_sheet((), [express(m, name) for m in makeups], cell=160, columns=5)
+        write_atomic(out_dir / "presets" / f"{name}.png", encode_png(sheet), overwrite=overwrite)
+    table = compare(COMPARE_MAKEUP, COMPARE_EXPRESSION, COMPARE_INTENSITIES,
+                    resolutions=(256,), zooms=(1, 4), out=out_dir / "compare", force=overwrite)
     for m in makeups:
         write_atomic(out_dir / "makeups" / f"{m.id}.svg", makeup_svg(m), overwrite=overwrite)
     return {
@@ -152,6 +163,8 @@ def render_demo(out_dir: str | Path, *, tol: float = 0.25, overwrite: bool = Fal
         "png": png_path,
         "gallery": gallery_path,
         "makeups": len(makeups),
+        "compare": out_dir / "compare",
+        "compare_rows": len(table),
         "vertices": {name: len(pts) for name, pts in shapes.items()},
     }
 

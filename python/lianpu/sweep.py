@@ -1,0 +1,411 @@
+"""FFD versus bitmap deformation, measured: sweeps, the tidy table and its figures.
+
+A sweep is makeups x expressions x intensities x resolutions (one *job* each, run serially,
+in local processes or on Dask) x methods x zooms (one *row* each). A job renders the neutral
+makeup once (:class:`lianpu.bitmap.Scene`), deforms the vector makeup and renders the ground
+truth with the reference rasteriser, then warps the neutral raster by every method and
+measures it (:mod:`lianpu.metrics`):
+
+- ``zoom = 1``: the whole image.
+- ``zoom = z > 1``: a crop around the right eye and brow (:data:`CROP`, canvas units,
+  snapped to whole pixels): the vector makeup re-rendered at ``z`` times the resolution over
+  that window, against the bitmap's crop upscaled ``z`` times (bicubic, as a viewer zooms).
+
+Columns of the table (:data:`COLUMNS`): the case, the metrics, ``seconds`` (the warp: map
+building and resampling, the neutral raster excluded) and ``vector_seconds`` (deforming the
+vector makeup and rendering it). Every value but the two timings is deterministic, whatever
+the backend.
+"""
+
+from __future__ import annotations
+
+import csv
+import functools
+import io
+import math
+import time
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from lianpu.errors import InputError
+
+__all__ = ["COLUMNS", "CROP", "REGION_COLUMNS", "compare", "equal_tables", "read_csv", "run_job"]
+
+COLUMNS = ("makeup", "expression", "intensity", "method", "resolution", "zoom", "psnr",
+           "ssim", "off_palette", "off_palette_truth", "edge_width", "edge_width_truth",
+           "contour_mean", "contour_hausdorff", "seconds", "vector_seconds")
+REGION_COLUMNS = ("makeup", "expression", "intensity", "method", "resolution", "zoom",
+                  "colour", "length", "edge_width", "edge_width_truth", "contour_mean",
+                  "contour_hausdorff")
+#: Zoom-test window ``(x0, y0, width, height)``, canvas units: the right brow and eye.
+CROP = (200.0, 450.0, 250.0, 250.0)
+DEFAULT_INTENSITIES = (0.5, 1.0)
+DEFAULT_RESOLUTIONS = (256,)
+DEFAULT_ZOOMS = (1, 4, 8)
+_TIMING = ("seconds", "vector_seconds")
+
+
+@functools.lru_cache(maxsize=4)
+def _banks(bank: str | None, au_bank: str | None):
+    from lianpu.aubank import AUBank
+    from lianpu.bank import PatternBank
+
+    return (PatternBank(bank) if bank else PatternBank()), AUBank(au_bank)
+
+
+@functools.lru_cache(maxsize=8)
+def _scene(makeup: str, resolution: int, bank: str | None, au_bank: str | None):
+    from lianpu.bitmap import Scene
+
+    pb, ab = _banks(bank, au_bank)
+    return Scene(pb.makeup(makeup), resolution, au_bank=ab)
+
+
+def _render_view(makeup, size: int, view, background: str) -> np.ndarray:
+    from lianpu.pattern import Shape
+    from lianpu.raster import _pattern_fills, _polylines, composite, image_shape, shape_coverage
+    from lianpu.svgout import DEFAULT_SKIN
+
+    tol = 0.01 * view[2] / size
+    layers = []
+    if makeup.canvas is not None and makeup.canvas.outline:
+        skin = makeup.hex(makeup.colours["skin"]) if "skin" in makeup.colours else DEFAULT_SKIN
+        fills = [(_polylines(Shape(makeup.canvas.outline, "nonzero"), tol), "nonzero")]
+        layers.append((skin, shape_coverage(fills, size, view=view)))
+    for i, layer in enumerate(makeup.layers):
+        layers.append((makeup.layer_colour(i),
+                       shape_coverage(_pattern_fills(layer.painted, tol), size, view=view)))
+    return composite(layers, image_shape(size, view), background)[..., :3]
+
+
+def _crop_box(resolution: int) -> tuple[int, int, int, int]:
+    s = resolution / 1000.0
+    x0, y0, w, h = CROP
+    c0, r0 = round(x0 * s), round(y0 * s)
+    return r0, r0 + max(4, round(h * s)), c0, c0 + max(4, round(w * s))
+
+
+def run_job(makeup: str, expression: str, intensity: float, resolution: int,
+            methods: Sequence[str], zooms: Sequence[int], bank: str | None = None,
+            au_bank: str | None = None, figure: bool = False) -> dict:
+    """One job of a sweep: every method and zoom of one makeup, expression, intensity, size.
+
+    Parameters
+    ----------
+    makeup : str
+        Makeup id.
+    expression : str
+        A preset name or AU spec (:func:`lianpu.expression.parse_expression`).
+    intensity : float
+        Global intensity 0..1.
+    resolution : int
+        Image width, px.
+    methods : sequence of str
+        Bitmap methods (:data:`lianpu.bitmap.METHODS`).
+    zooms : sequence of int
+        1 for the whole image, larger for the zoom test.
+    bank, au_bank : str, optional
+        Folders; the bundled banks by default.
+    figure : bool, default False
+        Also return the images of the side-by-side figure.
+
+    Returns
+    -------
+    dict
+        ``rows`` and ``regions`` (lists of dicts, :data:`COLUMNS`, :data:`REGION_COLUMNS`;
+        a region is named by its palette colour, ``"#rrggbb"``)
+        and, with ``figure``, ``images``: method -> (truth crop, bitmap crop) at the first
+        zoom above 1 (or the whole image).
+    """
+    import cv2
+
+    from lianpu.bitmap import warp
+    from lianpu.expression import parse_expression
+    from lianpu.metrics import Reference, measure, palette_rgb
+    from lianpu.raster import rasterize_makeup
+
+    _, ab = _banks(bank, au_bank)
+    scene = _scene(makeup, resolution, bank, au_bank)
+    expr = parse_expression(expression, ab, intensity)
+    t0 = time.perf_counter()
+    deformed = scene.rig.deform(expr)
+    truth = rasterize_makeup(deformed, resolution, background=scene.background)[..., :3]
+    vector_seconds = time.perf_counter() - t0
+    m = scene.makeup
+    colours = [scene.background]
+    if m.canvas is not None and m.canvas.outline:
+        from lianpu.svgout import DEFAULT_SKIN
+
+        colours.append(m.hex(m.colours["skin"]) if "skin" in m.colours else DEFAULT_SKIN)
+    colours += [m.layer_colour(i) for i in range(len(m.layers))]
+    palette = palette_rgb(colours)
+    r0, r1, c0, c1 = _crop_box(resolution)
+    s = resolution / 1000.0
+    view = (c0 / s, r0 / s, (c1 - c0) / s, (r1 - r0) / s)
+    truths = {1: truth}
+    for z in zooms:
+        if z != 1:
+            truths[z] = _render_view(deformed, (c1 - c0) * z, view, scene.background)
+    refs = {z: Reference(t, palette) for z, t in truths.items()}
+    fig_zoom = next((z for z in zooms if z != 1), 1)
+    rows, regions, images = [], [], {}
+    case = {"makeup": makeup, "expression": expression, "intensity": float(intensity),
+            "resolution": int(resolution)}
+    for method in methods:
+        t0 = time.perf_counter()
+        image = warp(scene, expr, method)
+        seconds = time.perf_counter() - t0
+        for z in zooms:
+            if z == 1:
+                test = image
+            else:
+                test = cv2.resize(image[r0:r1, c0:c1], truths[z].shape[1::-1],
+                                  interpolation=cv2.INTER_CUBIC)
+            overall, per = measure(truths[z], test, palette, refs[z])
+            key = dict(case, method=method, zoom=int(z))
+            rows.append({**key, **overall, "seconds": seconds,
+                         "vector_seconds": vector_seconds})
+            regions.extend({**key, **r, "colour": _hex(palette[r["colour"]])} for r in per)
+            if figure and z == fig_zoom:
+                images[method] = (truths[z], test)
+    out = {"rows": rows, "regions": regions}
+    if figure:
+        out["images"] = images
+    return out
+
+
+def _hex(rgb) -> str:
+    return "#" + "".join(f"{int(v):02x}" for v in rgb)
+
+
+def _names(kind: str, given, allowed: Iterable[str]) -> list[str]:
+    allowed = list(allowed)
+    if given is None:
+        return allowed
+    given = [given] if isinstance(given, str) else list(given)
+    if not given:
+        raise InputError(f"{kind}: expected at least one value, got none")
+    return given
+
+
+def _check_in(kind: str, values: Sequence[str], allowed: Sequence[str]) -> None:
+    for v in values:
+        if v not in allowed:
+            raise InputError(f"{kind}: expected one of {list(allowed)}, got {v!r}")
+
+
+def _numbers(kind: str, given, default, kind_type):
+    if given is None:
+        return list(default)
+    vals = [given] if isinstance(given, (int, float)) else list(given)
+    if not vals:
+        raise InputError(f"{kind}: expected at least one value, got none")
+    out = []
+    for v in vals:
+        ok = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+        if kind_type is int:
+            ok = ok and float(v).is_integer() and v >= 1
+            if ok:
+                v = int(v)
+        else:
+            ok = ok and math.isfinite(v) and 0 <= v <= 1
+            if ok:
+                v = float(v)
+        if not ok:
+            what = "a positive integer" if kind_type is int else "a number 0..1"
+            raise InputError(f"{kind}: expected {what}, got {v!r}")
+        out.append(v)
+    return out
+
+
+def _format(v) -> str:
+    if isinstance(v, float):
+        return repr(v) if math.isfinite(v) else ("inf" if v > 0 else "-inf" if v < 0 else "nan")
+    return str(v)
+
+
+def _csv(rows: list[dict], columns: Sequence[str]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(columns)
+    for r in rows:
+        w.writerow([_format(r[c]) for c in columns])
+    return buf.getvalue()
+
+
+def read_csv(path) -> list[dict]:
+    """A table written by :func:`compare`, numbers parsed.
+
+    Parameters
+    ----------
+    path : path-like
+        ``compare.csv`` or ``regions.csv``.
+
+    Returns
+    -------
+    list of dict
+        One dict per row.
+    """
+    with open(path, newline="", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    text = {"makeup", "expression", "method", "colour"}
+    for r in rows:
+        for k, v in r.items():
+            if k not in text:
+                r[k] = int(v) if k in ("resolution", "zoom") else float(v)
+    return rows
+
+
+def compare(makeups=None, expressions=None, intensities=None, methods=None,
+            resolutions=None, *, zooms=DEFAULT_ZOOMS, out=None, force: bool = False,
+            jobs: int = 1, dask=None, bank=None, au_bank=None, figures: bool = True
+            ) -> list[dict]:
+    """Run a sweep of bitmap warps against the vector deformation and tabulate it.
+
+    Parameters
+    ----------
+    makeups : str or sequence of str, optional
+        Makeup ids; every makeup of the bank by default.
+    expressions : str or sequence of str, optional
+        Presets or AU specs; every preset by default.
+    intensities : float or sequence of float, optional
+        Global intensities 0..1; ``(0.5, 1.0)`` by default.
+    methods : str or sequence of str, optional
+        :data:`lianpu.bitmap.METHODS` by default (all of them).
+    resolutions : int or sequence of int, optional
+        Widths, px; ``(256,)`` by default.
+    zooms : sequence of int, default (1, 4, 8)
+        1 for the whole image, larger for the zoom test.
+    out : path-like, optional
+        Folder for ``compare.csv``, ``regions.csv`` and ``figures/``; nothing written when
+        None.
+    force : bool, default False
+        Replace existing files in ``out`` (otherwise an existing file is an error, raised
+        before anything is computed).
+    jobs : int, default 1
+        Local worker processes (``concurrent.futures``); ignored with ``dask``.
+    dask : bool, str or distributed.Client, optional
+        Run the jobs on Dask: True for a ``LocalCluster``, a scheduler address
+        (``"tcp://host:8786"``) for a real cluster, or a ``Client``.
+    bank, au_bank : str, optional
+        Pattern and AU bank folders; the bundled ones by default.
+    figures : bool, default True
+        Write the figures (with ``out``).
+
+    Returns
+    -------
+    list of dict
+        The table, one dict per row in sweep order (keys :data:`COLUMNS`).
+
+    Examples
+    --------
+    >>> rows = compare("guan_yu", "angry", 1.0, "bilinear", 128, zooms=(1,))  # doctest: +SKIP
+    """
+    from lianpu.bitmap import METHODS
+    from lianpu.expression import presets
+
+    bank = None if bank is None else str(bank)
+    au_bank = None if au_bank is None else str(au_bank)
+    pb, ab = _banks(bank, au_bank)
+    makeups = _names("makeups", makeups, pb.makeup_ids())
+    _check_in("makeups", makeups, pb.makeup_ids())
+    expressions = _names("expressions", expressions, presets(ab))
+    from lianpu.expression import parse_expression
+
+    for e in expressions:
+        parse_expression(e, ab)  # a bad spec fails here, named, before any work
+    methods = _names("methods", methods, METHODS)
+    _check_in("methods", methods, METHODS)
+    intensities = _numbers("intensities", intensities, DEFAULT_INTENSITIES, float)
+    resolutions = _numbers("resolutions", resolutions, DEFAULT_RESOLUTIONS, int)
+    zooms = _numbers("zooms", zooms, DEFAULT_ZOOMS, int)
+    if not isinstance(jobs, int) or isinstance(jobs, bool) or jobs < 1:
+        raise InputError(f"jobs: expected a positive integer, got {jobs!r}")
+    targets = []
+    if out is not None:
+        out = Path(out)
+        targets = [out / "compare.csv", out / "regions.csv"]
+        for t in targets:
+            if t.exists() and not force:
+                raise InputError(f"{t}: exists; pass force=True (or --force) to replace it")
+    top = max(intensities)
+    cases = [(m, e, i, r) for m in makeups for e in expressions for i in intensities
+             for r in resolutions]
+    kwargs = [dict(makeup=m, expression=e, intensity=i, resolution=r, methods=tuple(methods),
+                   zooms=tuple(zooms), bank=bank, au_bank=au_bank,
+                   figure=bool(out is not None and figures and i == top
+                               and r == resolutions[0]))
+              for m, e, i, r in cases]
+    results = _run(kwargs, jobs, dask)
+    rows = [row for res in results for row in res["rows"]]
+    if out is not None:
+        from lianpu._files import write_atomic
+
+        regions = [r for res in results for r in res["regions"]]
+        write_atomic(targets[0], _csv(rows, COLUMNS), overwrite=force)
+        write_atomic(targets[1], _csv(regions, REGION_COLUMNS), overwrite=force)
+        if figures:
+            from lianpu.sweep_figures import crops_figure, intensity_figure
+
+            for kw, res in zip(kwargs, results, strict=True):
+                if "images" in res:
+                    name = f"crops-{kw['makeup']}-{_slug(kw['expression'])}.png"
+                    write_atomic(out / "figures" / name,
+                                 crops_figure(res["images"], title=f"{kw['makeup']}, "
+                                              f"{kw['expression']} at {kw['intensity']:g}, "
+                                              f"{kw['resolution']} px"), overwrite=force)
+            write_atomic(out / "figures" / "metrics-vs-intensity.png",
+                         intensity_figure(rows), overwrite=force)
+    return rows
+
+
+def _slug(s: str) -> str:
+    return "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in s)
+
+
+def _call(kw: dict) -> dict:
+    return run_job(**kw)
+
+
+def _run(kwargs: list[dict], jobs: int, dask) -> list[dict]:
+    if dask is not None and dask is not False:
+        from distributed import Client, LocalCluster
+
+        if isinstance(dask, Client):
+            return dask.gather(dask.map(_call, kwargs, pure=False))
+        if dask is True:
+            with LocalCluster(n_workers=jobs if jobs > 1 else None, threads_per_worker=1,
+                              processes=True, dashboard_address=None) as cluster, \
+                    Client(cluster) as client:
+                return client.gather(client.map(_call, kwargs, pure=False))
+        if isinstance(dask, str):
+            with Client(dask) as client:
+                return client.gather(client.map(_call, kwargs, pure=False))
+        raise InputError(f"dask: expected True, a scheduler address or a Client, got "
+                         f"{dask!r}")
+    if jobs == 1 or len(kwargs) <= 1:
+        return [_call(kw) for kw in kwargs]
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+        return list(pool.map(_call, kwargs))
+
+
+def equal_tables(a: list[dict], b: list[dict]) -> bool:
+    """Whether two tables agree in every column but the timings (NaN equals NaN)."""
+    if len(a) != len(b):
+        return False
+    for ra, rb in zip(a, b, strict=True):
+        for k in COLUMNS:
+            if k in _TIMING:
+                continue
+            x, y = ra[k], rb[k]
+            if isinstance(x, float) and isinstance(y, float) and math.isnan(x) and math.isnan(y):
+                continue
+            if x != y:
+                return False
+    return True

@@ -1,0 +1,121 @@
+"""The comparison sweep: schema, determinism, no silent overwrite, CLI, Dask = serial."""
+
+import csv
+import math
+
+import pytest
+
+import lianpu
+from lianpu.__main__ import main
+from lianpu.errors import InputError
+from lianpu.sweep import COLUMNS, REGION_COLUMNS, compare, equal_tables, read_csv
+
+SMALL = dict(zooms=(1, 4))
+CASE = ("guan_yu", ["angry", "neutral"], [0.5, 1.0], ["nearest", "bilinear", "tps"], 64)
+
+
+@pytest.fixture(scope="module")
+def serial(tmp_path_factory):
+    out = tmp_path_factory.mktemp("serial")
+    rows = compare(*CASE, out=out, **SMALL)
+    return out, rows
+
+
+def test_exported():
+    assert lianpu.compare is compare
+
+
+def test_schema(serial):
+    out, rows = serial
+    assert len(rows) == 1 * 2 * 2 * 3 * 1 * 2
+    with open(out / "compare.csv", newline="") as f:
+        header = next(csv.reader(f))
+    assert tuple(header) == COLUMNS
+    for col in ("makeup", "expression", "intensity", "method", "resolution", "zoom", "psnr",
+                "ssim", "seconds"):
+        assert col in header
+    with open(out / "regions.csv", newline="") as f:
+        assert tuple(next(csv.reader(f))) == REGION_COLUMNS
+    regions = read_csv(out / "regions.csv")
+    assert {r["colour"] for r in regions} >= {"#a52a22", "#ffffff"}  # face red, background
+    back = read_csv(out / "compare.csv")
+    assert equal_tables(back, rows)
+    assert {r["zoom"] for r in back} == {1, 4}
+    figures = sorted(p.name for p in (out / "figures").iterdir())
+    assert "metrics-vs-intensity.png" in figures
+    assert "crops-guan_yu-angry.png" in figures
+
+
+def test_values(serial):
+    _, rows = serial
+    for r in rows:
+        assert 0 <= r["ssim"] <= 1 and r["seconds"] >= 0
+        if r["expression"] == "neutral" and r["zoom"] == 1 and r["method"] != "field_remap":
+            assert r["psnr"] == math.inf and r["ssim"] == 1.0  # the identity warp is exact
+    angry = [r for r in rows if r["expression"] == "angry" and r["zoom"] == 1]
+    assert all(r["psnr"] < 60 for r in angry)
+    # More intensity, more error.
+    for m in ("nearest", "bilinear", "tps"):
+        lo, hi = (next(r for r in angry if r["method"] == m and r["intensity"] == i)
+                  for i in (0.5, 1.0))
+        assert hi["psnr"] < lo["psnr"]
+
+
+def test_rerun_is_deterministic_and_refuses_overwrite(serial, tmp_path):
+    out, rows = serial
+    with pytest.raises(InputError, match="exists; pass force=True"):
+        compare(*CASE, out=out, **SMALL)
+    again = compare(*CASE, out=out, force=True, figures=False, **SMALL)
+    assert equal_tables(rows, again)
+    assert equal_tables(rows, read_csv(out / "compare.csv"))
+
+
+def test_local_processes_equal_serial(serial):
+    _, rows = serial
+    assert equal_tables(rows, compare(*CASE, jobs=2, **SMALL))
+
+
+def test_dask_local_cluster_equals_serial(serial):
+    distributed = pytest.importorskip("distributed")
+    _, rows = serial
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        # The scheduler address, as for a real cluster.
+        got = compare(*CASE, dask=cluster.scheduler_address, **SMALL)
+    assert equal_tables(rows, got)
+    with pytest.raises(InputError, match="dask: expected True, a scheduler address"):
+        compare(*CASE, dask=3, **SMALL)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(makeups="nobody"), "makeups: expected one of"),
+    (dict(methods="bilateral"), "methods: expected one of"),
+    (dict(intensities=1.5), "intensities: expected a number 0..1"),
+    (dict(resolutions=0), "resolutions: expected a positive integer"),
+    (dict(zooms=[1, 2.5]), "zooms: expected a positive integer"),
+    (dict(jobs=0), "jobs: expected a positive integer"),
+    (dict(expressions="AU99R=1"), "AU99R"),
+    (dict(makeups=[]), "makeups: expected at least one value"),
+])
+def test_bad_arguments_are_named(kwargs, message):
+    args = dict(makeups="guan_yu", expressions="angry", intensities=1.0, methods="nearest",
+                resolutions=32, zooms=(1,))
+    args.update(kwargs)
+    with pytest.raises(lianpu.LianpuError, match=message):
+        compare(**args)
+
+
+def test_cli(tmp_path, capsys):
+    argv = ["compare", "--makeup", "guan_yu", "--expression", "happy", "--intensity",
+            "0.5,1", "--method", "bilinear", "--method", "piecewise_affine",
+            "--resolution", "48", "--zoom", "1", "--out", str(tmp_path), "--jobs", "1"]
+    assert main(argv) == 0
+    assert "4 rows" in capsys.readouterr().out
+    rows = read_csv(tmp_path / "compare.csv")
+    assert [(r["intensity"], r["method"]) for r in rows] == [
+        (0.5, "bilinear"), (0.5, "piecewise_affine"), (1.0, "bilinear"),
+        (1.0, "piecewise_affine")]
+    assert main(argv) == 2  # exists: refused, named
+    assert "exists" in capsys.readouterr().err
+    assert main(argv + ["--force", "--no-figures"]) == 0
+    assert main(["compare", "--intensity", "x", "--out", str(tmp_path)]) == 2

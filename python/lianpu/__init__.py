@@ -15,8 +15,17 @@ from lianpu._core import (
     flatten_cubics,
 )
 from lianpu.aubank import ActionUnit, AUBank
+from lianpu.aumap import ExpressionTrack, load_channel_map, to_expressions
+from lianpu.aureaders import AUTrack, read_au_file, read_openface, read_pyfeat
 from lianpu.bank import PatternBank
-from lianpu.errors import AUBankError, InputError, LianpuError, PatternError, SvgError
+from lianpu.errors import (
+    AUBankError,
+    AUDataError,
+    InputError,
+    LianpuError,
+    PatternError,
+    SvgError,
+)
 from lianpu.express import MakeupRig, express
 from lianpu.expression import Expression, parse_expression, preset, presets
 from lianpu.makeup import Layer, Makeup
@@ -26,6 +35,14 @@ from lianpu.sweep import compare
 __version__ = "0.1.0"
 
 __all__ = [
+    "AUDataError",
+    "AUTrack",
+    "ExpressionTrack",
+    "load_channel_map",
+    "read_au_file",
+    "read_openface",
+    "read_pyfeat",
+    "to_expressions",
     "AUBank",
     "AUBankError",
     "ActionUnit",

@@ -5,7 +5,7 @@ Every error a user can cause is a subclass of :class:`LianpuError` and also of t
 message names the argument, file or field, what was expected and what came.
 """
 
-__all__ = ["AUBankError", "InputError", "LianpuError", "PatternError", "SvgError"]
+__all__ = ["AUBankError", "AUDataError", "InputError", "LianpuError", "PatternError", "SvgError"]
 
 
 class LianpuError(Exception):
@@ -26,3 +26,7 @@ class SvgError(PatternError):
 
 class AUBankError(LianpuError, ValueError):
     """An action-unit bank file is malformed."""
+
+
+class AUDataError(LianpuError, ValueError):
+    """An AU data file (OpenFace, Py-Feat) is not what it claims to be."""

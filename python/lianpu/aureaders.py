@@ -1,0 +1,364 @@
+"""Readers for real AU-intensity files: OpenFace FeatureExtraction and Py-Feat Fex CSVs.
+
+Written to the documented formats (shared/reference/facs-and-au-data.md §2):
+
+- **OpenFace** 2.x (``frame, face_id, timestamp, confidence, success, ...``) and 1.x (no
+  ``face_id``) sequence CSVs, ``", "`` or ``","`` separators. Channels are ``AUxx_r``
+  (intensity 0-5, **divided by 5** to 0-1) and ``AUxx_c`` (presence 0/1, parsed as float
+  whatever its precision). Frames with ``success = 0`` carry zeros; they are held at the
+  last successful frame (default), skipped, or kept as written.
+- **Py-Feat** Fex CSVs: the AUs ``AU01 ... AU43`` (0-1) and, when present, the 52
+  MediaPipe blendshapes (``_neutral``, ``browDownLeft`` ... ``noseSneerRight``, 0-1,
+  Left/Right relative to the subject). Rows whose channels are empty or NaN (no face) are
+  failed frames, handled like OpenFace's ``success = 0``.
+
+Every value is **clamped into [0, 1]** by the reader (OpenFace's regressors overshoot
+slightly, and :class:`lianpu.Expression` refuses values outside [0, 1]). Timestamps are in
+seconds, taken from the file (OpenFace ``timestamp``; Py-Feat ``frame / fps`` when ``fps``
+is given, else ``approx_time``, which has whole-second resolution).
+
+Files that are not what they claim raise :class:`AUDataError` naming the file, the line
+and the column.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from lianpu._files import read_bounded
+from lianpu.errors import AUDataError
+
+__all__ = [
+    "BLENDSHAPES",
+    "PYFEAT_AUS",
+    "AUDataError",
+    "AUTrack",
+    "read_au_file",
+    "read_openface",
+    "read_pyfeat",
+]
+
+MAX_BYTES = 200_000_000
+
+#: The 20 AU columns of a Py-Feat Fex (0-1).
+PYFEAT_AUS = ("AU01", "AU02", "AU04", "AU05", "AU06", "AU07", "AU09", "AU10", "AU11", "AU12",
+              "AU14", "AU15", "AU17", "AU20", "AU23", "AU24", "AU25", "AU26", "AU28", "AU43")
+
+#: The 52 MediaPipe Face Landmarker blendshapes in tensor order (subject-relative sides).
+BLENDSHAPES = tuple("""
+_neutral browDownLeft browDownRight browInnerUp browOuterUpLeft browOuterUpRight cheekPuff
+cheekSquintLeft cheekSquintRight eyeBlinkLeft eyeBlinkRight eyeLookDownLeft eyeLookDownRight
+eyeLookInLeft eyeLookInRight eyeLookOutLeft eyeLookOutRight eyeLookUpLeft eyeLookUpRight
+eyeSquintLeft eyeSquintRight eyeWideLeft eyeWideRight jawForward jawLeft jawOpen jawRight
+mouthClose mouthDimpleLeft mouthDimpleRight mouthFrownLeft mouthFrownRight mouthFunnel
+mouthLeft mouthLowerDownLeft mouthLowerDownRight mouthPressLeft mouthPressRight mouthPucker
+mouthRight mouthRollLower mouthRollUpper mouthShrugLower mouthShrugUpper mouthSmileLeft
+mouthSmileRight mouthStretchLeft mouthStretchRight mouthUpperUpLeft mouthUpperUpRight
+noseSneerLeft noseSneerRight""".split())
+
+_OF_AU = re.compile(r"AU\d\d_[rc]")
+_FAILED = ("hold", "skip", "keep")
+
+
+@dataclass(frozen=True)
+class AUTrack:
+    """Per-frame AU channels read from a file.
+
+    Attributes
+    ----------
+    timestamps : ndarray of shape (F,)
+        Seconds, from the file.
+    values : ndarray of shape (F, C)
+        float64 in [0, 1] (clamped), one column per channel.
+    channels : tuple of str
+        Channel names as in the file (``"AU12_r"``, ``"AU12"``, ``"mouthSmileLeft"``).
+    source : str
+        ``"openface1"``, ``"openface2"`` or ``"pyfeat"``.
+    success : ndarray of shape (F,)
+        bool: False where the tracker failed (values held or kept as written).
+    path : Path or None
+        The file read.
+    """
+
+    timestamps: np.ndarray
+    values: np.ndarray
+    channels: tuple[str, ...]
+    source: str
+    success: np.ndarray
+    path: Path | None = None
+
+    def __len__(self) -> int:
+        return len(self.timestamps)
+
+    def channel(self, name: str) -> np.ndarray:
+        """The values ``(F,)`` of one channel (0..1)."""
+        if name not in self.channels:
+            raise AUDataError(f"channel {name!r}: not in this {self.source} track (expected "
+                              f"one of {', '.join(self.channels)})")
+        return self.values[:, self.channels.index(name)]
+
+
+# -- shared CSV handling ----------------------------------------------------------------------
+
+def _rows(path: Path, what: str) -> tuple[list[str], list[list[str]]]:
+    data = read_bounded(path, MAX_BYTES, AUDataError)
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        line = data[:e.start].count(b"\n") + 1
+        raise AUDataError(f"{path}: line {line}: expected UTF-8 text ({what} CSV), got "
+                          f"{e.reason} at byte {e.start}") from None
+    if "\x00" in text:
+        raise AUDataError(f"{path}: expected UTF-8 text ({what} CSV), got NUL bytes "
+                          "(UTF-16 or a binary file?)")
+    rows = list(csv.reader(io.StringIO(text), skipinitialspace=True))
+    if not rows or not any(c.strip() for c in rows[0]):
+        raise AUDataError(f"{path}: empty file: expected a {what} CSV with a header line")
+    header = [c.strip() for c in rows[0]]
+    body = []
+    for n, row in enumerate(rows[1:], start=2):
+        if not row:  # blank line (e.g. a trailing one)
+            continue
+        if len(row) != len(header):
+            raise AUDataError(f"{path}: line {n}: truncated or malformed row: expected "
+                              f"{len(header)} columns (as in the header), got {len(row)}")
+        body.append(row)
+    if not body:
+        raise AUDataError(f"{path}: no data rows: expected at least one frame after the "
+                          "header")
+    return header, body
+
+
+def _number(text: str, path: Path, line: int, column: str, *, empty_nan: bool = False) -> float:
+    s = text.strip()
+    if empty_nan and s in ("", "nan", "NaN"):
+        return math.nan
+    try:
+        v = float(s)
+    except ValueError:
+        raise AUDataError(f"{path}: line {line}, column {column!r}: expected a number, got "
+                          f"{text!r}") from None
+    if not empty_nan and not math.isfinite(v):
+        raise AUDataError(f"{path}: line {line}, column {column!r}: expected a finite "
+                          f"number, got {text!r}")
+    return v
+
+
+def _column(header: list[str], name: str, path: Path, what: str) -> int:
+    if name not in header:
+        raise AUDataError(f"{path}: missing column {name!r}: expected a {what} CSV with it "
+                          "in the header")
+    return header.index(name)
+
+
+def _apply_failed(values: np.ndarray, ok: np.ndarray, failed: str):
+    keep = np.ones(len(ok), dtype=bool)
+    if failed == "skip":
+        keep = ok.copy()
+    elif failed == "hold":
+        last = np.zeros(values.shape[1])  # neutral until the first successful frame
+        for i in range(len(ok)):
+            if ok[i]:
+                last = values[i]
+            else:
+                values[i] = last
+    return keep
+
+
+def _check_failed(failed: str) -> None:
+    if failed not in _FAILED:
+        raise AUDataError(f"failed: expected one of {', '.join(_FAILED)}, got {failed!r}")
+
+
+# -- OpenFace ----------------------------------------------------------------------------------
+
+def read_openface(path: str | os.PathLike, *, failed: str = "hold",
+                  face_id: int | None = None) -> AUTrack:
+    """Read an OpenFace FeatureExtraction CSV (1.x or 2.x layout).
+
+    Parameters
+    ----------
+    path : path-like
+        The CSV (UTF-8; ``", "`` or ``","`` separators).
+    failed : {"hold", "skip", "keep"}, default "hold"
+        Frames with ``success = 0``: hold the last successful frame's values (neutral before
+        the first), drop them, or keep the zeros OpenFace writes.
+    face_id : int, optional
+        The face to read from a multi-face 2.x file; needed only when it has several.
+
+    Returns
+    -------
+    AUTrack
+        Channels ``AUxx_r`` (intensity / 5) and ``AUxx_c`` (presence), in file order, all
+        clamped into [0, 1]; timestamps in seconds from the ``timestamp`` column; source
+        ``"openface2"`` when the file has ``face_id``, else ``"openface1"``.
+
+    Raises
+    ------
+    AUDataError
+        Not UTF-8, empty, a missing ``timestamp``/``success``/AU column, a truncated row, a
+        non-numeric value (file, line and column named), or several faces without
+        ``face_id``.
+    """
+    _check_failed(failed)
+    path = Path(path)
+    header, body = _rows(path, "OpenFace")
+    it = _column(header, "timestamp", path, "OpenFace")
+    isuc = _column(header, "success", path, "OpenFace")
+    channels = [h for h in header if _OF_AU.fullmatch(h)]
+    if not any(c.endswith("_r") for c in channels):
+        raise AUDataError(f"{path}: missing AU columns: expected AUxx_r intensity columns "
+                          "(run FeatureExtraction with -aus), got none")
+    idx = [header.index(c) for c in channels]
+    source = "openface2" if "face_id" in header else "openface1"
+    if source == "openface2":
+        ifid = header.index("face_id")
+        ids = {_number(r[ifid], path, n, "face_id") for n, r in enumerate(body, start=2)}
+        if face_id is None and len(ids) > 1:
+            raise AUDataError(f"{path}: several faces (face_id {sorted(int(i) for i in ids)}):"
+                              " pass face_id to choose one")
+        if face_id is not None:
+            lines = [(n, r) for n, r in enumerate(body, start=2)
+                     if _number(r[ifid], path, n, "face_id") == face_id]
+            if not lines:
+                raise AUDataError(f"{path}: face_id {face_id}: not in the file (expected one "
+                                  f"of {sorted(int(i) for i in ids)})")
+        else:
+            lines = list(enumerate(body, start=2))
+    else:
+        if face_id not in (None, 0):
+            raise AUDataError(f"{path}: face_id {face_id}: a 1.x file has one face only")
+        lines = list(enumerate(body, start=2))
+    scale = np.array([0.2 if c.endswith("_r") else 1.0 for c in channels])
+    values = np.empty((len(lines), len(channels)))
+    times = np.empty(len(lines))
+    ok = np.empty(len(lines), dtype=bool)
+    for k, (n, row) in enumerate(lines):
+        times[k] = _number(row[it], path, n, "timestamp")
+        ok[k] = _number(row[isuc], path, n, "success") != 0
+        values[k] = [_number(row[i], path, n, c) for i, c in zip(idx, channels, strict=True)]
+    values = np.clip(values * scale, 0.0, 1.0)
+    keep = _apply_failed(values, ok, failed)
+    return AUTrack(times[keep], values[keep], tuple(channels), source, ok[keep], path)
+
+
+# -- Py-Feat -----------------------------------------------------------------------------------
+
+def _approx_time(text: str, path: Path, line: int) -> float:
+    try:
+        parts = [float(p) for p in text.strip().split(":")]
+    except ValueError:
+        parts = []
+    if not 1 <= len(parts) <= 3:
+        raise AUDataError(f"{path}: line {line}, column 'approx_time': expected MM:SS or "
+                          f"HH:MM:SS, got {text!r}")
+    secs = 0.0
+    for p in parts:
+        secs = 60.0 * secs + p
+    return secs
+
+
+def read_pyfeat(path: str | os.PathLike, *, failed: str = "hold",
+                fps: float | None = None) -> AUTrack:
+    """Read a Py-Feat Fex CSV (Detector v1 or Detectorv2).
+
+    Parameters
+    ----------
+    path : path-like
+        The CSV written by ``Fex.to_csv``.
+    failed : {"hold", "skip", "keep"}, default "hold"
+        Rows whose channels are empty or NaN (no face found): hold the last good frame
+        (neutral before the first), drop them, or keep them as zeros.
+    fps : float, optional
+        Frames per second of the video: timestamps become ``frame / fps``. Without it they
+        come from ``approx_time`` (whole seconds, so several frames share a time).
+
+    Returns
+    -------
+    AUTrack
+        Channels: the AU columns present (of :data:`PYFEAT_AUS`) then the blendshapes
+        present (of :data:`BLENDSHAPES`), values clamped into [0, 1]; source ``"pyfeat"``.
+        A file with several faces per frame keeps the first row of each frame.
+
+    Raises
+    ------
+    AUDataError
+        Not UTF-8, empty, no AU or blendshape columns, no ``frame``/``approx_time`` column
+        for the timestamps, a truncated row or a non-numeric value.
+    """
+    _check_failed(failed)
+    if fps is not None and not (isinstance(fps, (int, float)) and math.isfinite(fps)
+                                and fps > 0):
+        raise AUDataError(f"fps: expected a positive number, got {fps!r}")
+    path = Path(path)
+    header, body = _rows(path, "Py-Feat")
+    channels = [c for c in PYFEAT_AUS if c in header] + [c for c in BLENDSHAPES if c in header]
+    if not channels:
+        raise AUDataError(f"{path}: missing AU columns: expected Py-Feat AU columns "
+                          f"({', '.join(PYFEAT_AUS[:3])}, ...) or MediaPipe blendshapes, "
+                          "got none")
+    idx = [header.index(c) for c in channels]
+    if fps is not None:
+        _column(header, "frame", path, "Py-Feat (with fps)")
+    else:
+        iat = _column(header, "approx_time", path, "Py-Feat (or pass fps)")
+    ifr = header.index("frame") if "frame" in header else None
+    seen = set()
+    times, rows, ok = [], [], []
+    for n, row in enumerate(body, start=2):
+        if ifr is not None:
+            frame = _number(row[ifr], path, n, "frame")
+            if frame in seen:
+                continue
+            seen.add(frame)
+        times.append(frame / fps if fps is not None else _approx_time(row[iat], path, n))
+        v = [_number(row[i], path, n, c, empty_nan=True)
+             for i, c in zip(idx, channels, strict=True)]
+        good = all(math.isfinite(x) for x in v)
+        rows.append([x if math.isfinite(x) else 0.0 for x in v])
+        ok.append(good)
+    values = np.clip(np.array(rows, dtype=float), 0.0, 1.0)
+    ok = np.array(ok, dtype=bool)
+    keep = _apply_failed(values, ok, failed)
+    return AUTrack(np.array(times)[keep], values[keep], tuple(channels), "pyfeat", ok[keep],
+                   path)
+
+
+def read_au_file(path: str | os.PathLike, *, failed: str = "hold", **options) -> AUTrack:
+    """Read an OpenFace or Py-Feat CSV, recognised by its header.
+
+    Parameters
+    ----------
+    path : path-like
+        The CSV.
+    failed : {"hold", "skip", "keep"}, default "hold"
+        Failed frames, as in :func:`read_openface`.
+    **options
+        ``face_id`` (OpenFace) or ``fps`` (Py-Feat).
+
+    Returns
+    -------
+    AUTrack
+        As the matching reader returns.
+
+    Raises
+    ------
+    AUDataError
+        Neither format, or the reader's errors.
+    """
+    path = Path(path)
+    header, _ = _rows(path, "OpenFace or Py-Feat")
+    if "success" in header and "timestamp" in header:
+        return read_openface(path, failed=failed, **options)
+    if any(c in header for c in PYFEAT_AUS + BLENDSHAPES):
+        return read_pyfeat(path, failed=failed, **options)
+    raise AUDataError(f"{path}: not an OpenFace CSV (no 'timestamp' and 'success' columns) "
+                      "nor a Py-Feat CSV (no AU01 ... or blendshape columns)")

@@ -14,6 +14,7 @@ from lianpu._core import (
     accumulate,
     flatten_cubics,
 )
+from lianpu.animation import Animation, Keyframe, read_keyframes
 from lianpu.aubank import ActionUnit, AUBank
 from lianpu.aumap import ExpressionTrack, load_channel_map, to_expressions
 from lianpu.aureaders import AUTrack, read_au_file, read_openface, read_pyfeat
@@ -35,6 +36,9 @@ from lianpu.sweep import compare
 __version__ = "0.1.0"
 
 __all__ = [
+    "Animation",
+    "Keyframe",
+    "read_keyframes",
     "AUDataError",
     "AUTrack",
     "ExpressionTrack",

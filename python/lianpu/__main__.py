@@ -167,6 +167,67 @@ def _cmd_compare(args) -> int:
     return 0
 
 
+def _cmd_animate(args) -> int:
+    from lianpu.animation import Animation, read_keyframes
+    from lianpu.express import MakeupRig
+
+    au_bank = _au_bank(args.au_bank)
+    if args.keyframes:
+        for flag, value in (("--mirror", args.mirror), ("--smooth", args.smooth),
+                            ("--window", args.window), ("--video-fps", args.video_fps),
+                            ("--blendshapes", args.blendshapes),
+                            ("--channel-map", args.channel_map)):
+            if value:
+                raise LianpuError(f"{flag}: applies to --openface and --pyfeat input only")
+        spec = read_keyframes(args.keyframes, au_bank)
+        name = args.makeup or spec.makeup
+        if name is None:
+            raise LianpuError(f"{args.keyframes}: makeup: missing field: expected a makeup "
+                              "id in the file, or pass --makeup")
+        rig = MakeupRig(_bank(args.bank).makeup(name), au_bank)
+        animation = spec.animation(rig, fps=args.fps, easing=args.easing)
+    else:
+        from lianpu.aumap import to_expressions
+        from lianpu.aureaders import read_openface, read_pyfeat
+
+        source = args.openface or args.pyfeat
+        flag = "--openface" if args.openface else "--pyfeat"
+        if args.makeup is None:
+            raise LianpuError(f"--makeup: required with {flag} (see `lianpu makeups`)")
+        if args.window is not None and args.smooth is None:
+            raise LianpuError("--window: applies with --smooth only")
+        if args.easing is not None:
+            raise LianpuError("--easing: applies to --keyframes input only")
+        if args.blendshapes and args.openface:
+            raise LianpuError("--blendshapes: applies to --pyfeat input only")
+        window = args.window
+        if args.smooth == "centred" and window is not None and float(window).is_integer():
+            window = int(window)  # a window of frames
+        if args.openface:
+            track = read_openface(source)
+            retime = args.video_fps  # OpenFace rows are consecutive frames (failed ones held)
+        else:
+            # Py-Feat's frame column numbers the video's frames, so it times them exactly.
+            track = read_pyfeat(source, fps=args.video_fps)
+            retime = None
+        expressions = to_expressions(track, section="blendshapes" if args.blendshapes else None,
+                                     channel_map=args.channel_map, mirror=args.mirror,
+                                     smoothing=args.smooth, window=window)
+        rig = MakeupRig(_bank(args.bank).makeup(args.makeup), au_bank)
+        animation = Animation.from_track(rig, expressions, fps=args.fps, video_fps=retime)
+        if len(animation) != len(expressions):  # so at least 2 increasing timestamps
+            ts = expressions.timestamps
+            rate = retime or (len(ts) - 1) / (ts[-1] - ts[0])
+            print(f"{source}: {len(expressions)} frames at {rate:g} fps resampled to "
+                  f"{animation.fps:g} fps (see --fps and --video-fps)")
+    path = animation.write(args.out, size=args.size, background=args.background,
+                           overwrite=args.force, stride=args.stride, precision=args.precision)
+    frames = f"{len(animation)} frame{'s' if len(animation) != 1 else ''}"
+    print(f"wrote {path}: {frames} at {animation.fps:g} fps "
+          f"({animation.duration:.2f} s), {args.size} px wide")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the ``lianpu`` command; returns the exit status."""
     parser = argparse.ArgumentParser(prog="lianpu", description=__doc__)
@@ -252,6 +313,53 @@ def main(argv: list[str] | None = None) -> int:
     cmp.add_argument("--bank", metavar="DIR", help="a user folder besides the bundled bank")
     cmp.add_argument("--au-bank", metavar="DIR", help="an AU bank folder (default: bundled)")
     cmp.set_defaults(run=_cmd_compare)
+
+    anim = commands.add_parser(
+        "animate", help="an expression animation to .mp4, .gif, .svg or a folder of PNGs",
+        description="Animate a makeup from a keyframe file or from real AU data. The output "
+                    "format follows the name: .mp4 (H.264), .gif, .svg (SMIL), or a folder "
+                    "name without a suffix (or ending in /) for frame_00000.png, ...")
+    source = anim.add_mutually_exclusive_group(required=True)
+    source.add_argument("--keyframes", metavar="TOML",
+                        help="a keyframe file (format: `python -m pydoc lianpu.animation`)")
+    source.add_argument("--openface", metavar="CSV", help="an OpenFace FeatureExtraction CSV")
+    source.add_argument("--pyfeat", metavar="CSV", help="a Py-Feat Fex CSV")
+    anim.add_argument("-o", "--out", required=True,
+                      help="output: .mp4, .gif, .svg, or a folder for a PNG sequence")
+    anim.add_argument("--makeup", metavar="ID",
+                      help="makeup id (required with --openface/--pyfeat; replaces the "
+                           "keyframe file's)")
+    anim.add_argument("--size", type=int, default=256, help="frame width in px (default 256)")
+    anim.add_argument("--fps", type=float,
+                      help="frames per second: replaces the keyframe file's; for AU files the "
+                           "output rate (default: the file's own if even and <= 60, else 30)")
+    anim.add_argument("--video-fps", type=float, metavar="FPS",
+                      help="the frame rate of the video the tracker read: Py-Feat frames are "
+                           "timed frame/FPS; OpenFace rows are taken as consecutive frames at "
+                           "FPS instead of the file's timestamps")
+    anim.add_argument("--easing", help="default easing of the keyframe segments: linear, "
+                                       "smoothstep, ease-in, ease-out, ease-in-out, hold")
+    anim.add_argument("--mirror", action="store_true",
+                      help="swap left and right (webcam footage shown mirrored)")
+    anim.add_argument("--smooth", choices=("ema", "centred"),
+                      help="temporal smoothing of the AU tracks")
+    anim.add_argument("--window", type=float,
+                      help="smoothing window: seconds for ema (default 0.1), an odd number "
+                           "of frames for centred (default 5)")
+    anim.add_argument("--blendshapes", action="store_true",
+                      help="drive a Py-Feat file by its MediaPipe blendshapes (per side)")
+    anim.add_argument("--channel-map", metavar="TOML",
+                      help="a channel-to-AU map (default: au_bank/channel_map.toml)")
+    anim.add_argument("--background", metavar="#RRGGBB",
+                      help="opaque background (default: white for .mp4/.gif, transparent "
+                           "for .svg and PNGs)")
+    anim.add_argument("--stride", type=int, help=".svg: keep every N-th frame (default 1)")
+    anim.add_argument("--precision", type=int,
+                      help=".svg: decimal places of coordinates (default 1)")
+    anim.add_argument("--force", action="store_true", help="replace an existing output")
+    anim.add_argument("--bank", metavar="DIR", help="a user folder besides the bundled bank")
+    anim.add_argument("--au-bank", metavar="DIR", help="an AU bank folder (default: bundled)")
+    anim.set_defaults(run=_cmd_animate)
 
     args = parser.parse_args(argv)
     try:

@@ -1,0 +1,1357 @@
+"""Expression animation: keyframes, all frames in one core call, and GIF / MP4 / SVG / PNG export.
+
+**Keyframes.** A :class:`Keyframe` is a time (seconds) and an :class:`~lianpu.Expression`.
+Between keyframes ``k`` and ``k + 1`` the *effective* intensities (global intensity x
+per-AU intensity: what the lattices receive) are interpolated as
+``alpha(t) = (1 - s) alpha_k + s alpha_{k+1}``, ``s = ease((t - t_k) / (t_{k+1} - t_k))``,
+with the easing of keyframe ``k`` (the segment *leaving* it, as in CSS keyframes) or else the
+animation's. At a keyframe time the intensities are the keyframe's exactly (``s`` is exactly
+0 or 1); before the first keyframe and after the last they hold. The deformation is linear in
+the intensities, so interpolating intensities is interpolating the geometry. The easings of
+:data:`EASINGS`, all monotone from exactly 0 to exactly 1:
+
+- ``"linear"``: ``s = u``;
+- ``"smoothstep"``: ``3u^2 - 2u^3`` (zero velocity at both keyframes);
+- ``"ease-in"``, ``"ease-out"``, ``"ease-in-out"``: cubic, ``u^3``, ``1 - (1 - u)^3``, and
+  ``4u^3`` / ``1 - (2 - 2u)^3 / 2`` on the two halves;
+- ``"hold"``: the keyframe's intensities until the next keyframe (a cut).
+
+**Frames.** An :class:`Animation` holds a :class:`~lianpu.express.MakeupRig`, a constant frame
+rate ``fps``, the frame times (seconds) and the ``(F, A)`` intensity matrix; the geometry of
+every frame is **one** call into the core, ``rig.rig.evaluate(alpha)`` -> ``(F, N, 2)``, the
+same numbers bit for bit as ``rig.points`` frame by frame. A keyframed animation has frames at
+``t = k / fps`` for ``0 <= t <= duration`` (default duration: the last keyframe's time), so
+a keyframe on that grid is a frame.
+
+**Real AU data.** :meth:`Animation.from_track` takes an :class:`~lianpu.aumap.ExpressionTrack`
+(:func:`~lianpu.read_au_file` then :func:`~lianpu.to_expressions`) and its timestamps. The
+file's frames are used **as they are** when, played at the constant rate ``fps``, every frame
+stays within a quarter frame period of its timestamp (``|t_k - t_0 - k / fps| <= 0.25 / fps``;
+by default ``fps`` is the file's mean rate ``(F - 1) / (t_last - t_0)``, kept when at most
+:data:`MAX_TRACK_FPS`). Otherwise -- dropped or skipped frames, jittered timestamps, a rate no
+display shows, or another ``fps`` asked for (default :data:`TRACK_FPS`) -- the track is
+**resampled** at ``t_0 + k / fps`` by linear interpolation of each intensity in time (which
+keeps them in [0, 1]); resampling to a lower rate does not low-pass, so smooth a jittery track
+first (``to_expressions(..., smoothing="ema")``). Timestamps that repeat (Py-Feat's
+``approx_time`` has whole-second resolution) are refused: pass ``fps`` to
+:func:`~lianpu.read_pyfeat`. ``video_fps`` re-times a file whose timestamps are not capture
+times (the OpenFace sample of ``shared/samples`` steps by 1 ms): row ``k`` is at
+``t_0 + k / video_fps``, valid when every row is a frame (failed frames held or kept).
+
+**Export** (:meth:`Animation.write` chooses by the suffix):
+
+- ``.gif`` (Pillow): one **shared palette** for all frames, so colours do not flicker between
+  frames: every flat colour of the makeup (background, skin, each layer) is an exact entry,
+  and the remaining entries are blends of every pair of them at 1/2, then 1/4 and 3/4, and so
+  on until 256 -- the antialiased edge pixels, which the reference rasteriser composites as
+  exactly such blends in sRGB. Each pixel takes the nearest entry (no dithering, which would
+  speckle the flat areas). Delays are whole centiseconds, rounded cumulatively so that frame
+  ``k`` starts at ``round(100 k / fps)`` cs and the clip keeps its length; browsers play
+  delays under 2 cs as 10 cs, so ``fps`` must be at most 50. Pillow stores consecutive
+  identical frames once with their delays summed (same timing, fewer frames). The frames are
+  held in memory as palette indices (1 byte per pixel) until the file is written.
+- ``.mp4``: H.264, ``yuv420p``, BT.709 colour tagged, ``+faststart`` (the index first, so it
+  streams), written by the ffmpeg binary that the **imageio-ffmpeg** wheel carries, with
+  frames streamed through a pipe. Browsers (and Jupyter's ``Video``) play H.264 ``yuv420p``;
+  OpenCV's pip wheel cannot be used for this: it is built without an H.264 encoder, so its
+  ``VideoWriter`` opens ``.mp4`` only with ``mp4v`` (MPEG-4 Part 2, which no browser plays;
+  ``avc1``, ``H264`` and ``X264`` fail to open). yuv420p needs even sizes: an odd width or
+  height is padded by one pixel of background on the right or bottom.
+- ``.svg``: SMIL animation, one ``<path>`` per pattern shape (and the face outline) with
+  ``<animate attributeName="d" values="..." keyTimes="..." dur="..." calcMode="linear"
+  repeatCount="indefinite">``; every frame's path data has the same commands and vertex
+  count (the rig's polylines have a fixed vertex count per piece), so browsers interpolate
+  between the stored frames. Shapes that do not move get no ``<animate>``. Coordinates are
+  written with ``precision`` decimals (default 1: a tenth of a canvas unit) and every
+  ``stride``-th frame (the last always), which bounds the file size; the loop lasts
+  ``(F - 1) / fps`` seconds.
+- a **folder** (a name without a suffix, or ending in ``/``): a PNG sequence
+  ``frame_00000.png``, ``frame_00001.png``, ... (RGBA, transparent unless a background is
+  given), at ``fps`` frames per second (``ffmpeg -framerate FPS -i frame_%05d.png``).
+  A ``.png`` name is refused: one file cannot hold the sequence.
+
+Rasters are the reference rasteriser's (:func:`lianpu.raster.layer_coverages`), composited
+over each layer's bounding box only (bit for bit :func:`lianpu.raster.composite`). GIF and
+MP4 have no useful transparency, so they are painted on white unless ``background`` is given.
+
+**Files are never half-written nor silently replaced.** An existing file or folder is an
+error naming it unless ``overwrite=True``. GIF and SVG are made in memory and written by
+:func:`lianpu._files.write_atomic`. MP4 and PNG sequences are streamed, frame by frame, to a
+hidden temporary in the destination folder, ``.<name>.<pid>-<random>.lianpu-tmp`` (ffmpeg
+writes the MP4 one; a folder for PNGs), which is renamed to its name when complete; without
+``overwrite`` the MP4 takes its name with a hard link, which fails if the name exists. A
+replaced PNG folder must hold only ``frame_*.png`` files, so a mistyped ``--force`` cannot
+delete a folder of other things. An export killed outright (SIGKILL) leaves no file under
+the final name, only its hidden temporary; the next export to the same name removes the
+temporaries whose process (the pid in the name) no longer runs, on this machine.
+
+**Keyframe files** (TOML) for ``lianpu animate --keyframes``; all fields but ``keyframe``
+are optional::
+
+    makeup = "guan_yu"      # a makeup id of the bank (or pass --makeup)
+    fps = 25                # frames per second, > 0 (default 25)
+    easing = "smoothstep"   # default easing of every segment (default "linear")
+    duration = 4.0          # seconds, >= the last keyframe time (default: that time)
+
+    [[keyframe]]
+    time = 0.0              # seconds, >= 0, strictly increasing
+    expression = "neutral"  # a preset or AU items, as lianpu.parse_expression reads them
+
+    [[keyframe]]
+    time = 1.0
+    expression = "happy, AU26=0.2"
+    intensity = 0.8         # global intensity 0..1 (default 1)
+    easing = "ease-out"     # this keyframe to the next (default: the file's easing)
+
+Errors name the file and the field, ``keyframe[i]`` counting the ``[[keyframe]]`` tables
+from 0. ``notebooks/data/keyframes.toml`` is an example.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import functools
+import io
+import math
+import os
+import re
+import shutil
+import subprocess
+import tempfile
+from collections.abc import Callable, Iterator, Sequence
+from fractions import Fraction
+from pathlib import Path
+from xml.sax.saxutils import escape, quoteattr
+
+import numpy as np
+
+from lianpu._core import flatten_cubics
+from lianpu._files import write_atomic
+from lianpu._toml import check_fields, read_toml
+from lianpu.aumap import ExpressionTrack
+from lianpu.errors import AUBankError, InputError, LianpuError
+from lianpu.express import MakeupRig
+from lianpu.expression import Expression, parse_expression
+from lianpu.makeup import Makeup
+from lianpu.palette import parse_hex
+from lianpu.raster import encode_png, image_shape, layer_coverages
+from lianpu.schema import CANVAS
+from lianpu.svgout import DEFAULT_SKIN
+
+__all__ = [
+    "DEFAULT_SIZE",
+    "DEFAULT_SS",
+    "EASINGS",
+    "KEYFRAME_FPS",
+    "MAX_GIF_FPS",
+    "MAX_TRACK_FPS",
+    "TRACK_FPS",
+    "Animation",
+    "Keyframe",
+    "KeyframeFile",
+    "gif_palette",
+    "keyframe_intensities",
+    "read_keyframes",
+]
+
+#: Default frame width of exports, px (height 1.25 times that).
+DEFAULT_SIZE = 256
+#: Default samples per pixel along each axis of export rasters: 17 coverage levels, enough
+#: for video frames, and about 5 times faster at 512 px than the reference rasteriser's 16.
+DEFAULT_SS = 4
+#: Fastest frame rate of a GIF that browsers play at its stated speed.
+MAX_GIF_FPS = 50.0
+#: Fastest file frame rate that :meth:`Animation.from_track` keeps without resampling.
+MAX_TRACK_FPS = 60.0
+#: Frame rate a track is resampled at when its own cannot be kept and none is asked for.
+TRACK_FPS = 30.0
+#: Default frame rate of keyframed animations.
+KEYFRAME_FPS = 25.0
+_WHITE = "#ffffff"
+_TMP_SUFFIX = ".lianpu-tmp"
+_FRAME = re.compile(r"frame_\d+\.png")
+
+
+# -- easing and keyframes ---------------------------------------------------------------------
+
+def _ease_in_out(u: np.ndarray) -> np.ndarray:
+    return np.where(u < 0.5, 4.0 * u**3, 1.0 - (2.0 - 2.0 * u) ** 3 / 2.0)
+
+
+def _hold(u: np.ndarray) -> np.ndarray:
+    return np.where(u < 1.0, 0.0, 1.0)
+
+
+#: Easing name -> ``s(u)`` on [0, 1], vectorised, with ``s(0) = 0`` and ``s(1) = 1`` exactly.
+EASINGS: dict[str, Callable[[np.ndarray], np.ndarray]] = {
+    "linear": lambda u: u,
+    "smoothstep": lambda u: u * u * (3.0 - 2.0 * u),
+    "ease-in": lambda u: u**3,
+    "ease-out": lambda u: 1.0 - (1.0 - u) ** 3,
+    "ease-in-out": _ease_in_out,
+    "hold": _hold,
+}
+
+
+def _check_easing(easing, what: str) -> str:
+    if easing not in EASINGS:
+        raise InputError(f"{what}: expected one of {', '.join(EASINGS)}, got {easing!r}")
+    return easing
+
+
+def _number(v, what: str, *, minimum: float | None = None, positive: bool = False) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
+        raise InputError(f"{what}: expected a number, got {v!r}")
+    v = float(v)
+    if not math.isfinite(v):
+        raise InputError(f"{what}: expected a finite number, got {v!r}")
+    if positive and v <= 0:
+        raise InputError(f"{what}: expected a number > 0, got {v!r}")
+    if minimum is not None and v < minimum:
+        raise InputError(f"{what}: expected a number >= {minimum:g}, got {v!r}")
+    return v
+
+
+@dataclasses.dataclass(frozen=True)
+class Keyframe:
+    """An expression at a time.
+
+    Attributes
+    ----------
+    time : float
+        Seconds, >= 0.
+    expression : Expression
+        Its intensities and global intensity.
+    easing : str or None
+        The easing of the segment from this keyframe to the next (a name of
+        :data:`EASINGS`); None: the animation's.
+    """
+
+    time: float
+    expression: Expression
+    easing: str | None = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "time", _number(self.time, "keyframe time", minimum=0.0))
+        if not isinstance(self.expression, Expression):
+            raise InputError(f"keyframe expression: expected an Expression, got "
+                             f"{type(self.expression).__name__}")
+        if self.easing is not None:
+            _check_easing(self.easing, "keyframe easing")
+
+
+def _as_keyframes(keyframes, au_bank) -> list[Keyframe]:
+    out = []
+    for i, k in enumerate(keyframes):
+        if not isinstance(k, Keyframe):
+            try:
+                time, expression, *rest = k
+            except (TypeError, ValueError):
+                raise InputError(f"keyframes[{i}]: expected a Keyframe or a (time, expression"
+                                 f"[, easing]) tuple, got {k!r}") from None
+            if isinstance(expression, str):
+                expression = parse_expression(expression, au_bank)
+            k = Keyframe(time, expression, *rest)
+        out.append(k)
+    if not out:
+        raise InputError("keyframes: expected at least one keyframe, got none")
+    for i in range(1, len(out)):
+        if not out[i].time > out[i - 1].time:
+            raise InputError(f"keyframes[{i}].time: {out[i].time:g} s is not after "
+                             f"keyframes[{i - 1}].time {out[i - 1].time:g} s: expected "
+                             "strictly increasing times")
+    return out
+
+
+def keyframe_intensities(keyframes: Sequence[Keyframe], times, names: Sequence[str], *,
+                         easing: str = "linear") -> np.ndarray:
+    """Effective intensities of keyframes interpolated at given times.
+
+    Parameters
+    ----------
+    keyframes : sequence of Keyframe
+        Strictly increasing times.
+    times : array-like of shape (F,)
+        Seconds.
+    names : sequence of str
+        AU order of the columns (:attr:`lianpu.express.MakeupRig.names`).
+    easing : str, default "linear"
+        Easing of the segments whose keyframe has none (see :data:`EASINGS`).
+
+    Returns
+    -------
+    ndarray of shape (F, A)
+        float64 in [0, 1]; a keyframe's effective intensities exactly at its time, held
+        before the first keyframe and after the last.
+
+    Raises
+    ------
+    InputError
+        Unsorted keyframes, an unknown easing, non-finite times.
+    AUBankError
+        An expression uses an AU that is not in ``names``.
+    """
+    _check_easing(easing, "easing")
+    keyframes = _as_keyframes(keyframes, None)
+    t = np.asarray(times, dtype=np.float64)
+    if t.ndim != 1 or not np.isfinite(t).all():
+        raise InputError(f"times: expected finite seconds of shape (F,), got shape {t.shape}")
+    names = list(names)
+    values = np.stack([k.expression.vector(names) for k in keyframes])  # (K, A)
+    knots = np.array([k.time for k in keyframes])
+    out = np.empty((len(t), len(names)))
+    out[t <= knots[0]] = values[0]
+    out[t >= knots[-1]] = values[-1]
+    # Segment j holds knots[j] <= t < knots[j + 1].
+    seg = np.searchsorted(knots, t, side="right") - 1
+    for j in range(len(keyframes) - 1):
+        sel = (seg == j) & (t > knots[0]) & (t < knots[-1])
+        if not sel.any():
+            continue
+        u = (t[sel] - knots[j]) / (knots[j + 1] - knots[j])
+        s = EASINGS[keyframes[j].easing or easing](u)[:, None]
+        out[sel] = (1.0 - s) * values[j] + s * values[j + 1]
+    # (1 - s) a + s b can round a hair above max(a, b); Expression refuses values above 1.
+    return np.clip(out, 0.0, 1.0)
+
+
+# -- the animation ----------------------------------------------------------------------------
+
+class Animation:
+    """A makeup rig, a constant frame rate and the intensities of every frame.
+
+    Parameters
+    ----------
+    rig : MakeupRig
+        The bound makeup.
+    alpha : array-like of shape (F, A)
+        Effective intensities (0..1) per frame, columns in ``rig.names`` order.
+    fps : float
+        Frames per second of playback, > 0.
+    times : array-like of shape (F,), optional
+        Seconds of each frame (kept for plots beside the source, e.g. a track's clock);
+        ``k / fps`` by default.
+
+    Attributes
+    ----------
+    rig : MakeupRig
+        The rig.
+    alpha : ndarray of shape (F, A)
+        Read-only intensities.
+    fps : float
+        Frames per second.
+    times : ndarray of shape (F,)
+        Seconds.
+
+    Examples
+    --------
+    >>> rig = MakeupRig(PatternBank().makeup("guan_yu"))                    # doctest: +SKIP
+    >>> anim = Animation.from_keyframes(rig, [(0, "neutral"), (1, "happy")],
+    ...                                 easing="smoothstep")                 # doctest: +SKIP
+    >>> anim.write("smile.mp4", size=256)                                   # doctest: +SKIP
+    """
+
+    def __init__(self, rig: MakeupRig, alpha, fps: float, times=None):
+        if not isinstance(rig, MakeupRig):
+            raise InputError(f"rig: expected a MakeupRig, got {type(rig).__name__}")
+        a = np.array(alpha, dtype=np.float64, order="C")
+        if a.ndim != 2 or a.shape[0] < 1 or a.shape[1] != len(rig.names):
+            raise InputError(f"alpha: expected shape (F >= 1, {len(rig.names)}) (one column "
+                             f"per AU of the rig), got {a.shape}")
+        if not np.isfinite(a).all() or a.min() < 0.0 or a.max() > 1.0:
+            raise InputError("alpha: expected intensities in [0, 1], got values from "
+                             f"{np.nanmin(a):g} to {np.nanmax(a):g}")
+        self.fps = _number(fps, "fps", positive=True)
+        if times is None:
+            t = np.arange(len(a)) / self.fps
+        else:
+            t = np.array(times, dtype=np.float64)
+            if t.shape != (len(a),) or not np.isfinite(t).all() or np.any(np.diff(t) < 0):
+                raise InputError(f"times: expected {len(a)} finite, non-decreasing seconds, "
+                                 f"got shape {t.shape}")
+        a.setflags(write=False)
+        t.setflags(write=False)
+        self.rig = rig
+        self.alpha = a
+        self.times = t
+
+    # -- construction -----------------------------------------------------------------------
+    @classmethod
+    def from_keyframes(cls, rig: MakeupRig, keyframes, *, fps: float = KEYFRAME_FPS,
+                       easing: str = "linear", duration: float | None = None) -> Animation:
+        """Frames at ``k / fps`` through keyframes.
+
+        Parameters
+        ----------
+        rig : MakeupRig
+            The bound makeup.
+        keyframes : sequence of Keyframe or (time, expression[, easing])
+            Strictly increasing times (seconds); an expression may be a spec string for
+            :func:`~lianpu.parse_expression` (read with ``rig.au_bank``).
+        fps : float, default 25
+            Frames per second.
+        easing : str, default "linear"
+            Easing of segments whose keyframe has none (:data:`EASINGS`).
+        duration : float, optional
+            Seconds, at least the last keyframe's time; by default that time.
+
+        Returns
+        -------
+        Animation
+            ``floor(duration * fps) + 1`` frames at ``t = k / fps`` (one more frame when
+            ``duration * fps`` is within 1e-9 below a whole number, so that a keyframe that
+            ends the animation on the frame grid is its last frame).
+        """
+        fps = _number(fps, "fps", positive=True)
+        _check_easing(easing, "easing")
+        frames = _as_keyframes(keyframes, rig.au_bank)
+        last = frames[-1].time
+        end = last if duration is None else _number(duration, "duration", minimum=0.0)
+        if end < last:
+            raise InputError(f"duration: expected at least the last keyframe's time "
+                             f"{last:g} s, got {end:g} s")
+        n = math.floor(end * fps + 1e-9) + 1
+        times = np.arange(n) / fps
+        return cls(rig, keyframe_intensities(frames, times, rig.names, easing=easing), fps,
+                   times)
+
+    @classmethod
+    def from_track(cls, rig: MakeupRig, track: ExpressionTrack, *, fps: float | None = None,
+                   video_fps: float | None = None) -> Animation:
+        """Frames from real AU data, timed by the file's timestamps.
+
+        Parameters
+        ----------
+        rig : MakeupRig
+            The bound makeup.
+        track : ExpressionTrack
+            From :func:`lianpu.to_expressions`.
+        fps : float, optional
+            Output frames per second. By default the file's own rate when its frames are
+            evenly spaced and at most :data:`MAX_TRACK_FPS`, else :data:`TRACK_FPS` (see the
+            module notes for when the track is resampled).
+        video_fps : float, optional
+            The tracker's frame rate, replacing the file's timestamps: row ``k`` at
+            ``t_0 + k / video_fps`` (for files whose timestamps are not capture times).
+
+        Returns
+        -------
+        Animation
+            ``times`` on the file's clock (seconds from its start, not shifted).
+
+        Raises
+        ------
+        InputError
+            An empty track, timestamps that are not finite, decrease or repeat, or a bad
+            ``fps`` / ``video_fps``.
+        AUBankError
+            The track drives an AU that is not in the rig's bank.
+        """
+        if not isinstance(track, ExpressionTrack):
+            raise InputError(f"track: expected an ExpressionTrack (lianpu.to_expressions), "
+                             f"got {type(track).__name__}")
+        values = np.asarray(track.values, dtype=np.float64)
+        t = np.asarray(track.timestamps, dtype=np.float64)
+        if len(t) == 0:
+            raise InputError("track: no frames")
+        if not np.isfinite(t).all():
+            raise InputError("track timestamps: expected finite seconds")
+        if video_fps is not None:
+            t = t[0] + np.arange(len(t)) / _number(video_fps, "video_fps", positive=True)
+        if fps is not None:
+            fps = _number(fps, "fps", positive=True)
+        steps = np.diff(t)
+        if np.any(steps <= 0):
+            i = int(np.flatnonzero(steps <= 0)[0])
+            raise InputError(f"track timestamps: frame {i + 1} at {t[i + 1]:g} s is not after "
+                             f"frame {i} at {t[i]:g} s: expected increasing times (Py-Feat's "
+                             "approx_time has whole seconds only: give the video's frame "
+                             "rate, read_pyfeat(..., fps=) or lianpu animate --video-fps)")
+        index = {n: i for i, n in enumerate(rig.names)}
+        missing = [a for a in track.aus if a not in index]
+        if missing:
+            raise AUBankError(f"track: AU {missing[0]!r} is not in the rig's AU bank "
+                              f"(expected one of {', '.join(rig.names)})")
+        alpha = np.zeros((len(t), len(rig.names)))
+        alpha[:, [index[a] for a in track.aus]] = values
+        if len(t) == 1:
+            return cls(rig, alpha, fps or TRACK_FPS, t)
+        span = t[-1] - t[0]
+        own = (len(t) - 1) / span
+
+        def on_grid(rate: float) -> bool:
+            grid = t[0] + np.arange(len(t)) / rate
+            return bool(np.max(np.abs(t - grid)) <= 0.25 / rate)
+
+        if fps is None:
+            if own <= MAX_TRACK_FPS and on_grid(own):
+                return cls(rig, alpha, own, t)
+            fps = TRACK_FPS
+        elif on_grid(fps):
+            return cls(rig, alpha, fps, t)
+        n = math.floor(span * fps + 1e-9) + 1
+        out_t = t[0] + np.arange(n) / fps
+        resampled = np.stack([np.interp(out_t, t, alpha[:, j]) for j in range(alpha.shape[1])],
+                             axis=1)
+        return cls(rig, np.clip(resampled, 0.0, 1.0), fps, out_t)
+
+    # -- frames -----------------------------------------------------------------------------
+    def __len__(self) -> int:
+        return len(self.alpha)
+
+    @property
+    def duration(self) -> float:
+        """Playback length, seconds: ``F / fps`` (each frame shows for ``1 / fps``)."""
+        return len(self) / self.fps
+
+    @functools.cached_property
+    def points(self) -> np.ndarray:
+        """Every bound point of every frame ``(F, N, 2)``, canvas units: one core call."""
+        p = self.rig.rig.evaluate(self.alpha)
+        p.setflags(write=False)
+        return p
+
+    def _index(self, k: int) -> int:
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) \
+                or not -len(self) <= k < len(self):
+            raise InputError(f"frame: expected an index in [0, {len(self)}), got {k!r}")
+        return int(k) % len(self)
+
+    def expression(self, k: int) -> Expression:
+        """Frame ``k`` as an Expression (its effective intensities, global intensity 1)."""
+        row = self.alpha[self._index(k)]
+        return Expression({n: float(v) for n, v in zip(self.rig.names, row, strict=True)
+                           if v > 0})
+
+    def makeup(self, k: int) -> Makeup:
+        """Frame ``k`` as a deformed Makeup (for :mod:`lianpu.svgout` and friends)."""
+        return self.rig.from_points(self.points[self._index(k)])
+
+    def frame(self, k: int, size: int = DEFAULT_SIZE, *, background: str | None = None,
+              ss: int = DEFAULT_SS) -> np.ndarray:
+        """Frame ``k`` rendered by the reference rasteriser.
+
+        Parameters
+        ----------
+        k : int
+            Frame index.
+        size : int, default 256
+            Width, px (height ``round(1.25 size)``).
+        background : str, optional
+            Opaque ``#rrggbb`` behind the face; transparent by default.
+        ss : int, default 4
+            Samples per pixel along each axis.
+
+        Returns
+        -------
+        ndarray of shape (rows, size, 4), uint8
+            Straight RGBA, bit for bit ``rasterize_makeup(self.makeup(k), size,
+            background=background, ss=ss)`` (:func:`lianpu.raster.rasterize_makeup`).
+        """
+        makeup = self.makeup(k)
+        covs = layer_coverages(makeup, size, ss=ss)
+        return _composite([(c, cov) for _, c, cov in covs], image_shape(size), background)
+
+    def colours(self, background: str | None = None) -> list[str]:
+        """The flat colours of every frame: background, skin, then each layer's.
+
+        Parameters
+        ----------
+        background : str, optional
+            ``#rrggbb`` first when given.
+
+        Returns
+        -------
+        list of str
+            Lower-case ``#rrggbb``, distinct, in painting order.
+        """
+        m = self.rig.makeup
+        out = [] if background is None else [background.lower()]
+        if m.canvas is not None and m.canvas.outline:
+            out.append(m.hex(m.colours["skin"]) if "skin" in m.colours else DEFAULT_SKIN)
+        out += [m.layer_colour(i) for i in range(len(m.layers))]
+        return list(dict.fromkeys(c.lower() for c in out))
+
+    def __repr__(self) -> str:
+        return (f"<Animation {self.rig.makeup.id}: {len(self)} frames at {self.fps:g} fps "
+                f"({self.duration:.2f} s)>")
+
+    # -- export -----------------------------------------------------------------------------
+    def write(self, path: str | os.PathLike, *, size: int = DEFAULT_SIZE,
+              background: str | None = None, ss: int = DEFAULT_SS, overwrite: bool = False,
+              format: str | None = None, stride: int | None = None,
+              precision: int | None = None, crf: int | None = None) -> Path:
+        """Export, the format chosen from the path (see the module notes).
+
+        Parameters
+        ----------
+        path : path-like
+            ``.gif``, ``.mp4``, ``.svg``, or a folder name (no suffix, or a trailing ``/``)
+            for a PNG sequence.
+        size : int, default 256
+            Frame width, px; for SVG the ``width`` attribute.
+        background : str, optional
+            Opaque ``#rrggbb``; by default white for GIF and MP4, transparent for SVG and
+            PNG.
+        ss : int, default 4
+            Samples per pixel along each axis of the rasters (not used by SVG).
+        overwrite : bool, default False
+            Replace an existing file or PNG folder; without it that is an error.
+        format : {"gif", "mp4", "svg", "png"}, optional
+            Overrides the suffix.
+        stride, precision : int, optional
+            SVG only: see :meth:`write_svg`.
+        crf : int, optional
+            MP4 only: see :meth:`write_mp4`.
+
+        Returns
+        -------
+        Path
+            What was written.
+        """
+        fmt = format if format is not None else _format_of(path)
+        if fmt not in ("gif", "mp4", "svg", "png"):
+            raise InputError(f"format: expected gif, mp4, svg or png, got {fmt!r}")
+        if fmt != "svg" and (stride is not None or precision is not None):
+            raise InputError(f"{path}: stride and precision apply to SVG output only")
+        if fmt != "mp4" and crf is not None:
+            raise InputError(f"{path}: crf applies to MP4 output only")
+        if fmt == "gif":
+            return self.write_gif(path, size=size, background=background, ss=ss,
+                                  overwrite=overwrite)
+        if fmt == "mp4":
+            return self.write_mp4(path, size=size, background=background, ss=ss,
+                                  overwrite=overwrite, crf=18 if crf is None else crf)
+        if fmt == "svg":
+            return self.write_svg(path, size=size, background=background,
+                                  overwrite=overwrite, stride=stride or 1,
+                                  precision=1 if precision is None else precision)
+        return self.write_png_sequence(path, size=size, background=background, ss=ss,
+                                       overwrite=overwrite)
+
+    def _rgb_frames(self, size: int, background: str, ss: int) -> Iterator[np.ndarray]:
+        for k in range(len(self)):
+            yield self.frame(k, size, background=background, ss=ss)[..., :3]
+
+    def write_gif(self, path: str | os.PathLike, *, size: int = DEFAULT_SIZE,
+                  background: str | None = None, ss: int = DEFAULT_SS,
+                  overwrite: bool = False) -> Path:
+        """A looping GIF with one shared palette (see the module notes).
+
+        Parameters
+        ----------
+        path : path-like
+            Destination.
+        size : int, default 256
+            Width, px.
+        background : str, optional
+            Opaque ``#rrggbb``; white by default.
+        ss : int, default 4
+            Samples per pixel along each axis.
+        overwrite : bool, default False
+            Replace an existing file.
+
+        Returns
+        -------
+        Path
+            The file.
+
+        Raises
+        ------
+        InputError
+            The file exists (without ``overwrite``), or ``fps`` is above
+            :data:`MAX_GIF_FPS`.
+        """
+        from PIL import Image
+
+        path = Path(path)
+        _check_raster(size, ss, background)
+        _refuse_existing(path, overwrite, folder=False)
+        if self.fps > MAX_GIF_FPS:
+            raise InputError(f"{path}: GIF delays are whole centiseconds and browsers play "
+                             f"delays under 20 ms at 100 ms: expected fps <= {MAX_GIF_FPS:g}, "
+                             f"got {self.fps:g} (make the animation at a lower fps, or "
+                             "write MP4)")
+        bg = background or _WHITE
+        palette = gif_palette(self.colours(bg))
+        pal_bytes = palette.tobytes()
+        frames = []
+        for rgb in self._rgb_frames(size, bg, ss):
+            im = Image.frombytes("P", (rgb.shape[1], rgb.shape[0]),
+                                 _nearest(rgb, palette).tobytes())
+            im.putpalette(pal_bytes)
+            frames.append(im)
+        starts = [round(100 * k / self.fps) for k in range(len(self) + 1)]
+        delays = [10 * (b - a) for a, b in zip(starts, starts[1:], strict=False)]
+        data = io.BytesIO()  # a GIF of flat colours is small: write it in one piece
+        frames[0].save(data, format="GIF", save_all=True, append_images=frames[1:],
+                       duration=delays, loop=0, palette=pal_bytes, optimize=False)
+        return write_atomic(path, data.getvalue(), overwrite=overwrite)
+
+    def write_mp4(self, path: str | os.PathLike, *, size: int = DEFAULT_SIZE,
+                  background: str | None = None, ss: int = DEFAULT_SS, crf: int = 18,
+                  overwrite: bool = False) -> Path:
+        """An H.264 / yuv420p MP4 through imageio-ffmpeg's ffmpeg (see the module notes).
+
+        Parameters
+        ----------
+        path : path-like
+            Destination.
+        size : int, default 256
+            Width, px (padded to even).
+        background : str, optional
+            Opaque ``#rrggbb``; white by default.
+        ss : int, default 4
+            Samples per pixel along each axis.
+        crf : int, default 18
+            x264 constant rate factor 0..51: lower is better and larger; 18 keeps the flat
+            colours and thin strokes visually lossless.
+        overwrite : bool, default False
+            Replace an existing file.
+
+        Returns
+        -------
+        Path
+            The file.
+
+        Raises
+        ------
+        InputError
+            The file exists (without ``overwrite``) or a bad ``crf``.
+        RuntimeError
+            ffmpeg failed (its messages included).
+        """
+        import imageio_ffmpeg
+
+        path = Path(path)
+        _check_raster(size, ss, background)
+        _refuse_existing(path, overwrite, folder=False)
+        if isinstance(crf, bool) or not isinstance(crf, int) or not 0 <= crf <= 51:
+            raise InputError(f"crf: expected an integer 0..51, got {crf!r}")
+        bg = background or _WHITE
+        rows, cols = image_shape(size)
+        height, width = rows + rows % 2, cols + cols % 2
+        exe = imageio_ffmpeg.get_ffmpeg_exe()
+        with _staged_file(path, overwrite) as tmp, tempfile.TemporaryFile() as log:
+            cmd = [exe, "-hide_banner", "-loglevel", "error", "-y",
+                   "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{width}x{height}",
+                   "-r", str(Fraction(self.fps).limit_denominator(1001)), "-i", "pipe:0",
+                   "-an", "-vf", "scale=out_color_matrix=bt709:out_range=tv,format=yuv420p,"
+                   "setparams=colorspace=bt709:color_primaries=bt709:color_trc=bt709:range=tv",
+                   "-c:v", "libx264", "-preset", "medium", "-crf", str(crf),
+                   "-movflags", "+faststart", "-f", "mp4", str(tmp)]
+            # stderr goes to a file, not a pipe: a full pipe would block ffmpeg and us.
+            proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
+                                    stderr=log)
+            try:
+                fill = np.array(parse_hex(bg), np.uint8)
+                for rgb in self._rgb_frames(size, bg, ss):
+                    if (height, width) != rgb.shape[:2]:
+                        padded = np.empty((height, width, 3), np.uint8)
+                        padded[:] = fill
+                        padded[:rows, :cols] = rgb
+                        rgb = padded
+                    proc.stdin.write(np.ascontiguousarray(rgb).data)
+                proc.stdin.close()
+                status = proc.wait()
+            except BrokenPipeError:  # ffmpeg stopped reading: its log says why
+                status = proc.wait()
+            except BaseException:
+                proc.kill()
+                proc.wait()
+                raise
+            if status != 0:
+                log.seek(0)
+                message = log.read().decode("utf-8", "replace").strip()[-2000:]
+                raise RuntimeError(f"{path}: ffmpeg ({exe}) failed with exit status {status}: "
+                                   f"{message or 'no message'}")
+        return path
+
+    def svg(self, *, size: int | None = DEFAULT_SIZE, background: str | None = None,
+            stride: int = 1, precision: int = 1) -> str:
+        """The animation as one SMIL-animated SVG document (see the module notes).
+
+        Parameters
+        ----------
+        size : int or None, default 256
+            ``width`` attribute, px (height follows); None: no size, the document scales to
+            its container.
+        background : str, optional
+            Opaque ``#rrggbb`` rectangle under the face; none by default.
+        stride : int, default 1
+            Keep every ``stride``-th frame (and the last).
+        precision : int, default 1
+            Decimal places of coordinates, 0..6 (a tenth of a canvas unit is 0.05 px at
+            512 px wide).
+
+        Returns
+        -------
+        str
+            The document.
+        """
+        if isinstance(stride, bool) or not isinstance(stride, int) or stride < 1:
+            raise InputError(f"stride: expected an integer >= 1, got {stride!r}")
+        if isinstance(precision, bool) or not isinstance(precision, int) \
+                or not 0 <= precision <= 6:
+            raise InputError(f"precision: expected an integer 0..6 (decimal places), got "
+                             f"{precision!r}")
+        if size is not None and (isinstance(size, bool) or not isinstance(size, int)
+                                 or size < 1):
+            raise InputError(f"size: expected a positive integer (px) or None, got {size!r}")
+        _check_background(background)
+        keep = list(range(0, len(self), stride))
+        if keep[-1] != len(self) - 1:
+            keep.append(len(self) - 1)
+        base = self.makeup(0)
+        # The rig moves the face outline only with a "field" lattice; else it keeps cubics.
+        outline_tol = None if "field" in self.rig.au_bank.lattices else self.rig.tol
+        # Per frame: the polyline vertices of every drawn shape, in document order.
+        frames = [_drawn_shapes(self.makeup(k), outline_tol) for k in keep]
+        counts = [[len(s) for s in sub] for sub, _ in frames[0]]
+        for k, shapes in zip(keep, frames, strict=True):
+            if [[len(s) for s in sub] for sub, _ in shapes] != counts:
+                raise RuntimeError(f"frame {k}: vertex counts differ from frame 0's; the rig's "
+                                   "polylines should have fixed sizes")
+        span = keep[-1] - keep[0]
+        key_times = ";".join(_fmt(np.array([k / span for k in keep]) if span else
+                                  np.zeros(len(keep)), 6).split(" "))
+        dur = _fmt(np.array([span / self.fps]), 6)
+        x0, y0, w, h = CANVAS
+        head = f' width="{size}" height="{_fmt(np.array([size * h / w]), 3)}"' if size else ""
+        out = ['<?xml version="1.0" encoding="UTF-8"?>',
+               f'<svg xmlns="http://www.w3.org/2000/svg" version="1.1" '
+               f'viewBox="{x0:g} {y0:g} {w:g} {h:g}"{head} data-makeup={quoteattr(base.id)}>',
+               f"<title>{escape(base.title)}</title>",
+               f"<desc>lianpu animation: {len(self)} frames at {self.fps:g} fps, "
+               f"{len(keep)} stored</desc>"]
+        if background is not None:
+            out.append(f'<rect x="{x0:g}" y="{y0:g}" width="{w:g}" height="{h:g}" '
+                       f'fill="{background.lower()}"/>')
+        groups = _groups(base)
+        index = 0
+        for gid, colour, attrs, n_shapes in groups:
+            out.append(f'<g id="{gid}" fill="{colour}"{attrs}>')
+            for _ in range(n_shapes):
+                ds = [_path_d(shapes[index][0], precision) for shapes in frames]
+                rule = frames[0][index][1]
+                if len(set(ds)) == 1:
+                    out.append(f'<path d="{ds[0]}" fill-rule="{rule}"/>')
+                else:
+                    out.append(f'<path d="{ds[0]}" fill-rule="{rule}"><animate '
+                               f'attributeName="d" dur="{dur}s" repeatCount="indefinite" '
+                               f'calcMode="linear" keyTimes="{key_times}" '
+                               f'values="{";".join(ds)}"/></path>')
+                index += 1
+            out.append("</g>")
+        out.append("</svg>")
+        return "\n".join(out) + "\n"
+
+    def write_svg(self, path: str | os.PathLike, *, size: int | None = DEFAULT_SIZE,
+                  background: str | None = None, stride: int = 1, precision: int = 1,
+                  overwrite: bool = False) -> Path:
+        """Write :meth:`svg` to a file.
+
+        Parameters
+        ----------
+        path : path-like
+            Destination.
+        size, background, stride, precision
+            As :meth:`svg`.
+        overwrite : bool, default False
+            Replace an existing file.
+
+        Returns
+        -------
+        Path
+            The file.
+        """
+        path = Path(path)
+        _refuse_existing(path, overwrite, folder=False)
+        text = self.svg(size=size, background=background, stride=stride, precision=precision)
+        return write_atomic(path, text, overwrite=overwrite)
+
+    def write_png_sequence(self, folder: str | os.PathLike, *, size: int = DEFAULT_SIZE,
+                           background: str | None = None, ss: int = DEFAULT_SS,
+                           overwrite: bool = False) -> Path:
+        """A folder of ``frame_00000.png``, ``frame_00001.png``, ... (RGBA).
+
+        Parameters
+        ----------
+        folder : path-like
+            The folder to create.
+        size : int, default 256
+            Width, px.
+        background : str, optional
+            Opaque ``#rrggbb``; transparent by default.
+        ss : int, default 4
+            Samples per pixel along each axis.
+        overwrite : bool, default False
+            Replace an existing folder that holds only ``frame_*.png`` files.
+
+        Returns
+        -------
+        Path
+            The folder.
+        """
+        folder = Path(folder)
+        _check_raster(size, ss, background)
+        _refuse_existing(folder, overwrite, folder=True)
+        digits = max(5, len(str(len(self) - 1)))
+        with _staged_dir(folder, overwrite) as tmp:
+            for k in range(len(self)):
+                target = tmp / f"frame_{k:0{digits}d}.png"
+                with open(target, "wb") as f:
+                    f.write(encode_png(self.frame(k, size, background=background, ss=ss)))
+                    f.flush()
+                    os.fsync(f.fileno())
+        return folder
+
+
+# -- rasters ----------------------------------------------------------------------------------
+
+def _composite(layers, shape: tuple[int, int], background: str | None) -> np.ndarray:
+    """:func:`lianpu.raster.composite`, bit for bit, touching only each layer's box.
+
+    Outside a layer's box its coverage is 0, where "over" leaves the pixel as it is exactly
+    (``c * 0 + x * 1 == x``), so skipping those pixels changes no bit.
+    """
+    rgb = np.zeros((*shape, 3))  # premultiplied
+    alpha = np.zeros(shape)
+    if background is not None:
+        rgb[:] = np.array(parse_hex(background)) / 255.0
+        alpha[:] = 1.0
+    for colour, cov in layers:
+        rows = np.flatnonzero(cov.any(axis=1))
+        if rows.size == 0:
+            continue
+        cols = np.flatnonzero(cov.any(axis=0))
+        box = (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1))
+        a = cov[box].astype(np.float64)
+        c = np.array(parse_hex(colour)) / 255.0
+        rgb[box] = c * a[..., None] + rgb[box] * (1.0 - a[..., None])
+        alpha[box] = a + alpha[box] * (1.0 - a)
+    if background is not None:
+        straight = rgb  # alpha is exactly 1 everywhere: rgb / 1 == rgb
+    else:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            straight = np.where(alpha[..., None] > 0, rgb / alpha[..., None], 0.0)
+    out = np.empty((*shape, 4), np.uint8)
+    out[..., :3] = np.clip(np.rint(straight * 255.0), 0, 255)
+    out[..., 3] = np.clip(np.rint(alpha * 255.0), 0, 255)
+    return out
+
+
+def gif_palette(colours: Sequence[str]) -> np.ndarray:
+    """A GIF palette: the flat colours exactly, then blends of every pair of them.
+
+    Parameters
+    ----------
+    colours : sequence of str
+        ``#rrggbb`` flat colours, most important first (at most 256 are kept).
+
+    Returns
+    -------
+    ndarray of shape (P, 3), uint8
+        ``P <= 256`` distinct colours: the flat ones, then for every pair ``(a, b)`` the
+        blends ``(1 - f) a + f b`` at ``f = 1/2``, then ``1/4, 3/4``, then ``1/8, ...``
+        (each round for every pair) until 256 entries.
+    """
+    flat = [parse_hex(c) for c in dict.fromkeys(c.lower() for c in colours)]
+    seen = dict.fromkeys(flat[:256])
+    base = np.array(list(seen), dtype=np.float64)
+    pairs = [(i, j) for i in range(len(base)) for j in range(i + 1, len(base))]
+    level = 1
+    while pairs and len(seen) < 256 and level <= 8:
+        fractions = np.arange(1, 2**level, 2) / 2**level
+        for f in fractions:
+            for i, j in pairs:
+                blend = tuple(int(v) for v in np.rint((1 - f) * base[i] + f * base[j]))
+                seen.setdefault(blend)
+                if len(seen) == 256:
+                    break
+            if len(seen) == 256:
+                break
+        level += 1
+    return np.array(list(seen), dtype=np.uint8).reshape(-1, 3)
+
+
+def _nearest(rgb: np.ndarray, palette: np.ndarray) -> np.ndarray:
+    """Index of the nearest palette colour (RGB distance) of every pixel, uint8."""
+    packed = (rgb[..., 0].astype(np.uint32) << 16) | (rgb[..., 1].astype(np.uint32) << 8) \
+        | rgb[..., 2]
+    # Few distinct colours per frame (flat areas and their edges): search those only.
+    uniq, inverse = np.unique(packed.ravel(), return_inverse=True)
+    colours = np.stack([uniq >> 16, (uniq >> 8) & 255, uniq & 255], axis=1).astype(np.int32)
+    d = ((colours[:, None, :] - palette[None].astype(np.int32)) ** 2).sum(axis=2)
+    return d.argmin(axis=1).astype(np.uint8)[inverse].reshape(rgb.shape[:2])
+
+
+# -- SVG --------------------------------------------------------------------------------------
+
+def _groups(m: Makeup) -> list[tuple[str, str, str, int]]:
+    """``(id, fill, extra attributes, number of shapes)`` of each group, document order."""
+    out = []
+    if m.canvas is not None and m.canvas.outline:
+        skin = m.hex(m.colours["skin"]) if "skin" in m.colours else DEFAULT_SKIN
+        out.append(("face", skin, ' data-layer="face"', 1))
+    for i, layer in enumerate(m.layers):
+        p = layer.pattern
+        n = sum(len(painted.shapes) for painted in layer.painted)
+        out.append((m.layer_id(i), m.layer_colour(i),
+                    f' data-pattern={quoteattr(p.key)} data-layer="{p.layer}" '
+                    f'data-role="{layer.role}"', n))
+    return out
+
+
+def _drawn_shapes(m: Makeup, outline_tol: float | None
+                  ) -> list[tuple[list[np.ndarray], str]]:
+    """Every drawn shape as (vertex arrays of its sub-paths, fill rule), document order.
+
+    The deformed makeups of :meth:`MakeupRig.from_points` carry polylines as straight
+    cubics, so the vertices are the segments' start points; an outline the rig does not
+    move (``outline_tol`` given) is still cubic and is flattened within that tolerance.
+    """
+    out = []
+    if m.canvas is not None and m.canvas.outline:
+        if outline_tol is None:
+            subs = [np.asarray(s)[:, 0] for s in m.canvas.outline]
+        else:
+            subs = [flatten_cubics(np.ascontiguousarray(s, dtype=np.float64), outline_tol)[0]
+                    for s in m.canvas.outline]
+        out.append((subs, "nonzero"))
+    for layer in m.layers:
+        for painted in layer.painted:
+            for shape in painted.shapes:
+                out.append(([np.asarray(s)[:, 0] for s in shape.subpaths], shape.fill_rule))
+    return out
+
+
+_TRAIL = re.compile(r"(\.\d*?)0+(?!\d)")
+_POINT = re.compile(r"\.(?!\d)")
+_NEG_ZERO = re.compile(r"(?<![\d.])-0(?![\d.])")
+
+
+def _fmt(values: np.ndarray, precision: int) -> str:
+    """Space-separated numbers with ``precision`` decimals, trailing zeros dropped."""
+    text = " ".join(f"{v:.{precision}f}" for v in np.asarray(values, dtype=np.float64).ravel())
+    return _NEG_ZERO.sub("0", _POINT.sub("", _TRAIL.sub(r"\1", text)))
+
+
+def _path_d(subpaths: list[np.ndarray], precision: int) -> str:
+    """Closed polylines as path data: ``M x y L x y x y ... Z`` per sub-path."""
+    parts = []
+    for pts in subpaths:
+        nums = _fmt(pts, precision).split(" ")
+        head = " ".join(nums[:2])
+        rest = " ".join(nums[2:])
+        parts.append(f"M{head}L{rest}Z" if rest else f"M{head}Z")
+    return "".join(parts)
+
+
+# -- safe files -------------------------------------------------------------------------------
+
+def _check_raster(size, ss, background) -> None:
+    """Refuse bad raster options before any file is touched."""
+    image_shape(size)
+    if isinstance(ss, bool) or not isinstance(ss, int) or not 1 <= ss <= 32:
+        raise InputError(f"ss: expected an integer 1..32 (samples per pixel along each axis), "
+                         f"got {ss!r}")
+    _check_background(background)
+
+
+def _check_background(background) -> None:
+    if background is None:
+        return
+    try:
+        parse_hex(background)
+    except LianpuError:
+        raise InputError(f"background: expected '#rrggbb' or None, got {background!r}") from None
+
+
+def _format_of(path) -> str:
+    text = os.fspath(path)
+    p = Path(text)
+    suffix = p.suffix.lower()
+    if text.endswith(("/", os.sep)) or (not suffix and p.name) or p.is_dir():
+        return "png"
+    if suffix in (".gif", ".mp4", ".svg"):
+        return suffix[1:]
+    if suffix == ".png":
+        raise InputError(f"{path}: a PNG sequence is written to a folder: expected a name "
+                         "without a suffix (e.g. out/frames, or out/frames/), got a .png name")
+    raise InputError(f"{path}: expected a .gif, .mp4 or .svg file name, or a folder name for "
+                     f"a PNG sequence, got suffix {suffix!r}")
+
+
+def _refuse_existing(path: Path, overwrite: bool, *, folder: bool) -> None:
+    exists = path.exists() or path.is_symlink()
+    if exists and not overwrite:
+        raise InputError(f"{path}: exists; pass overwrite=True (or --force) to replace it")
+    if exists and folder and not path.is_dir():
+        raise InputError(f"{path}: exists and is not a folder: expected a folder name for the "
+                         "PNG sequence")
+    if exists and not folder and path.is_dir():
+        raise InputError(f"{path}: is a folder: expected a file name")
+    if exists and folder:
+        other = sorted(e.name for e in path.iterdir() if not _FRAME.fullmatch(e.name))
+        if other:
+            raise InputError(f"{path}: not replacing a folder that holds more than frame_*.png "
+                             f"files (it has {other[0]!r})")
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    return True
+
+
+def _sweep_stale(path: Path) -> None:
+    """Remove the temporaries of exports to ``path`` whose process has died."""
+    if os.name != "posix":  # os.kill(pid, 0) would not be a harmless probe elsewhere
+        return
+    pattern = re.compile(rf"\.{re.escape(path.name)}\.(\d+)-[a-z0-9_]+"
+                         rf"{re.escape(_TMP_SUFFIX)}")
+    try:
+        entries = list(os.scandir(path.parent))
+    except OSError:
+        return
+    for entry in entries:
+        match = pattern.fullmatch(entry.name)
+        if match is None or _alive(int(match.group(1))):
+            continue
+        if entry.is_dir(follow_symlinks=False):
+            shutil.rmtree(entry.path, ignore_errors=True)
+        else:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(entry.path)
+
+
+def _tmp_names(path: Path) -> dict:
+    return {"prefix": f".{path.name}.{os.getpid()}-", "suffix": _TMP_SUFFIX,
+            "dir": path.parent}
+
+
+@contextlib.contextmanager
+def _staged_file(path: Path, overwrite: bool) -> Iterator[Path]:
+    """A hidden temporary beside ``path``, renamed to it when the block completes."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    _sweep_stale(path)
+    fd, name = tempfile.mkstemp(**_tmp_names(path))
+    os.close(fd)
+    tmp = Path(name)
+    try:
+        yield tmp
+        fd = os.open(tmp, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+        os.chmod(tmp, 0o644)  # mkstemp makes the file private
+        if overwrite:
+            if path.is_dir():
+                raise InputError(f"{path}: is a folder: expected a file name")
+            os.replace(tmp, path)
+        else:
+            try:
+                os.link(tmp, path)  # fails if the name exists, unlike a rename
+            except FileExistsError:
+                raise InputError(f"{path}: exists; pass overwrite=True (or --force) to "
+                                 "replace it") from None
+            except OSError:  # a file system without hard links
+                if path.exists():
+                    raise InputError(f"{path}: exists; pass overwrite=True (or --force) to "
+                                     "replace it") from None
+                os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+@contextlib.contextmanager
+def _staged_dir(path: Path, overwrite: bool) -> Iterator[Path]:
+    """A hidden temporary folder beside ``path``, renamed to it when the block completes."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    _sweep_stale(path)
+    tmp = Path(tempfile.mkdtemp(**_tmp_names(path)))
+    try:
+        yield tmp
+        os.chmod(tmp, 0o755)  # mkdtemp makes the folder private
+        if path.exists() or path.is_symlink():
+            _refuse_existing(path, overwrite, folder=True)
+            # A folder cannot be renamed over a non-empty one: move the old one aside (to a
+            # temporary name the sweep knows), put the new one in place, then delete.
+            old = Path(tempfile.mkdtemp(**_tmp_names(path)))
+            os.rename(path, old)
+            os.rename(tmp, path)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.rename(tmp, path)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+# -- keyframe files ---------------------------------------------------------------------------
+
+@dataclasses.dataclass(frozen=True)
+class KeyframeFile:
+    """A keyframe file, read and checked (see the module notes for the format).
+
+    Attributes
+    ----------
+    path : Path
+        The file.
+    makeup : str or None
+        The makeup id, if the file names one.
+    fps : float
+        Frames per second.
+    easing : str
+        Default easing of the segments.
+    duration : float or None
+        Seconds, if given.
+    keyframes : tuple of Keyframe
+        Strictly increasing times.
+    """
+
+    path: Path
+    makeup: str | None
+    fps: float
+    easing: str
+    duration: float | None
+    keyframes: tuple[Keyframe, ...]
+
+    def animation(self, rig: MakeupRig, *, fps: float | None = None,
+                  easing: str | None = None) -> Animation:
+        """The animation of this file on a rig.
+
+        Parameters
+        ----------
+        rig : MakeupRig
+            The bound makeup (normally of :attr:`makeup`).
+        fps : float, optional
+            Replaces the file's frame rate.
+        easing : str, optional
+            Replaces the file's default easing (keyframes with their own keep theirs).
+
+        Returns
+        -------
+        Animation
+            As :meth:`Animation.from_keyframes`.
+        """
+        return Animation.from_keyframes(rig, self.keyframes,
+                                        fps=self.fps if fps is None else fps,
+                                        easing=self.easing if easing is None else easing,
+                                        duration=self.duration)
+
+
+_TOP = ("duration", "easing", "fps", "keyframe", "makeup")
+_KEY = ("easing", "expression", "intensity", "time")
+
+
+def read_keyframes(path: str | os.PathLike, au_bank=None) -> KeyframeFile:
+    """Read a keyframe file (TOML; the format is in the module notes).
+
+    Parameters
+    ----------
+    path : path-like
+        The file.
+    au_bank : AUBank, optional
+        Resolves presets and AU names; the bundled bank by default.
+
+    Returns
+    -------
+    KeyframeFile
+        The checked content.
+
+    Raises
+    ------
+    InputError
+        Unreadable or invalid TOML, an unknown or missing field, a value of the wrong type
+        or range, times that do not strictly increase, an expression that does not parse
+        (unknown preset or AU); the file and field are named.
+    """
+    from lianpu.aubank import AUBank
+
+    path = Path(path)
+    try:
+        doc = read_toml(path)
+    except LianpuError as e:
+        raise InputError(str(e)) from None
+    unknown = sorted(set(doc) - set(_TOP))
+    if unknown:
+        raise InputError(f"{path}: {unknown[0]}: unknown field: expected only {list(_TOP)}")
+
+    def field(name: str, check, default=None):
+        if name not in doc:
+            return default
+        try:
+            return check(doc[name])
+        except InputError as e:
+            raise InputError(f"{path}: {name}: {_reason(e, name)}") from None
+
+    def text(v):
+        if not isinstance(v, str) or not v:
+            raise InputError(f"expected a non-empty string, got {v!r}")
+        return v
+
+    makeup = field("makeup", text)
+    fps = field("fps", lambda v: _number(v, "fps", positive=True), KEYFRAME_FPS)
+    easing = field("easing", lambda v: _check_easing(v, "easing"), "linear")
+    duration = field("duration", lambda v: _number(v, "duration", minimum=0.0))
+    tables = doc.get("keyframe")
+    if tables is None:
+        raise InputError(f"{path}: keyframe: missing field: expected [[keyframe]] tables with "
+                         "time and expression")
+    if not isinstance(tables, list) or not tables or \
+            not all(isinstance(t, dict) for t in tables):
+        raise InputError(f"{path}: keyframe: expected one or more [[keyframe]] tables, got "
+                         f"{tables!r}")
+    bank = au_bank if au_bank is not None else AUBank()
+    frames = []
+    for i, table in enumerate(tables):
+        where = f"{path}: keyframe[{i}]"
+        check_fields(table, where, _KEY, ("time", "expression"), error=InputError)
+        try:
+            time = _number(table["time"], "time", minimum=0.0)
+        except InputError as e:
+            raise InputError(f"{where}.time: {_reason(e, 'time')}") from None
+        if frames and not time > frames[-1].time:
+            raise InputError(f"{where}.time: {time:g} s is not after keyframe[{i - 1}].time "
+                             f"{frames[-1].time:g} s: expected strictly increasing times")
+        try:
+            intensity = _number(table.get("intensity", 1.0), "intensity", minimum=0.0)
+            if intensity > 1.0:
+                raise InputError(f"expected a number in [0, 1], got {intensity!r}")
+        except InputError as e:
+            raise InputError(f"{where}.intensity: {_reason(e, 'intensity')}") from None
+        spec = table["expression"]
+        if not isinstance(spec, str):
+            raise InputError(f"{where}.expression: expected a string (a preset or AU=value "
+                             f"items), got {spec!r}")
+        try:
+            expression = parse_expression(spec, bank, intensity)
+        except LianpuError as e:
+            raise InputError(f"{where}.expression: {_reason(e, 'expression')}") from None
+        seg = table.get("easing")
+        if seg is not None:
+            try:
+                _check_easing(seg, "easing")
+            except InputError as e:
+                raise InputError(f"{where}.easing: {_reason(e, 'easing')}") from None
+        frames.append(Keyframe(time, expression, seg))
+    if duration is not None and duration < frames[-1].time:
+        raise InputError(f"{path}: duration: expected at least the last keyframe's time "
+                         f"{frames[-1].time:g} s, got {duration:g} s")
+    return KeyframeFile(path, makeup, fps, easing, duration, tuple(frames))
+
+
+def _reason(e: LianpuError, name: str) -> str:
+    """The message of a check of field ``name`` without its leading ``name:``."""
+    text = str(e)
+    return text.removeprefix(f"{name}: ")

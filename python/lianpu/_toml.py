@@ -14,9 +14,12 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
-__all__ = ["check_fields", "read_toml"]
+__all__ = ["MAX_DEPTH", "check_fields", "read_toml"]
 
 MAX_BYTES = 1_000_000
+#: Deepest nesting of arrays and tables accepted (the bank's files nest 3 deep).
+MAX_DEPTH = 32
+_INT64 = (-(2**63), 2**63 - 1)
 
 
 def read_toml(path: str | os.PathLike, *, max_bytes: int = MAX_BYTES) -> dict:
@@ -37,16 +40,39 @@ def read_toml(path: str | os.PathLike, *, max_bytes: int = MAX_BYTES) -> dict:
     Raises
     ------
     PatternError
-        The file is missing, too large, not UTF-8 or not valid TOML.
+        The file is missing, too large, not UTF-8, not valid TOML, nested more than
+        :data:`MAX_DEPTH` deep, or has an integer outside TOML's 64-bit range (which TOML
+        requires a reader to refuse, and which no float conversion survives).
     """
     path = Path(path)
     data = read_bounded(path, max_bytes, PatternError)
     try:
-        return tomllib.loads(data.decode("utf-8"))
+        doc = tomllib.loads(data.decode("utf-8"))
     except UnicodeDecodeError as e:
         raise PatternError(f"{path}: expected UTF-8 text, got {e.reason}") from None
-    except tomllib.TOMLDecodeError as e:
+    except RecursionError:  # tomllib parses nested arrays and tables recursively
+        raise PatternError(f"{path}: not valid TOML: nested too deep (expected at most "
+                           f"{MAX_DEPTH} levels)") from None
+    except ValueError as e:  # TOMLDecodeError, or an integer of more than 4300 digits
         raise PatternError(f"{path}: not valid TOML: {e}") from None
+    _check_values(doc, path, "", 0)
+    return doc
+
+
+def _check_values(value, path: Path, key: str, depth: int) -> None:
+    if depth > MAX_DEPTH:
+        raise PatternError(f"{path}: {key}: nested too deep: expected at most {MAX_DEPTH} "
+                           "levels of arrays and tables")
+    if isinstance(value, dict):
+        for k, v in value.items():
+            _check_values(v, path, f"{key}.{k}" if key else k, depth + 1)
+    elif isinstance(value, list):
+        for i, v in enumerate(value):
+            _check_values(v, path, f"{key}[{i}]", depth + 1)
+    elif isinstance(value, int) and not isinstance(value, bool) and not (
+            _INT64[0] <= value <= _INT64[1]):
+        raise PatternError(f"{path}: {key}: expected an integer in TOML's 64-bit range, got "
+                           f"one of {len(str(abs(value)))} digits")
 
 
 def check_fields(table: dict, where: str, allowed, required=(), error=PatternError) -> None:

@@ -133,12 +133,23 @@ def smooth(values, timestamps, method: str | None, window: float | None = None) 
     Raises
     ------
     InputError
-        An unknown method or a bad window.
+        Values that are not a finite ``(F, C)`` array, timestamps that are not ``F``
+        finite numbers, an unknown method or a bad window.
     """
-    x = np.asarray(values, dtype=float)
+    try:
+        x = np.asarray(values, dtype=float)
+        t = np.asarray(timestamps, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"values, timestamps: expected arrays of numbers, got "
+                         f"{type(values).__name__} and {type(timestamps).__name__}") from None
+    if x.ndim != 2 or not np.isfinite(x).all():
+        raise InputError(f"values: expected a finite (F, C) array, got shape {x.shape}"
+                         f"{'' if np.isfinite(x).all() else ' with non-finite values'}")
+    if t.shape != (len(x),) or not np.isfinite(t).all():
+        raise InputError(f"timestamps: expected {len(x)} finite numbers (seconds), got shape "
+                         f"{t.shape}{'' if np.isfinite(t).all() else ' with non-finite values'}")
     if method is None:
         return x.copy()
-    t = np.asarray(timestamps, dtype=float)
     if method == "ema":
         tau = 0.1 if window is None else window
         if isinstance(tau, bool) or not isinstance(tau, (int, float)) \

@@ -110,6 +110,9 @@ class AUTrack:
 
 def _rows(path: Path, what: str) -> tuple[list[str], list[list[str]]]:
     data = read_bounded(path, MAX_BYTES, AUDataError)
+    if data.startswith((b"\xff\xfe", b"\xfe\xff")):
+        raise AUDataError(f"{path}: expected UTF-8 text ({what} CSV), got UTF-16 (its "
+                          "byte-order mark): save the file as UTF-8")
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as e:
@@ -119,10 +122,24 @@ def _rows(path: Path, what: str) -> tuple[list[str], list[list[str]]]:
     if "\x00" in text:
         raise AUDataError(f"{path}: expected UTF-8 text ({what} CSV), got NUL bytes "
                           "(UTF-16 or a binary file?)")
-    rows = list(csv.reader(io.StringIO(text), skipinitialspace=True))
+    # newline="": the csv module reads line ends itself (also a lone CR, old Mac files).
+    reader = csv.reader(io.StringIO(text, newline=""), skipinitialspace=True)
+    try:
+        rows = list(reader)
+    except csv.Error as e:  # a field over csv.field_size_limit(), a stray quote
+        raise AUDataError(f"{path}: line {reader.line_num}: not a {what} CSV row: "
+                          f"{e}") from None
     if not rows or not any(c.strip() for c in rows[0]):
         raise AUDataError(f"{path}: empty file: expected a {what} CSV with a header line")
     header = [c.strip() for c in rows[0]]
+    seen: dict[str, int] = {}
+    for k, name in enumerate(header, start=1):
+        if name and name in seen:
+            # Channels are looked up by name: a second column of the same name would be
+            # read from the first one.
+            raise AUDataError(f"{path}: line 1: column {name!r} appears twice (columns "
+                              f"{seen[name]} and {k}): expected unique column names")
+        seen[name] = k
     body = []
     for n, row in enumerate(rows[1:], start=2):
         if not row:  # blank line (e.g. a trailing one)
@@ -139,16 +156,17 @@ def _rows(path: Path, what: str) -> tuple[list[str], list[list[str]]]:
 
 def _number(text: str, path: Path, line: int, column: str, *, empty_nan: bool = False) -> float:
     s = text.strip()
-    if empty_nan and s in ("", "nan", "NaN"):
+    if empty_nan and s.lower() in ("", "nan"):
         return math.nan
     try:
         v = float(s)
     except ValueError:
         raise AUDataError(f"{path}: line {line}, column {column!r}: expected a number, got "
                           f"{text!r}") from None
-    if not empty_nan and not math.isfinite(v):
+    if not math.isfinite(v):  # NaN marks a failed frame only where empty_nan says so
         raise AUDataError(f"{path}: line {line}, column {column!r}: expected a finite "
-                          f"number, got {text!r}")
+                          f"number{' (or empty for no face)' if empty_nan else ''}, got "
+                          f"{text!r}")
     return v
 
 
@@ -204,9 +222,9 @@ def read_openface(path: str | os.PathLike, *, failed: str = "hold",
     Raises
     ------
     AUDataError
-        Not UTF-8, empty, a missing ``timestamp``/``success``/AU column, a truncated row, a
-        non-numeric value (file, line and column named), or several faces without
-        ``face_id``.
+        Not UTF-8, empty, a missing ``timestamp``/``success``/AU column, a column name
+        given twice, a truncated row, a non-numeric or non-finite value (file, line and
+        column named), or several faces without ``face_id``.
     """
     _check_failed(failed)
     path = Path(path)
@@ -257,7 +275,7 @@ def _approx_time(text: str, path: Path, line: int) -> float:
         parts = [float(p) for p in text.strip().split(":")]
     except ValueError:
         parts = []
-    if not 1 <= len(parts) <= 3:
+    if not 1 <= len(parts) <= 3 or not all(math.isfinite(p) for p in parts):
         raise AUDataError(f"{path}: line {line}, column 'approx_time': expected MM:SS or "
                           f"HH:MM:SS, got {text!r}")
     secs = 0.0
@@ -292,11 +310,12 @@ def read_pyfeat(path: str | os.PathLike, *, failed: str = "hold",
     ------
     AUDataError
         Not UTF-8, empty, no AU or blendshape columns, no ``frame``/``approx_time`` column
-        for the timestamps, a truncated row or a non-numeric value.
+        for the timestamps, a column name given twice, a truncated row, or a value that is
+        neither a finite number nor empty/NaN (file, line and column named).
     """
     _check_failed(failed)
-    if fps is not None and not (isinstance(fps, (int, float)) and math.isfinite(fps)
-                                and fps > 0):
+    if fps is not None and not (isinstance(fps, (int, float)) and not isinstance(fps, bool)
+                                and math.isfinite(fps) and fps > 0):
         raise AUDataError(f"fps: expected a positive number, got {fps!r}")
     path = Path(path)
     header, body = _rows(path, "Py-Feat")

@@ -1,11 +1,13 @@
 """The exceptions lianpu raises for bad input.
 
 Every error a user can cause is a subclass of :class:`LianpuError` and also of the built-in
-:class:`ValueError` (or :class:`TypeError`), so ``except ValueError`` keeps working. Each
-message names the argument, file or field, what was expected and what came.
+:class:`ValueError` (or :class:`TypeError`), so ``except ValueError`` keeps working; a file
+that cannot be written is a :class:`WriteError`, also an :class:`OSError`. Each message
+names the argument, file or field, what was expected and what came.
 """
 
-__all__ = ["AUBankError", "AUDataError", "InputError", "LianpuError", "PatternError", "SvgError"]
+__all__ = ["AUBankError", "AUDataError", "InputError", "LianpuError", "PatternError", "SvgError",
+           "WriteError"]
 
 
 class LianpuError(Exception):
@@ -30,3 +32,11 @@ class AUBankError(LianpuError, ValueError):
 
 class AUDataError(LianpuError, ValueError):
     """An AU data file (OpenFace, Py-Feat) is not what it claims to be."""
+
+
+class WriteError(LianpuError, OSError):
+    """A file cannot be written (no permission, no space, a folder in its place).
+
+    Also an :class:`OSError`, so ``except OSError`` keeps working; the message names the
+    file and the reason. Nothing is left half-written.
+    """

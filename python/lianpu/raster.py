@@ -44,6 +44,7 @@ from lianpu.schema import CANVAS
 from lianpu.svgout import DEFAULT_SKIN
 
 __all__ = [
+    "MAX_SIZE",
     "composite",
     "encode_png",
     "image_shape",
@@ -54,6 +55,11 @@ __all__ = [
 ]
 
 _BAND_SAMPLES = 1 << 23  # samples per band of rows: bounds the memory of one pass
+#: Widest raster accepted, px (as :meth:`lianpu.Lattice.inverse_map`).
+MAX_SIZE = 32768
+# Farthest a polyline point may lie from the view, in samples: beyond, row and column
+# indices no longer fit the integer arithmetic of the scanline.
+_MAX_OFFSET = 1e15
 
 
 def image_shape(size: int, view: tuple[float, float, float, float] | None = None
@@ -63,7 +69,7 @@ def image_shape(size: int, view: tuple[float, float, float, float] | None = None
     Parameters
     ----------
     size : int
-        Width, px.
+        Width, px, 1 to :data:`MAX_SIZE`.
     view : tuple of 4 floats, optional
         The canvas rectangle ``(x0, y0, width, height)`` the image shows; the whole canvas
         by default.
@@ -73,15 +79,27 @@ def image_shape(size: int, view: tuple[float, float, float, float] | None = None
     tuple of 2 ints
         ``(round(height * size / width), size)``: 1.25 ``size`` rows for the canvas.
 
+    Raises
+    ------
+    InputError
+        A size that is not an integer 1 to :data:`MAX_SIZE`, or a bad view.
+
     Examples
     --------
     >>> image_shape(512)
     (640, 512)
     """
-    if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 1:
-        raise InputError(f"size: expected a positive integer (px), got {size!r}")
+    _size(size)
     _, _, w, h = _view(view)
     return (max(1, round(h * size / w)), int(size))
+
+
+def _size(size) -> int:
+    if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or not (
+            1 <= size <= MAX_SIZE):
+        raise InputError(f"size: expected a positive integer (px) up to {MAX_SIZE}, got "
+                         f"{size!r}")
+    return int(size)
 
 
 def _view(view) -> tuple[float, float, float, float]:
@@ -138,6 +156,15 @@ def shape_coverage(
         edges = []
         for poly in polylines:
             p = (np.asarray(poly, dtype=np.float64) - (vx, vy)) * scale
+            if p.ndim != 2 or p.shape[1] != 2:
+                raise InputError(f"shapes: expected polylines of shape (P, 2), got "
+                                 f"{p.shape}")
+            bad = np.flatnonzero(~(np.abs(p) <= _MAX_OFFSET).all(axis=1))  # NaN, inf too
+            if bad.size:
+                got = np.asarray(poly, dtype=np.float64)[bad[0]].tolist()
+                raise InputError(f"shapes: polyline point {bad[0]}: expected finite canvas "
+                                 f"coordinates within {_MAX_OFFSET / scale:g} units of the "
+                                 f"view, got {got}")
             if len(p) >= 2:
                 edges.append(np.concatenate([p, np.roll(p, -1, axis=0)], axis=1))
         if edges:
@@ -194,7 +221,7 @@ def shape_coverage(
 
 
 def _tol(size: int, tol: float | None) -> float:
-    return 0.01 * CANVAS[2] / size if tol is None else float(tol)
+    return 0.01 * CANVAS[2] / _size(size) if tol is None else float(tol)
 
 
 def _pattern_fills(patterns: Iterable[Pattern], tol: float):

@@ -120,17 +120,27 @@ def write_render(makeup: Makeup, path: str | os.PathLike, *, size: int = 512,
     path : path-like
         Destination; the suffix chooses the format.
     size : int, default 512
-        Width in px: the PNG's size, or the SVG's ``width`` attribute.
+        Width in px (1 to :data:`lianpu.raster.MAX_SIZE`): the PNG's size, or the SVG's
+        ``width`` attribute.
     overwrite : bool, default False
         Replace an existing file; without it an existing file is an error.
 
     Returns
     -------
     Path
-        The file written.
+        The file written (atomically, by :func:`lianpu._files.write_atomic`).
+
+    Raises
+    ------
+    InputError
+        A suffix other than ``.svg``/``.png``, a bad size, or an existing file without
+        ``overwrite``.
+    WriteError
+        The file cannot be written.
     """
     path = Path(path)
     suffix = path.suffix.lower()
+    image_shape(size)  # a positive integer up to raster.MAX_SIZE, for the SVG too
     if suffix == ".svg":
         data: bytes | str = makeup_svg(makeup, width=size)
     elif suffix == ".png":

@@ -1,12 +1,14 @@
 """Safe reading and validation of pattern SVG files (``patterns/FORMAT.md``).
 
 Pattern files may come from anyone, so they are read defensively: the file size is capped
-before reading, the XML is parsed by ``defusedxml`` with every DOCTYPE refused (which shuts
-out entity-expansion bombs and external entities alike), and the element depth is capped
-while parsing. The document must then be a pattern exactly as FORMAT.md describes: an SVG
-root with the face canvas viewBox and the required ``data-*`` metadata, a ``<title>``, one
-or more ``<path>`` elements with closed sub-paths and an optional ``fill-rule``, and nothing
-else with geometry or style. Every failure is a :class:`lianpu.errors.SvgError` whose
+before reading, an XML declaration may name only a few plain encodings (UTF-8, UTF-16 and
+single-byte ones), the XML is parsed by ``defusedxml`` with every DOCTYPE refused (which
+shuts out entity-expansion bombs and external entities alike), the element depth is capped
+while parsing, and so is the number of cubic segments the path data makes. The document
+must then be a pattern exactly as FORMAT.md describes: an SVG root with the face canvas
+viewBox and the required ``data-*`` metadata, a ``<title>``, one or more ``<path>``
+elements with closed sub-paths and an optional ``fill-rule``, and nothing else with
+geometry or style. Every failure is a :class:`lianpu.errors.SvgError` whose
 message names the file, the element and the reason.
 """
 
@@ -28,12 +30,16 @@ from lianpu.pattern import Pattern, Shape
 from lianpu.schema import CANVAS, CLASSES, FILL_RULES, MIDLINE, ROLES, is_snake_case
 from lianpu.svgpath import parse_path
 
-__all__ = ["MAX_BYTES", "MAX_DEPTH", "parse_pattern_svg", "read_pattern_svg"]
+__all__ = ["MAX_BYTES", "MAX_DEPTH", "MAX_SEGMENTS", "parse_pattern_svg",
+           "read_pattern_svg"]
 
 #: Largest pattern file accepted, bytes.
 MAX_BYTES = 2_000_000
 #: Deepest element nesting accepted (the root is depth 1).
 MAX_DEPTH = 32
+#: Most cubic segments accepted in one file (the bank's largest pattern has 132; an arc of
+#: huge radius makes thousands from a few bytes).
+MAX_SEGMENTS = 100_000
 
 SVG_NS = "http://www.w3.org/2000/svg"
 _XML_NS = "http://www.w3.org/XML/1998/namespace"
@@ -51,6 +57,12 @@ _GEOMETRY_HINT = {
     "class": "no styling: colours come from the makeup",
 }
 _NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+# The encodings expat decodes itself, and common single-byte ones. Any other name in the XML
+# declaration is looked up in Python's codecs, which fail in a dozen ways (unknown,
+# multi-byte, not a text codec, ...).
+_ENCODINGS = frozenset({"utf-8", "utf-16", "utf-16be", "utf-16le", "iso-8859-1", "us-ascii",
+                        "latin-1", "latin1", "iso8859-1", "ascii", "windows-1252", "cp1252"})
+_DECLARED = re.compile(rb"\s*<\?xml\s[^>]*?\bencoding\s*=\s*([\"'])(.*?)\1", re.DOTALL)
 
 
 def _local(tag: str) -> tuple[str | None, str]:
@@ -100,8 +112,10 @@ def read_pattern_svg(
     Raises
     ------
     SvgError
-        The file is missing, too large, not XML, has a DOCTYPE or entities, is too deep, or
-        is not a valid pattern; the message names the file, element and reason.
+        The file is missing, too large, not XML, declares an encoding other than UTF-8,
+        UTF-16, ISO-8859-1, windows-1252 or US-ASCII, has a DOCTYPE or entities, is too
+        deep, makes more than :data:`MAX_SEGMENTS` cubic segments, or is not a valid
+        pattern; the message names the file, element and reason.
     """
     path = Path(path)
     data = read_bounded(path, max_bytes, SvgError)
@@ -118,7 +132,17 @@ def read_pattern_svg(
     return dataclasses.replace(pattern, file=path)
 
 
+def _check_encoding(data: bytes, name: str) -> None:
+    # NUL bytes out, so that the declaration of a UTF-16 document reads as ASCII too.
+    head = data[:400].removeprefix(b"\xef\xbb\xbf").replace(b"\x00", b"")
+    m = _DECLARED.match(head.removeprefix(b"\xff\xfe").removeprefix(b"\xfe\xff"))
+    if m is not None and m.group(2).decode("latin-1").lower() not in _ENCODINGS:
+        raise SvgError(f"{name}: XML declaration: encoding {m.group(2).decode('latin-1')!r}: "
+                       "expected UTF-8 (or UTF-16, ISO-8859-1, windows-1252, US-ASCII)")
+
+
 def _parse_xml(data: bytes, name: str, max_depth: int):
+    _check_encoding(data, name)
     depth = 0
     root = None
     try:
@@ -143,7 +167,14 @@ def _parse_xml(data: bytes, name: str, max_depth: int):
     except defusedxml.ExternalReferenceForbidden:
         raise SvgError(f"{name}: external reference: not allowed") from None
     except ParseError as e:
-        raise SvgError(f"{name}: not well-formed XML: {e}") from None
+        hint = ""
+        if b"encoding" not in data[:400]:
+            try:
+                data.decode("utf-8")
+            except UnicodeDecodeError as u:
+                hint = (f" (byte {u.start} is not UTF-8: save the file as UTF-8, or declare "
+                        "its encoding)")
+        raise SvgError(f"{name}: not well-formed XML: {e}{hint}") from None
     if root is None:  # pragma: no cover - expat refuses documents without an element
         raise SvgError(f"{name}: not well-formed XML: no element")
     return root
@@ -187,6 +218,10 @@ def parse_pattern_svg(
     """
     if isinstance(data, str):
         data = data.encode("utf-8")
+    if not isinstance(data, (bytes, bytearray, memoryview)):
+        raise SvgError(f"{name}: expected the document as bytes or str, got "
+                       f"{type(data).__name__}")
+    data = bytes(data)
     if len(data) > max_bytes:
         raise SvgError(f"{name}: too large: expected at most {max_bytes} bytes, "
                        f"got {len(data)}")
@@ -200,7 +235,7 @@ def parse_pattern_svg(
     spec = CLASSES[meta["class_"]]
     title = None
     shapes: list[Shape] = []
-    n_paths = 0
+    n_paths = segments = 0
     for i, child in enumerate(root):
         if not isinstance(child.tag, str):  # pragma: no cover - comments are not kept
             continue
@@ -218,7 +253,9 @@ def parse_pattern_svg(
             _text_only(child, where)
         elif ctag == "path":
             n_paths += 1
-            shapes.append(_path_shape(child, f"{name}: {_describe(child, n_paths)}", arc_tol))
+            shapes.append(_path_shape(child, f"{name}: {_describe(child, n_paths)}", arc_tol,
+                                      MAX_SEGMENTS - segments))
+            segments += sum(len(sub) for sub in shapes[-1].subpaths)
     if title is None:
         raise SvgError(f'{name}: <title>: missing: expected "{meta["name_zh"]} '
                        f'{meta["name_en"]}"')
@@ -286,7 +323,7 @@ def _root_metadata(root, name: str, stem: str | None) -> dict:
     }
 
 
-def _path_shape(el, where: str, arc_tol: float) -> Shape:
+def _path_shape(el, where: str, arc_tol: float, budget: int) -> Shape:
     for attr in el.attrib:
         if attr not in _PATH_ALLOWED:
             hint = _GEOMETRY_HINT.get(attr, "no styling: colours come from the makeup")
@@ -302,7 +339,8 @@ def _path_shape(el, where: str, arc_tol: float) -> Shape:
     rule = el.get("fill-rule", "nonzero").strip()
     if rule not in FILL_RULES:
         raise SvgError(f"{where}: fill-rule: expected 'nonzero' or 'evenodd', got {rule!r}")
-    subpaths = parse_path(d, arc_tol=arc_tol, require_closed=True, where=f"{where}: d")
+    subpaths = parse_path(d, arc_tol=arc_tol, require_closed=True, where=f"{where}: d",
+                          max_segments=budget)
     if not subpaths:
         raise SvgError(f"{where}: d: expected at least one sub-path with area, got none")
     return Shape(tuple(subpaths), rule)

@@ -29,6 +29,7 @@ _COMMANDS = frozenset(_ARITY) | frozenset(c.lower() for c in _ARITY)
 _NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
 _WSP = " \t\n\r\f"
 _NUMBER_START = frozenset("0123456789+-.")
+_MAX_ARC_PIECES = 100_000
 
 
 def arc_error_bound(angle: float) -> float:
@@ -91,6 +92,12 @@ def arc_to_cubics(
         The segments; ``S = 0`` when the end points coincide. The first control point is
         exactly ``p0`` and the last exactly ``p1``.
 
+    Raises
+    ------
+    InputError
+        ``tol`` is not a finite number > 0, the arc needs more than 100 000 pieces for it,
+        or the radii and end points overflow double precision.
+
     Examples
     --------
     >>> arc_to_cubics((0, 0), 1, 1, 0, False, True, (2, 0)).shape   # a half circle
@@ -102,6 +109,7 @@ def arc_to_cubics(
     x1, y1 = float(p1[0]), float(p1[1])
     if x0 == x1 and y0 == y1:
         return np.empty((0, 4, 2))
+    rx_given, ry_given = rx, ry
     rx, ry = abs(float(rx)), abs(float(ry))
     if rx == 0.0 or ry == 0.0:
         return _line(np.array([x0, y0]), np.array([x1, y1]))[None]
@@ -112,7 +120,10 @@ def arc_to_cubics(
     xp = cos_p * dx2 + sin_p * dy2
     yp = -sin_p * dx2 + cos_p * dy2
     # F.6.6: scale the radii up when they cannot span the chord.
-    lam = (xp / rx) ** 2 + (yp / ry) ** 2
+    try:
+        lam = (xp / rx) ** 2 + (yp / ry) ** 2
+    except OverflowError:  # a float power raises where a product would become inf
+        lam = math.inf  # refused below, as every other overflow
     if lam > 1.0:
         s = math.sqrt(lam)
         rx, ry = rx * s, ry * s
@@ -135,12 +146,22 @@ def arc_to_cubics(
         dtheta -= 2.0 * math.pi
     elif sweep and dtheta < 0:
         dtheta += 2.0 * math.pi
-    n = max(1, math.ceil(abs(dtheta) / (math.pi / 2.0) - 1e-12))
     radius = max(rx, ry)
-    while radius * arc_error_bound(dtheta / n) > tol:
+    if not all(math.isfinite(v) for v in (radius, cx, cy, theta, dtheta)):
+        raise InputError(f"arc: radii ({float(rx_given)!r}, {float(ry_given)!r}) and end "
+                         f"points ({x0!r}, {y0!r}), ({x1!r}, {y1!r}) overflow double precision")
+    n = max(1, math.ceil(abs(dtheta) / (math.pi / 2.0) - 1e-12))
+    # The bound is at least q^6 (q = |dtheta| / 4n, at most 1.0035 q^6 for pieces of 90
+    # degrees or less), so the smallest n lies just above this lower bound: start there
+    # rather than step up from 4, which takes a long loop for huge radii.
+    q_max = (13.5 * tol / radius) ** (1.0 / 6.0)
+    if q_max > 0.0:
+        n = max(n, math.floor(abs(dtheta) / (4.0 * q_max)) - 1)
+    while n <= _MAX_ARC_PIECES and radius * arc_error_bound(dtheta / n) > tol:
         n += 1
-        if n > 100_000:
-            raise InputError(f"tol: {tol!r} is too small for an arc of radius {radius!r}")
+    if n > _MAX_ARC_PIECES:
+        raise InputError(f"tol: {tol!r} is too small for an arc of radius {radius!r} (it "
+                         f"needs more than {_MAX_ARC_PIECES} pieces)")
     angles = theta + dtheta * np.arange(n + 1) / n
     k = 4.0 / 3.0 * math.tan(dtheta / n / 4.0)
     c, s = np.cos(angles), np.sin(angles)
@@ -241,8 +262,12 @@ def _arguments(sc: _Scanner, cmd: str) -> list[float]:
     return args
 
 
+# Overflow to inf (and inf - inf) is expected from hostile data; add() reports it as an
+# SvgError instead of numpy printing a warning.
+@np.errstate(over="ignore", invalid="ignore")
 def parse_path(
-    d: str, *, arc_tol: float = 1e-3, require_closed: bool = True, where: str = ""
+    d: str, *, arc_tol: float = 1e-3, require_closed: bool = True, where: str = "",
+    max_segments: int | None = 100_000,
 ) -> list[np.ndarray]:
     """Parse SVG path data into sub-paths of cubic Bézier segments.
 
@@ -257,6 +282,9 @@ def parse_path(
         With False, open sub-paths are returned as they are.
     where : str, default ""
         Prefix for error messages (e.g. the file and element).
+    max_segments : int or None, default 100_000
+        Refuse data that makes more cubic segments than this (an arc of huge radius makes
+        thousands from a few bytes); None for no limit.
 
     Returns
     -------
@@ -270,8 +298,9 @@ def parse_path(
     Raises
     ------
     SvgError
-        Malformed data: the message gives the character position, what was expected there
-        and what came.
+        Malformed data, coordinates that overflow double precision, an arc that ``arc_tol``
+        cannot approximate, or more than ``max_segments`` segments: the message gives the
+        character position, what was expected there and what came.
 
     Examples
     --------
@@ -294,6 +323,8 @@ def parse_path(
     prev = ""  # previous command letter (after implicit repetition)
     last_ctrl = None  # reflection source for S/T
 
+    count = 0  # segments so far, for max_segments
+
     def finish(at: int) -> None:
         nonlocal segments
         if segments and not closed and require_closed:
@@ -303,7 +334,17 @@ def parse_path(
         segments = []
 
     def add(seg: np.ndarray) -> None:
+        nonlocal count
+        # Relative moves can add up past the largest double; refuse rather than return inf
+        # or NaN, which every later stage would take for geometry.
+        if not np.isfinite(seg).all():
+            raise sc.fail(f"coordinates that stay finite (the {cmd} here takes them past "
+                          "1.8e308)", cmd_pos)
         if not (seg == seg[0]).all():
+            count += 1
+            if max_segments is not None and count > max_segments:
+                raise sc.fail(f"at most {max_segments} cubic segments in all, got more at "
+                              f"this {cmd}", cmd_pos)
             segments.append(seg)
 
     sc.skip_wsp()
@@ -387,8 +428,12 @@ def parse_path(
                 last_ctrl, cur = ("Q", c), p
             else:  # A
                 p = base + a[5:7]
-                for seg in arc_to_cubics(cur, a[0], a[1], a[2], bool(a[3]), bool(a[4]), p,
-                                         arc_tol):
+                try:
+                    arc = arc_to_cubics(cur, a[0], a[1], a[2], bool(a[3]), bool(a[4]), p,
+                                        arc_tol)
+                except InputError as e:
+                    raise sc.fail(f"an arc that can be approximated ({e})", cmd_pos) from None
+                for seg in arc:
                     add(seg)
                 cur = p
             if upper not in "CSQT":

@@ -282,8 +282,8 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
         Folder for ``compare.csv``, ``regions.csv`` and ``figures/``; nothing written when
         None.
     force : bool, default False
-        Replace existing files in ``out`` (otherwise an existing file is an error, raised
-        before anything is computed).
+        Replace existing files in ``out`` (otherwise an existing table or figure is an
+        error, raised before anything is computed).
     jobs : int, default 1
         Local worker processes (``concurrent.futures``); ignored with ``dask``.
     dask : bool, str or distributed.Client, optional
@@ -323,13 +323,6 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
     zooms = _numbers("zooms", zooms, DEFAULT_ZOOMS, int)
     if not isinstance(jobs, int) or isinstance(jobs, bool) or jobs < 1:
         raise InputError(f"jobs: expected a positive integer, got {jobs!r}")
-    targets = []
-    if out is not None:
-        out = Path(out)
-        targets = [out / "compare.csv", out / "regions.csv"]
-        for t in targets:
-            if t.exists() and not force:
-                raise InputError(f"{t}: exists; pass force=True (or --force) to replace it")
     top = max(intensities)
     cases = [(m, e, i, r) for m in makeups for e in expressions for i in intensities
              for r in resolutions]
@@ -338,6 +331,17 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
                    figure=bool(out is not None and figures and i == top
                                and r == resolutions[0]))
               for m, e, i, r in cases]
+    targets = []
+    if out is not None:
+        out = Path(out)
+        targets = [out / "compare.csv", out / "regions.csv"]
+        if figures:
+            targets += [out / "figures" / _crops_name(kw) for kw in kwargs if kw["figure"]]
+            targets.append(out / "figures" / "metrics-vs-intensity.png")
+        # Every file, figures too, before any work: a sweep never stops half-written.
+        for t in targets:
+            if t.exists() and not force:
+                raise InputError(f"{t}: exists; pass force=True (or --force) to replace it")
     results = _run(kwargs, jobs, dask)
     rows = [row for res in results for row in res["rows"]]
     if out is not None:
@@ -351,8 +355,7 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
 
             for kw, res in zip(kwargs, results, strict=True):
                 if "images" in res:
-                    name = f"crops-{kw['makeup']}-{_slug(kw['expression'])}.png"
-                    write_atomic(out / "figures" / name,
+                    write_atomic(out / "figures" / _crops_name(kw),
                                  crops_figure(res["images"], title=f"{kw['makeup']}, "
                                               f"{kw['expression']} at {kw['intensity']:g}, "
                                               f"{kw['resolution']} px"), overwrite=force)
@@ -363,6 +366,10 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
 
 def _slug(s: str) -> str:
     return "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in s)
+
+
+def _crops_name(kw: dict) -> str:
+    return f"crops-{kw['makeup']}-{_slug(kw['expression'])}.png"
 
 
 def _call(kw: dict) -> dict:

@@ -275,8 +275,9 @@ def test_bank_check_keeps_an_existing_sheet(tmp_path):
 
 
 def test_au_bank_lattices_replaces_only_the_lattices_atomically(tmp_path, monkeypatch):
-    # `lianpu au-bank lattices` exists to rewrite lattices.toml (it keeps degrees, pads and
-    # weights and recomputes the boxes), so it replaces that one file, through write_atomic.
+    # `lianpu au-bank lattices` recomputes the boxes of lattices.toml (keeping degrees, pads
+    # and weights): unchanged boxes write nothing, changed ones need --force, and then only
+    # that one file is replaced, through write_atomic.
     import shutil
 
     import lianpu._files as files
@@ -284,18 +285,31 @@ def test_au_bank_lattices_replaces_only_the_lattices_atomically(tmp_path, monkey
 
     folder = tmp_path / "au_bank"
     shutil.copytree(au_bank_path(), folder, ignore=shutil.ignore_patterns("authoring"))
-    before = {p.name: p.read_bytes() for p in folder.rglob("*") if p.is_file()}
     writes = []
     real = files.write_atomic
     monkeypatch.setattr(files, "write_atomic",
                         lambda path, data, **kw: writes.append((Path(path), kw))
                         or real(path, data, **kw))
     status, out, _ = _cli(["au-bank", "lattices", "--au-bank", str(folder)])
+    assert status == 0 and "unchanged" in out and writes == []
+
+    lattices = folder / "lattices.toml"
+    edited = lattices.read_text(encoding="utf-8").replace("pad = 8\nbox = [91, 10, 909, 1250]",
+                                                          "pad = 9\nbox = [91, 10, 909, 1250]")
+    assert edited != lattices.read_text(encoding="utf-8")
+    lattices.write_text(edited, encoding="utf-8")
+    before = {p.name: p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+    status, _, err = _cli(["au-bank", "lattices", "--au-bank", str(folder)])
+    assert status == 2 and "--force" in err and writes == []
+    assert lattices.read_text(encoding="utf-8") == edited
+
+    status, out, _ = _cli(["au-bank", "lattices", "--au-bank", str(folder), "--force"])
     assert status == 0 and "wrote" in out
-    assert writes == [(folder / "lattices.toml", {"overwrite": True})]
+    assert writes == [(lattices, {"overwrite": True})]
     after = {p.name: p.read_bytes() for p in folder.rglob("*") if p.is_file()}
     assert set(after) == set(before)
-    assert {k for k in after if after[k] != before[k]} <= {"lattices.toml"}
+    assert {k for k in after if after[k] != before[k]} == {"lattices.toml"}
+    assert "box = [90, 9, 910, 1251]" in lattices.read_text(encoding="utf-8")
 
 
 def test_demo_refuses_to_overwrite(tmp_path):

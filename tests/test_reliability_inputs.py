@@ -851,17 +851,13 @@ case("parse-unknown", "parse_expression", "'AU99=1'", AUBankError,
 case("parse-empty", "parse_expression", "''", InputError, "expression: expected a preset",
      lambda tmp: parse_expression(""))
 case("parse-none", "parse_expression", "None", InputError, "expression: expected",
-     lambda tmp: parse_expression(None),
-     known="AttributeError: 'NoneType' object has no attribute 'strip' (expression.py)")
+     lambda tmp: parse_expression(None))
 case("rig-tol", "MakeupRig", "tol 0", InputError, "tol: expected a positive number",
      lambda tmp: MakeupRig(MAKE, tol=0))
 case("rig-points", "MakeupRig.points", "a list of numbers, not Expressions", InputError,
-     "expressions: expected", lambda tmp: MakeupRig(MAKE).points([1, 2]),
-     known="AttributeError: 'int' object has no attribute 'vector' (express.py)")
+     "expressions: expected", lambda tmp: MakeupRig(MAKE).points([1, 2]))
 case("rig-frames-empty", "MakeupRig.frames", "no expressions", InputError, "expressions",
-     lambda tmp: MakeupRig(MAKE).frames([]),
-     known="numpy's ValueError 'need at least one array to stack' (express.py); or return "
-           "an empty list")
+     lambda tmp: MakeupRig(MAKE).frames([]))
 case("preset-unknown", "preset", "'grumpy'", AUBankError, "preset 'grumpy': expected one of",
      lambda tmp: lianpu.preset("grumpy"))
 case("pattern-class", "Pattern", "class 'eyebrow'", PatternError, "class: expected one of",

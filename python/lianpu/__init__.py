@@ -26,6 +26,7 @@ from lianpu.errors import (
     LianpuError,
     PatternError,
     SvgError,
+    WriteError,
 )
 from lianpu.express import MakeupRig, express
 from lianpu.expression import Expression, parse_expression, preset, presets
@@ -64,6 +65,7 @@ __all__ = [
     "PatternError",
     "Rig",
     "SvgError",
+    "WriteError",
     "accumulate",
     "compare",
     "express",

@@ -37,6 +37,8 @@ def _cmd_render(args) -> int:
 
     bank = _bank(args.bank)
     makeup = bank.makeup(args.makeup)
+    if args.au_bank is not None and args.expression is None and args.intensity is None:
+        _au_bank(args.au_bank)  # read and checked, so a broken folder is never ignored
     if args.expression is not None or args.intensity is not None:
         from lianpu.express import express
         from lianpu.expression import parse_expression
@@ -93,7 +95,14 @@ def _cmd_au_lattices(args) -> int:
         print(f"{path}: {len(previous)} lattices, {len(problems)} problems")
         return 1 if problems else 0
     specs = compute_lattices(bank, previous)
-    write_atomic(path, format_lattices(specs), overwrite=True)
+    text = format_lattices(specs)
+    if path.is_file() and path.read_text(encoding="utf-8") == text:
+        print(f"{path}: unchanged ({len(specs)} lattices)")
+        return 0
+    if path.is_file() and not args.force:
+        raise LianpuError(f"{path}: the recomputed boxes differ from the stored ones; pass "
+                          "--force to replace the file (or --check to list the problems)")
+    write_atomic(path, text, overwrite=True)
     for cls, s in specs.items():
         print(f"{cls}\t{s.side}\tdegree {s.degree[0]}x{s.degree[1]}\tbox "
               f"{', '.join(f'{v:g}' for v in s.box)}")
@@ -273,6 +282,8 @@ def main(argv: list[str] | None = None) -> int:
                      help="only check that every pattern lies in its class's box")
     lat.add_argument("--au-bank", metavar="DIR", help="an AU bank folder (default: bundled)")
     lat.add_argument("--bank", metavar="DIR", help="a user folder besides the bundled bank")
+    lat.add_argument("--force", action="store_true",
+                     help="replace lattices.toml when the recomputed boxes differ")
     lat.set_defaults(run=_cmd_au_lattices)
 
     bank = commands.add_parser("bank", help="the pattern bank")

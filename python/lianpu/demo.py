@@ -24,6 +24,7 @@ import numpy as np
 
 from lianpu._core import Lattice, flatten_cubics
 from lianpu._files import write_atomic
+from lianpu.errors import InputError
 
 __all__ = ["ANGRY_BROW", "DEGREE", "render_demo"]
 
@@ -91,6 +92,18 @@ def render_demo(out_dir: str | Path, *, tol: float = 0.25, overwrite: bool = Fal
 
     out_dir = Path(out_dir)
     bank = PatternBank()
+    if not overwrite:
+        # Every target before any work, so a refused run writes nothing at all (the
+        # comparison report checks its own figures too, but only once it is reached).
+        targets = [out_dir / n for n in ("demo.svg", "demo.png", "gallery.png",
+                                         "expressions.png", "compare/compare.csv",
+                                         "compare/regions.csv")]
+        targets += [out_dir / "presets" / f"{n}.png" for n in presets()]
+        targets += [out_dir / "makeups" / f"{m}.svg" for m in bank.makeup_ids()]
+        existing = [t for t in targets if t.exists()]
+        if existing:
+            raise InputError(f"{existing[0]}: exists ({len(existing)} of the demo's files do); "
+                             "pass overwrite=True (or --force) to replace them")
     brow, socket = (bank.pattern(k) for k in DEMO_PATTERNS)
     shapes = {"brow": flatten_cubics(brow.subpaths[0], tol)[0],
               "socket": flatten_cubics(socket.subpaths[0], tol)[0]}

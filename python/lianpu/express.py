@@ -235,6 +235,11 @@ class MakeupRig:
         """
         if isinstance(expressions, Expression):
             return self.rig.evaluate(self.alpha(expressions))
+        expressions = list(expressions)
+        bad = next((e for e in expressions if not isinstance(e, Expression)), None)
+        if bad is not None or not expressions:
+            got = type(bad).__name__ if bad is not None else "none"
+            raise InputError(f"expressions: expected one or more Expression objects, got {got}")
         alpha = np.stack([self.alpha(e) for e in expressions])
         return self.rig.evaluate(alpha)
 

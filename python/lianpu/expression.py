@@ -292,6 +292,9 @@ def parse_expression(spec: str, au_bank=None, intensity: float = 1.0) -> Express
     """
     from lianpu.aubank import AUBank
 
+    if not isinstance(spec, str):
+        raise InputError(f"expression: expected a preset name or AU=value items (a string), "
+                         f"got {type(spec).__name__}")
     bank = au_bank if au_bank is not None else AUBank()
     table = presets(bank)
     total = Expression()

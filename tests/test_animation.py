@@ -492,7 +492,7 @@ def _dead_pid():
 def test_temporaries_of_dead_exports_are_removed(anim, tmp_path):
     dead, alive = _dead_pid(), os.getppid()
     stale_file = tmp_path / f".x.mp4.{dead}-abcd1234.lianpu-tmp"
-    stale_dir = tmp_path / f".x.mp4.{dead}-zz99_x.lianpu-tmp"
+    stale_dir = tmp_path / f".x.mp4.{dead}-0f99e0.lianpu-tmp"
     running = tmp_path / f".x.mp4.{alive}-abcd1234.lianpu-tmp"
     other = tmp_path / f".x.mp4.5-x.{dead}-abcd1234.lianpu-tmp"  # another name's temporary
     stale_file.write_bytes(b"half")
@@ -503,6 +503,18 @@ def test_temporaries_of_dead_exports_are_removed(anim, tmp_path):
     anim.write(tmp_path / "x.mp4", size=16)
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
         [running.name, other.name, "x.mp4"])
+
+
+def test_a_folder_moved_aside_by_a_killed_swap_comes_back(anim, tmp_path):
+    # Killed between "old folder aside" and "new folder in place": the next export to the
+    # name finds no folder there and the old one aside, and puts it back before anything.
+    aside = tmp_path / f".frames.{_dead_pid()}-00c0ffee.lianpu-old"
+    aside.mkdir()
+    (aside / "frame_00000.png").write_bytes(b"the previous export")
+    with pytest.raises(InputError, match="exists"):
+        anim.write(tmp_path / "frames", size=16)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["frames"]
+    assert (tmp_path / "frames" / "frame_00000.png").read_bytes() == b"the previous export"
 
 
 _KILLED = textwrap.dedent("""

@@ -182,6 +182,11 @@ ALLOWED = {
     ("_files.py", "os.replace"): "write_atomic renames its temporary file",
     ("_files.py", "os.unlink"): "write_atomic removes its temporary file",
     ("_files.py", "mkdir"): "write_atomic creates the destination folder",
+    ("_files.py", "os.mkdir"): "staged_folder's hidden folder",
+    ("_files.py", "os.rename"): "staged_folder names its folder; sweep_stale puts one back",
+    ("_files.py", "shutil.rmtree"): "staged_folder and sweep_stale remove hidden temporaries",
+    ("_files.py", "unlink"): "staged_file removes its hidden temporary",
+    ("animation.py", "open"): "PNG frames, inside the hidden folder of staged_folder",
     ("sweep_figures.py", "savefig"): "into a BytesIO; write_atomic writes the bytes",
 }
 
@@ -207,8 +212,6 @@ def _writes(node: ast.Call) -> str | None:
 def test_every_writer_goes_through_write_atomic():
     found = []
     for path in sorted(PACKAGE.glob("*.py")):
-        if path.name == "animation.py":  # another worker's, with its own atomic writes
-            continue
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             what = _writes(node) if isinstance(node, ast.Call) else None
             if what and (path.name, what) not in ALLOWED:

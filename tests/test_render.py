@@ -347,3 +347,38 @@ def test_golden_classic_makeups(makeup, golden):
     # The bundled bank's makeups as they looked when the bank was accepted (regenerate with
     # LIANPU_REGENERATE_GOLDEN=1 after a deliberate change to the art).
     golden(f"makeup_{makeup}_160", rasterize_makeup(lianpu.PatternBank().makeup(makeup), 160))
+
+
+def _composite_everywhere(layers, shape, background):
+    # "over" on every pixel, the plain formula that composite() restricts to each layer's box.
+    from lianpu.palette import parse_hex
+
+    rgb, alpha = np.zeros((*shape, 3)), np.zeros(shape)
+    if background is not None:
+        rgb[:], alpha[:] = np.array(parse_hex(background)) / 255.0, 1.0
+    for colour, cov in layers:
+        a = cov.astype(np.float64)
+        rgb = np.array(parse_hex(colour)) / 255.0 * a[..., None] + rgb * (1.0 - a[..., None])
+        alpha = a + alpha * (1.0 - a)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        straight = np.where(alpha[..., None] > 0, rgb / alpha[..., None], 0.0)
+    return np.dstack([np.clip(np.rint(straight * 255.0), 0, 255),
+                      np.clip(np.rint(alpha * 255.0), 0, 255)]).astype(np.uint8)
+
+
+@pytest.mark.parametrize("background", [None, "#f4efe6"])
+def test_composite_over_layer_boxes_is_composite_everywhere_bit_for_bit(background):
+    from lianpu.raster import composite
+
+    rng = np.random.default_rng(3)
+    shape = (40, 32)
+    layers = []
+    for colour in ("#a12b1f", "#111111", "#ffffff", "#2a5caa", "#000000"):
+        cov = np.zeros(shape, np.float32)
+        r0, c0 = rng.integers(0, 30, 2)
+        cov[r0:r0 + 9, c0:c0 + 7] = rng.random((9, 7))[: shape[0] - r0, : shape[1] - c0]
+        cov[cov < 0.3] = 0  # holes and soft edges inside the box
+        layers.append((colour, cov))
+    layers.append(("#00ff00", np.zeros(shape, np.float32)))  # an empty layer
+    assert np.array_equal(composite(layers, shape, background),
+                          _composite_everywhere(layers, shape, background))

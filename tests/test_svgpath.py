@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lianpu.errors import SvgError
-from lianpu.svgpath import arc_error_bound, arc_to_cubics, parse_path, path_data
+from lianpu.svgpath import arc_error_bound, arc_to_cubics, line_cubics, parse_path, path_data
 
 
 def line(p, q):
@@ -261,7 +261,23 @@ def test_round_trip_of_converted_commands():
 
 def test_path_data_precision():
     s = parse_path("M0 0 C1.123456 2 3 2 4 0 Z")
-    assert path_data(s, precision=2) == "M0 0C1.12 2 3 2 4 0C2.67 0 1.33 0 0 0Z"
+    # The closing line that Z made is a straight segment: written back as L.
+    assert path_data(s, precision=2) == "M0 0C1.12 2 3 2 4 0L0 0Z"
+
+
+def test_polylines_are_written_as_lines_and_read_back_bit_for_bit():
+    rng = np.random.default_rng(7)
+    for n in (2, 3, 17, 400):
+        points = rng.normal(0, 300, (n, 2))
+        cubics = line_cubics(points)
+        text = path_data([cubics])
+        assert "C" not in text and text.count("L") == n
+        (back,) = parse_path(text)
+        assert np.array_equal(back, cubics)
+        assert np.array_equal(back[:, 0], points)
+    # A curved segment stays a C, a straight one in the same sub-path becomes an L.
+    mixed = np.concatenate([line_cubics([[0, 0], [9, 0]])[:1], [[[9, 0], [9, 5], [0, 5], [0, 0]]]])
+    assert path_data([mixed]) == "M0 0L9 0C9 5 0 5 0 0Z"
 
 
 # -- malformed data ----------------------------------------------------------------------------

@@ -5,12 +5,16 @@ from __future__ import annotations
 import contextlib
 import errno
 import os
+import re
 import secrets
+import shutil
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 from lianpu.errors import InputError, WriteError
 
-__all__ = ["bundled_folder", "read_bounded", "write_atomic"]
+__all__ = ["bundled_folder", "read_bounded", "staged_file", "staged_folder", "sweep_stale",
+           "write_atomic"]
 
 
 def bundled_folder(name: str, markers: tuple[str, ...], env: str) -> Path | None:
@@ -177,3 +181,185 @@ def _link_new(folder: int, tmp: str, path: Path) -> None:
         if os.path.lexists(path):
             raise FileExistsError(errno.EEXIST, "exists", str(path)) from None
         os.replace(tmp, path.name, src_dir_fd=folder, dst_dir_fd=folder)
+
+
+# -- streamed outputs: a file or folder written piece by piece, then named ------------------
+
+# Hidden names beside the destination, ``.<name>.<pid>-<hex><suffix>``: the pid lets a later
+# run tell the leftovers of a killed process from the work of a live one.
+_STAGED = ".lianpu-tmp"  # being written
+_ASIDE = ".lianpu-old"  # a replaced folder, moved aside for the moment of the swap
+
+
+def _staged_name(path: Path, suffix: str) -> Path:
+    return path.parent / f".{path.name}.{os.getpid()}-{secrets.token_hex(4)}{suffix}"
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    return True
+
+
+def sweep_stale(path: str | os.PathLike) -> None:
+    """Clean up after exports to ``path`` that were killed (same machine, POSIX).
+
+    A staged temporary whose process no longer runs is deleted. A folder that was moved
+    aside to be replaced, by a process killed before the new one took its name, is put
+    back when nothing has the name: a killed run never loses the previous result.
+    """
+    path = Path(path)
+    if os.name != "posix":  # os.kill(pid, 0) would not be a harmless probe elsewhere
+        return
+    pattern = re.compile(rf"\.{re.escape(path.name)}\.(\d+)-[0-9a-f]+"
+                         rf"({re.escape(_STAGED)}|{re.escape(_ASIDE)})")
+    try:
+        entries = list(os.scandir(path.parent))
+    except OSError:
+        return
+    for entry in entries:
+        match = pattern.fullmatch(entry.name)
+        if match is None or _alive(int(match.group(1))):
+            continue
+        if match.group(2) == _ASIDE and not os.path.lexists(path):
+            with contextlib.suppress(OSError):
+                os.rename(entry.path, path)
+                continue
+        if entry.is_dir(follow_symlinks=False):
+            shutil.rmtree(entry.path, ignore_errors=True)
+        else:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(entry.path)
+
+
+@contextlib.contextmanager
+def staged_file(path: str | os.PathLike, *, overwrite: bool = False) -> Iterator[Path]:
+    """A hidden file beside ``path`` to write (by any program), named ``path`` when done.
+
+    For outputs streamed by another program (ffmpeg writes an MP4 itself), where
+    :func:`write_atomic` cannot hold the content. If the block raises, or the process is
+    killed, nothing appears under ``path``; a killed run's temporary is removed by the next
+    export to the same name (:func:`sweep_stale`).
+
+    Parameters
+    ----------
+    path : path-like
+        The destination.
+    overwrite : bool, default False
+        Replace an existing file; without it the name is taken with a hard link, which
+        fails if the file exists meanwhile.
+
+    Yields
+    ------
+    Path
+        The temporary file (created empty, with the permissions of a new file).
+
+    Raises
+    ------
+    InputError
+        ``path`` exists (without ``overwrite``) or is a folder.
+    WriteError
+        The file cannot be written.
+    """
+    path = Path(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        sweep_stale(path)
+        tmp = _staged_name(path, _STAGED)
+        # os.open with 0o666, not mkstemp (0o600): the umask decides, as for any new file.
+        os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+    except OSError as e:
+        raise WriteError(f"{path}: cannot be written: {e.strerror or e}") from None
+    try:
+        yield tmp
+        try:
+            fd = os.open(tmp, os.O_RDONLY)
+            try:
+                os.fsync(fd)
+            finally:
+                os.close(fd)
+            if path.is_dir():
+                raise InputError(f"{path}: is a folder: expected a file name")
+            if overwrite:
+                os.replace(tmp, path)
+            else:
+                folder = os.open(path.parent, os.O_RDONLY | os.O_DIRECTORY)
+                try:
+                    _link_new(folder, tmp.name, path)
+                finally:
+                    os.close(folder)
+        except FileExistsError:
+            raise _exists(path) from None
+        except OSError as e:
+            raise WriteError(f"{path}: cannot be written: {e.strerror or e}") from None
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+@contextlib.contextmanager
+def staged_folder(path: str | os.PathLike, *, overwrite: bool = False,
+                  replaceable: Callable[[Path], None] | None = None) -> Iterator[Path]:
+    """A hidden folder beside ``path`` to fill, renamed to ``path`` when done.
+
+    Parameters
+    ----------
+    path : path-like
+        The destination folder.
+    overwrite : bool, default False
+        Replace an existing folder (after ``replaceable`` agrees).
+    replaceable : callable, optional
+        Called with ``path`` just before an existing folder is replaced; it raises to
+        refuse (say, a folder holding files the export did not make).
+
+    Yields
+    ------
+    Path
+        The temporary folder.
+
+    Raises
+    ------
+    InputError
+        ``path`` exists and ``overwrite`` is False.
+    WriteError
+        The folder cannot be written.
+
+    Notes
+    -----
+    A folder cannot be renamed over a non-empty one, so an old folder is first moved aside
+    to a hidden name, the new one takes the name, and the old one is deleted. A run killed
+    between the two renames leaves the old folder aside; :func:`sweep_stale`, which every
+    staged export to the same name runs first, puts it back.
+    """
+    path = Path(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        sweep_stale(path)
+        tmp = _staged_name(path, _STAGED)
+        os.mkdir(tmp, 0o777)  # the umask decides, as for any new folder
+    except OSError as e:
+        raise WriteError(f"{path}: cannot be written: {e.strerror or e}") from None
+    try:
+        yield tmp
+        try:
+            if os.path.lexists(path):
+                if not overwrite:
+                    raise _exists(path)
+                if replaceable is not None:
+                    replaceable(path)
+                aside = _staged_name(path, _ASIDE)
+                os.rename(path, aside)
+                os.rename(tmp, path)
+                shutil.rmtree(aside, ignore_errors=True)
+            else:
+                os.rename(tmp, path)
+        except OSError as e:
+            raise WriteError(f"{path}: cannot be written: {e.strerror or e}") from None
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)

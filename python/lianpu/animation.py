@@ -70,20 +70,22 @@ times (the OpenFace sample of ``shared/samples`` steps by 1 ms): row ``k`` is at
   given), at ``fps`` frames per second (``ffmpeg -framerate FPS -i frame_%05d.png``).
   A ``.png`` name is refused: one file cannot hold the sequence.
 
-Rasters are the reference rasteriser's (:func:`lianpu.raster.layer_coverages`), composited
-over each layer's bounding box only (bit for bit :func:`lianpu.raster.composite`). GIF and
+Rasters are the reference rasteriser's (:func:`lianpu.raster.layer_coverages` and
+:func:`lianpu.raster.composite`), at :data:`DEFAULT_SS` samples per pixel axis. GIF and
 MP4 have no useful transparency, so they are painted on white unless ``background`` is given.
 
 **Files are never half-written nor silently replaced.** An existing file or folder is an
 error naming it unless ``overwrite=True``. GIF and SVG are made in memory and written by
 :func:`lianpu._files.write_atomic`. MP4 and PNG sequences are streamed, frame by frame, to a
-hidden temporary in the destination folder, ``.<name>.<pid>-<random>.lianpu-tmp`` (ffmpeg
-writes the MP4 one; a folder for PNGs), which is renamed to its name when complete; without
+hidden temporary in the destination folder, ``.<name>.<pid>-<hex>.lianpu-tmp`` (ffmpeg
+writes the MP4 one; a folder for PNGs), which is renamed to its name when complete
+(:func:`lianpu._files.staged_file`, :func:`~lianpu._files.staged_folder`); without
 ``overwrite`` the MP4 takes its name with a hard link, which fails if the name exists. A
 replaced PNG folder must hold only ``frame_*.png`` files, so a mistyped ``--force`` cannot
 delete a folder of other things. An export killed outright (SIGKILL) leaves no file under
 the final name, only its hidden temporary; the next export to the same name removes the
-temporaries whose process (the pid in the name) no longer runs, on this machine.
+temporaries whose process (the pid in the name) no longer runs, on this machine, and puts
+back an old PNG folder that a killed replacement had moved aside.
 
 **Keyframe files** (TOML) for ``lianpu animate --keyframes``; all fields but ``keyframe``
 are optional::
@@ -109,14 +111,12 @@ from 0. ``notebooks/data/keyframes.toml`` is an example.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import functools
 import io
 import math
 import os
 import re
-import shutil
 import subprocess
 import tempfile
 from collections.abc import Callable, Iterator, Sequence
@@ -127,7 +127,7 @@ from xml.sax.saxutils import escape, quoteattr
 import numpy as np
 
 from lianpu._core import flatten_cubics
-from lianpu._files import write_atomic
+from lianpu._files import staged_file, staged_folder, write_atomic
 from lianpu._toml import check_fields, read_toml
 from lianpu.aumap import ExpressionTrack
 from lianpu.errors import AUBankError, InputError, LianpuError
@@ -135,9 +135,10 @@ from lianpu.express import MakeupRig
 from lianpu.expression import Expression, parse_expression
 from lianpu.makeup import Makeup
 from lianpu.palette import parse_hex
-from lianpu.raster import encode_png, image_shape, layer_coverages
+from lianpu.raster import composite, encode_png, image_shape, layer_coverages
 from lianpu.schema import CANVAS
 from lianpu.svgout import DEFAULT_SKIN
+from lianpu.svgpath import number
 
 __all__ = [
     "DEFAULT_SIZE",
@@ -169,7 +170,6 @@ TRACK_FPS = 30.0
 #: Default frame rate of keyframed animations.
 KEYFRAME_FPS = 25.0
 _WHITE = "#ffffff"
-_TMP_SUFFIX = ".lianpu-tmp"
 _FRAME = re.compile(r"frame_\d+\.png")
 
 
@@ -551,7 +551,7 @@ class Animation:
         """
         makeup = self.makeup(k)
         covs = layer_coverages(makeup, size, ss=ss)
-        return _composite([(c, cov) for _, c, cov in covs], image_shape(size), background)
+        return composite([(c, cov) for _, c, cov in covs], image_shape(size), background)
 
     def colours(self, background: str | None = None) -> list[str]:
         """The flat colours of every frame: background, skin, then each layer's.
@@ -733,7 +733,7 @@ class Animation:
         rows, cols = image_shape(size)
         height, width = rows + rows % 2, cols + cols % 2
         exe = imageio_ffmpeg.get_ffmpeg_exe()
-        with _staged_file(path, overwrite) as tmp, tempfile.TemporaryFile() as log:
+        with staged_file(path, overwrite=overwrite) as tmp, tempfile.TemporaryFile() as log:
             cmd = [exe, "-hide_banner", "-loglevel", "error", "-y",
                    "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{width}x{height}",
                    "-r", str(Fraction(self.fps).limit_denominator(1001)), "-i", "pipe:0",
@@ -814,11 +814,10 @@ class Animation:
                 raise RuntimeError(f"frame {k}: vertex counts differ from frame 0's; the rig's "
                                    "polylines should have fixed sizes")
         span = keep[-1] - keep[0]
-        key_times = ";".join(_fmt(np.array([k / span for k in keep]) if span else
-                                  np.zeros(len(keep)), 6).split(" "))
-        dur = _fmt(np.array([span / self.fps]), 6)
+        key_times = ";".join(number(k / span if span else 0.0, 6) for k in keep)
+        dur = number(span / self.fps, 6)
         x0, y0, w, h = CANVAS
-        head = f' width="{size}" height="{_fmt(np.array([size * h / w]), 3)}"' if size else ""
+        head = f' width="{size}" height="{number(size * h / w, 3)}"' if size else ""
         out = ['<?xml version="1.0" encoding="UTF-8"?>',
                f'<svg xmlns="http://www.w3.org/2000/svg" version="1.1" '
                f'viewBox="{x0:g} {y0:g} {w:g} {h:g}"{head} data-makeup={quoteattr(base.id)}>',
@@ -898,7 +897,8 @@ class Animation:
         _check_raster(size, ss, background)
         _refuse_existing(folder, overwrite, folder=True)
         digits = max(5, len(str(len(self) - 1)))
-        with _staged_dir(folder, overwrite) as tmp:
+        with staged_folder(folder, overwrite=overwrite,
+                           replaceable=lambda p: _refuse_existing(p, True, folder=True)) as tmp:
             for k in range(len(self)):
                 target = tmp / f"frame_{k:0{digits}d}.png"
                 with open(target, "wb") as f:
@@ -909,38 +909,6 @@ class Animation:
 
 
 # -- rasters ----------------------------------------------------------------------------------
-
-def _composite(layers, shape: tuple[int, int], background: str | None) -> np.ndarray:
-    """:func:`lianpu.raster.composite`, bit for bit, touching only each layer's box.
-
-    Outside a layer's box its coverage is 0, where "over" leaves the pixel as it is exactly
-    (``c * 0 + x * 1 == x``), so skipping those pixels changes no bit.
-    """
-    rgb = np.zeros((*shape, 3))  # premultiplied
-    alpha = np.zeros(shape)
-    if background is not None:
-        rgb[:] = np.array(parse_hex(background)) / 255.0
-        alpha[:] = 1.0
-    for colour, cov in layers:
-        rows = np.flatnonzero(cov.any(axis=1))
-        if rows.size == 0:
-            continue
-        cols = np.flatnonzero(cov.any(axis=0))
-        box = (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1))
-        a = cov[box].astype(np.float64)
-        c = np.array(parse_hex(colour)) / 255.0
-        rgb[box] = c * a[..., None] + rgb[box] * (1.0 - a[..., None])
-        alpha[box] = a + alpha[box] * (1.0 - a)
-    if background is not None:
-        straight = rgb  # alpha is exactly 1 everywhere: rgb / 1 == rgb
-    else:
-        with np.errstate(invalid="ignore", divide="ignore"):
-            straight = np.where(alpha[..., None] > 0, rgb / alpha[..., None], 0.0)
-    out = np.empty((*shape, 4), np.uint8)
-    out[..., :3] = np.clip(np.rint(straight * 255.0), 0, 255)
-    out[..., 3] = np.clip(np.rint(alpha * 255.0), 0, 255)
-    return out
-
 
 def gif_palette(colours: Sequence[str]) -> np.ndarray:
     """A GIF palette: the flat colours exactly, then blends of every pair of them.
@@ -1027,22 +995,11 @@ def _drawn_shapes(m: Makeup, outline_tol: float | None
     return out
 
 
-_TRAIL = re.compile(r"(\.\d*?)0+(?!\d)")
-_POINT = re.compile(r"\.(?!\d)")
-_NEG_ZERO = re.compile(r"(?<![\d.])-0(?![\d.])")
-
-
-def _fmt(values: np.ndarray, precision: int) -> str:
-    """Space-separated numbers with ``precision`` decimals, trailing zeros dropped."""
-    text = " ".join(f"{v:.{precision}f}" for v in np.asarray(values, dtype=np.float64).ravel())
-    return _NEG_ZERO.sub("0", _POINT.sub("", _TRAIL.sub(r"\1", text)))
-
-
 def _path_d(subpaths: list[np.ndarray], precision: int) -> str:
     """Closed polylines as path data: ``M x y L x y x y ... Z`` per sub-path."""
     parts = []
     for pts in subpaths:
-        nums = _fmt(pts, precision).split(" ")
+        nums = [number(v, precision) for v in np.asarray(pts, dtype=np.float64).ravel()]
         head = " ".join(nums[:2])
         rest = " ".join(nums[2:])
         parts.append(f"M{head}L{rest}Z" if rest else f"M{head}Z")
@@ -1098,103 +1055,6 @@ def _refuse_existing(path: Path, overwrite: bool, *, folder: bool) -> None:
         if other:
             raise InputError(f"{path}: not replacing a folder that holds more than frame_*.png "
                              f"files (it has {other[0]!r})")
-
-
-def _alive(pid: int) -> bool:
-    if pid == os.getpid():
-        return True
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # another user's process
-        return True
-    return True
-
-
-def _sweep_stale(path: Path) -> None:
-    """Remove the temporaries of exports to ``path`` whose process has died."""
-    if os.name != "posix":  # os.kill(pid, 0) would not be a harmless probe elsewhere
-        return
-    pattern = re.compile(rf"\.{re.escape(path.name)}\.(\d+)-[a-z0-9_]+"
-                         rf"{re.escape(_TMP_SUFFIX)}")
-    try:
-        entries = list(os.scandir(path.parent))
-    except OSError:
-        return
-    for entry in entries:
-        match = pattern.fullmatch(entry.name)
-        if match is None or _alive(int(match.group(1))):
-            continue
-        if entry.is_dir(follow_symlinks=False):
-            shutil.rmtree(entry.path, ignore_errors=True)
-        else:
-            with contextlib.suppress(FileNotFoundError):
-                os.unlink(entry.path)
-
-
-def _tmp_names(path: Path) -> dict:
-    return {"prefix": f".{path.name}.{os.getpid()}-", "suffix": _TMP_SUFFIX,
-            "dir": path.parent}
-
-
-@contextlib.contextmanager
-def _staged_file(path: Path, overwrite: bool) -> Iterator[Path]:
-    """A hidden temporary beside ``path``, renamed to it when the block completes."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    _sweep_stale(path)
-    fd, name = tempfile.mkstemp(**_tmp_names(path))
-    os.close(fd)
-    tmp = Path(name)
-    try:
-        yield tmp
-        fd = os.open(tmp, os.O_RDONLY)
-        try:
-            os.fsync(fd)
-        finally:
-            os.close(fd)
-        os.chmod(tmp, 0o644)  # mkstemp makes the file private
-        if overwrite:
-            if path.is_dir():
-                raise InputError(f"{path}: is a folder: expected a file name")
-            os.replace(tmp, path)
-        else:
-            try:
-                os.link(tmp, path)  # fails if the name exists, unlike a rename
-            except FileExistsError:
-                raise InputError(f"{path}: exists; pass overwrite=True (or --force) to "
-                                 "replace it") from None
-            except OSError:  # a file system without hard links
-                if path.exists():
-                    raise InputError(f"{path}: exists; pass overwrite=True (or --force) to "
-                                     "replace it") from None
-                os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
-
-
-@contextlib.contextmanager
-def _staged_dir(path: Path, overwrite: bool) -> Iterator[Path]:
-    """A hidden temporary folder beside ``path``, renamed to it when the block completes."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    _sweep_stale(path)
-    tmp = Path(tempfile.mkdtemp(**_tmp_names(path)))
-    try:
-        yield tmp
-        os.chmod(tmp, 0o755)  # mkdtemp makes the folder private
-        if path.exists() or path.is_symlink():
-            _refuse_existing(path, overwrite, folder=True)
-            # A folder cannot be renamed over a non-empty one: move the old one aside (to a
-            # temporary name the sweep knows), put the new one in place, then delete.
-            old = Path(tempfile.mkdtemp(**_tmp_names(path)))
-            os.rename(path, old)
-            os.rename(tmp, path)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.rename(tmp, path)
-    finally:
-        if tmp.exists():
-            shutil.rmtree(tmp, ignore_errors=True)
 
 
 # -- keyframe files ---------------------------------------------------------------------------

@@ -30,6 +30,7 @@ from lianpu.errors import AUBankError, InputError
 from lianpu.expression import Expression
 from lianpu.makeup import Layer, Makeup
 from lianpu.pattern import Pattern, Shape
+from lianpu.svgpath import line_cubics
 
 __all__ = ["DEFAULT_TOL", "MakeupRig", "express", "polyline_cubics", "refine_polyline"]
 
@@ -101,6 +102,10 @@ def refine_polyline(ctrl, lattice, dP: np.ndarray, tol: float):
 def polyline_cubics(points: np.ndarray) -> np.ndarray:
     """A closed polyline as straight cubic segments ``(P, 4, 2)``, closing exactly.
 
+    The same as :func:`lianpu.svgpath.line_cubics`: the handles sit where the SVG parser
+    puts those of an ``L`` command, so the SVG of a deformed makeup is written with ``L``
+    commands and reads back bit for bit.
+
     Parameters
     ----------
     points : ndarray of shape (P, 2)
@@ -110,11 +115,9 @@ def polyline_cubics(points: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (P, 4, 2)
         Segment ``k`` runs from vertex ``k`` to vertex ``k + 1`` (the last one back to
-        vertex 0, bit for bit) with its handles at a third and two thirds of the chord.
+        vertex 0, bit for bit).
     """
-    p = np.asarray(points, dtype=np.float64)
-    q = np.roll(p, -1, axis=0)
-    return np.stack([p, p + (q - p) / 3.0, p + 2.0 * (q - p) / 3.0, q], axis=1)
+    return line_cubics(points)
 
 
 @dataclasses.dataclass

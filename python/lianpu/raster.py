@@ -291,12 +291,22 @@ def composite(
         rgb[:] = np.array(parse_hex(background)) / 255.0
         alpha[:] = 1.0
     for colour, cov in layers:
-        a = cov.astype(np.float64)
+        # Only the layer's box: outside it the coverage is 0, where "over" leaves a pixel
+        # exactly as it is (c * 0 + x * 1 == x), so skipping those pixels changes no bit.
+        rows = np.flatnonzero(cov.any(axis=1))
+        if rows.size == 0:
+            continue
+        cols = np.flatnonzero(cov.any(axis=0))
+        box = (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1))
+        a = cov[box].astype(np.float64)
         c = np.array(parse_hex(colour)) / 255.0
-        rgb = c * a[..., None] + rgb * (1.0 - a[..., None])
-        alpha = a + alpha * (1.0 - a)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        straight = np.where(alpha[..., None] > 0, rgb / alpha[..., None], 0.0)
+        rgb[box] = c * a[..., None] + rgb[box] * (1.0 - a[..., None])
+        alpha[box] = a + alpha[box] * (1.0 - a)
+    if background is not None:
+        straight = rgb  # alpha is exactly 1 everywhere: rgb / 1 == rgb
+    else:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            straight = np.where(alpha[..., None] > 0, rgb / alpha[..., None], 0.0)
     out = np.empty((*shape, 4), np.uint8)
     out[..., :3] = np.clip(np.rint(straight * 255.0), 0, 255)
     out[..., 3] = np.clip(np.rint(alpha * 255.0), 0, 255)

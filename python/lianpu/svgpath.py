@@ -22,7 +22,8 @@ import numpy as np
 
 from lianpu.errors import InputError, SvgError
 
-__all__ = ["arc_error_bound", "arc_to_cubics", "parse_path", "path_data"]
+__all__ = ["arc_error_bound", "arc_to_cubics", "line_cubics", "number", "parse_path",
+           "path_data"]
 
 _ARITY = {"M": 2, "L": 2, "H": 1, "V": 1, "C": 6, "S": 4, "Q": 4, "T": 2, "A": 7, "Z": 0}
 _COMMANDS = frozenset(_ARITY) | frozenset(c.lower() for c in _ARITY)
@@ -181,6 +182,28 @@ def arc_to_cubics(
 def _line(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     d = q - p
     return np.array([p, p + d / 3.0, q - d / 3.0, q])
+
+
+def line_cubics(points) -> np.ndarray:
+    """A closed polyline as straight cubic segments ``(P, 4, 2)``.
+
+    Parameters
+    ----------
+    points : array-like of shape (P, 2)
+        Vertices; the closing edge back to the first is implicit.
+
+    Returns
+    -------
+    ndarray of shape (P, 4, 2)
+        Segment ``k`` runs from vertex ``k`` to vertex ``k + 1`` (the last back to vertex 0,
+        bit for bit), its handles at a third of the chord from each end: exactly what
+        :func:`parse_path` makes of an ``L`` command, so :func:`path_data` writes these
+        segments as ``L`` and reads them back bit for bit.
+    """
+    p = np.asarray(points, dtype=np.float64)
+    q = np.roll(p, -1, axis=0)
+    d = q - p
+    return np.stack([p, p + d / 3.0, q - d / 3.0, q], axis=1)
 
 
 def _quad(p: np.ndarray, c: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -446,15 +469,43 @@ def parse_path(
     return subpaths
 
 
-def _num(v: float) -> str:
-    r = repr(float(v))
-    if r.endswith(".0"):
-        r = r[:-2]
-    return "0" if r == "-0" else r
+def number(v: float, precision: int | None = None) -> str:
+    """A coordinate as SVG text.
+
+    Parameters
+    ----------
+    v : float
+        The value.
+    precision : int, optional
+        Decimal places, trailing zeros dropped; by default the shortest text that reads back
+        as the same float.
+
+    Returns
+    -------
+    str
+        ``"12.5"``, ``"3"``, ``"0"`` (never ``"-0"``).
+
+    Examples
+    --------
+    >>> number(2.0), number(1 / 3, 2), number(-0.001, 2)
+    ('2', '0.33', '0')
+    """
+    if precision is None:
+        s = repr(float(v))
+        s = s[:-2] if s.endswith(".0") else s
+    else:
+        s = f"{float(v):.{precision}f}"
+        if "." in s:
+            s = s.rstrip("0").rstrip(".")
+    return "0" if s in ("-0", "") else s
 
 
 def path_data(subpaths: Iterable, *, precision: int | None = None) -> str:
-    """Absolute ``M C Z`` path data for cubic sub-paths.
+    """Absolute ``M C L Z`` path data for cubic sub-paths.
+
+    A segment that is exactly what :func:`parse_path` makes of a line (handles at a third of
+    the chord from each end, as :func:`line_cubics` builds them: deformed polylines) is
+    written as ``L x y``, a third of the text of its ``C``.
 
     Parameters
     ----------
@@ -475,23 +526,26 @@ def path_data(subpaths: Iterable, *, precision: int | None = None) -> str:
     --------
     >>> path_data([[[[0, 0], [1, 2], [3, 2], [4, 0]], [[4, 0], [3, -1], [1, -1], [0, 0]]]])
     'M0 0C1 2 3 2 4 0C3 -1 1 -1 0 0Z'
+    >>> path_data([line_cubics([[0, 0], [3, 0], [0, 3]])])
+    'M0 0L3 0L0 3L0 0Z'
     """
-    if precision is None:
-        fmt = _num
-    else:
-        def fmt(v: float) -> str:
-            s = f"{float(v):.{precision}f}"
-            if "." in s:
-                s = s.rstrip("0").rstrip(".")
-            return "0" if s in ("-0", "") else s
+    def fmt(v: float) -> str:
+        return number(v, precision)
+
     parts = []
     for sub in subpaths:
         sub = np.asarray(sub, dtype=float)
         if sub.size == 0:
             continue
+        d = sub[:, 3] - sub[:, 0]
+        straight = ((sub[:, 1] == sub[:, 0] + d / 3.0).all(axis=1)
+                    & (sub[:, 2] == sub[:, 3] - d / 3.0).all(axis=1))
         out = [f"M{fmt(sub[0, 0, 0])} {fmt(sub[0, 0, 1])}"]
-        for seg in sub:
-            out.append("C" + " ".join(fmt(v) for v in seg[1:].ravel()))
+        for seg, line in zip(sub, straight, strict=True):
+            if line:
+                out.append(f"L{fmt(seg[3, 0])} {fmt(seg[3, 1])}")
+            else:
+                out.append("C" + " ".join(fmt(v) for v in seg[1:].ravel()))
         if (sub[-1, 3] == sub[0, 0]).all():
             out.append("Z")
         parts.append("".join(out))

@@ -47,6 +47,7 @@ from lianpu.makeup import Makeup
 from lianpu.raster import encode_png, rasterize_makeup
 from lianpu.schema import CANVAS
 from lianpu.svgout import makeup_svg
+from lianpu.svgpath import number
 
 __all__ = [
     "GROUPS",
@@ -140,18 +141,6 @@ def free_path(path: str | os.PathLike) -> Path:
         k += 1
         candidate = path.with_name(f"{path.stem}-{k}{path.suffix}")
     return candidate
-
-
-def _fmt(v: float, precision: int | None) -> str:
-    """A coordinate as SVG text: shortest round-trip float, or fixed decimals."""
-    if precision is None:
-        s = repr(float(v))
-        s = s[:-2] if s.endswith(".0") else s
-    else:
-        s = f"{float(v):.{precision}f}"
-        if "." in s:
-            s = s.rstrip("0").rstrip(".")
-    return "0" if s in ("-0", "") else s
 
 
 def _paint_over(image: np.ndarray, coverage: np.ndarray, colour: str, opacity: float) -> None:
@@ -527,7 +516,7 @@ class EditorModel:
 
     def _lattice_svg(self, precision: int | None) -> str:
         def f(v: float) -> str:
-            return _fmt(v, precision)
+            return number(v, precision)
 
         # Every line and point is drawn twice, a wide dark halo under a thin light one, so
         # the lattice reads on every makeup colour (red, black, white, blue, gold faces).

@@ -1,6 +1,8 @@
 #include "arrays.hpp"
 #include "lianpu/flatten.hpp"
 
+#include <cstdlib>
+
 namespace lianpu::bindings {
 
 void bind_flatten(py::module_& m) {
@@ -14,14 +16,14 @@ void bind_flatten(py::module_& m) {
                 py::gil_scoped_release release;
                 f = flatten_cubics(vec2s(ctrl), segments, tol);
             }
+            // The three arrays are views of the kernel's block, which the capsule frees
+            // with the last of them: no copy.
             const auto n = static_cast<py::ssize_t>(f.points.size());
-            auto points = empty<double>({n, 2});
-            auto segment = empty<std::int64_t>({n});
-            auto t = empty<double>({n});
-            std::copy(f.points.begin(), f.points.end(), vec2s(points));
-            std::copy(f.segment.begin(), f.segment.end(), segment.mutable_data());
-            std::copy(f.t.begin(), f.t.end(), t.mutable_data());
-            return py::make_tuple(points, segment, t);
+            py::capsule block(f.block.release(), [](void* b) { std::free(b); });
+            return py::make_tuple(
+                py::array_t<double>({n, py::ssize_t{2}}, &f.points.data()->x, block),
+                py::array_t<std::int64_t>({n}, f.segment.data(), block),
+                py::array_t<double>({n}, f.t.data(), block));
         },
         py::arg("ctrl"), py::arg("tol") = 0.25,
         R"doc(Flatten cubic Bézier segments into a polyline within a tolerance.

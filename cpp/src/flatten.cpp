@@ -4,22 +4,32 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <new>
 #include <string>
 
 #include <glm/geometric.hpp>
 
 #include "lianpu/errors.hpp"
 #include "lianpu/simd.hpp"
+#include "vec4.hpp"
 
 namespace lianpu {
 
 namespace {
 
+using detail::V4, detail::I4, detail::F4, detail::splat4, detail::load4, detail::store4,
+    detail::max4, detail::abs4, detail::sqrt4, detail::count4, detail::sqrtf4,
+    detail::to_float4, detail::to_double4;
+
 // Target share of the tolerance for curvature-placed pieces: the chord error estimate
 // kappa * len^2 / 8 is asymptotic, so aim a little below tol and let certification catch
 // the rest.
 constexpr double kPlacementShare = 0.8;
-constexpr int kSamples = 16;  // samples of sqrt(curvature) per segment
+constexpr int kSamples = 16;  // samples of sqrt(curvature) per segment, a multiple of 4
+static_assert(kSamples % 4 == 0, "whole V4s of samples");
 constexpr int kMaxDepth = 60;  // bisections of one piece; 2^-60 is below double precision
 
 LIANPU_INLINE double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
@@ -63,29 +73,33 @@ LIANPU_INLINE Vec2 point_at(const Vec2* p, double t) {
     return lerp(lerp(q0, q1, t), lerp(q1, q2, t), t);
 }
 
-// Samples of sqrt(curvature) * speed = sqrt(|B' x B''| / |B'|), the density of optimal
-// points, at t = k / (count - 1). Plain arrays so that the loop vectorises.
-LIANPU_INLINE void point_density(const Vec2* p, int count, double* density) {
+// sqrt(curvature) * speed = sqrt(|B' x B''| / |B'|), the density of optimal points, at the
+// midpoints t = (k + 1/2) / kSamples of kSamples equal intervals, four at a time. Midpoints
+// rather than interval ends: a cusp at an end (where the density is infinite) is never
+// sampled, and the midpoint rule is the more accurate one for smooth densities. The square
+// roots and the division are in single precision: the density only places points (their
+// pieces are certified in double precision afterwards), and these three operations, in
+// double precision, were the segment's slowest part (the divider's throughput).
+LIANPU_INLINE void point_density(const Vec2* p, double* density) {
     const Vec2 a = p[1] - p[0], b = p[2] - p[1], c = p[3] - p[2];
     const Vec2 bb = b - a, cc = c - b;  // second differences
-    for (int k = 0; k < count; ++k) {
-        const double t = double(k) / (count - 1), u = 1.0 - t;
+    for (int k = 0; k < kSamples; k += 4) {
+        const V4 t = (V4{0.5, 1.5, 2.5, 3.5} + double(k)) * (1.0 / kSamples), u = 1.0 - t;
         // B' / 3 and B'' / 6: the factors cancel up to sqrt(2), folded in below.
-        const double d1x = u * u * a.x + 2.0 * u * t * b.x + t * t * c.x;
-        const double d1y = u * u * a.y + 2.0 * u * t * b.y + t * t * c.y;
-        const double d2x = u * bb.x + t * cc.x, d2y = u * bb.y + t * cc.y;
-        const double speed = std::sqrt(d1x * d1x + d1y * d1y);
-        const double cr = std::fabs(d1x * d2y - d1y * d2x);
-        // |3 B'/3 x 6 B''/6| / |3 B'/3| = 6 |cr| / speed.
-        density[k] = std::sqrt(6.0 * cr / std::max(speed, 1e-300));  // cr = 0 at speed 0
+        const V4 d1x = u * u * a.x + 2.0 * u * t * b.x + t * t * c.x;
+        const V4 d1y = u * u * a.y + 2.0 * u * t * b.y + t * t * c.y;
+        const V4 d2x = u * bb.x + t * cc.x, d2y = u * bb.y + t * cc.y;
+        // Both below 2^68 once coordinates are below 2^32 (see exact_scale): no overflow.
+        const F4 speed = sqrtf4(to_float4(d1x * d1x + d1y * d1y));
+        const F4 cr = to_float4(abs4(d1x * d2y - d1y * d2x));
+        // |3 B'/3 x 6 B''/6| / |3 B'/3| = 6 |cr| / speed; cr = 0 where speed = 0.
+        const F4 least = F4{} + std::numeric_limits<float>::min();
+        store4(density + k, to_double4(sqrtf4(6.0f * cr / (speed > least ? speed : least))));
     }
 }
 
-}  // namespace
-
-Vec2 cubic_point(const Vec2* p, double t) { return point_at(p, t); }
-
-double chord_distance_bound(const Vec2* p) {
+// chord_distance_bound, inlined into the clones of flatten_cubics.
+LIANPU_INLINE double chord_bound(const Vec2* p) {
     const Vec2 c = p[3] - p[0];
     const double len2 = glm::dot(c, c);
     const Vec2 q1 = p[1] - p[0], q2 = p[2] - p[0];
@@ -128,48 +142,153 @@ LIANPU_INLINE bool fast_within_tolerance(const Vec2* p, double tol) {
     const double len2 = glm::dot(c, c);
     const double e1 = glm::dot(c, q1), e2 = glm::dot(c, q2);
     const double n = 0.75 * std::max(std::fabs(cross(c, q1)), std::fabs(cross(c, q2)));
-    return e1 >= 0.0 && e1 <= len2 && e2 >= 0.0 && e2 <= len2 && n * n <= tol * tol * len2 &&
-           len2 > 0.0;
+    // & rather than &&: one branch on the result, not one per condition.
+    return (e1 >= 0.0) & (e1 <= len2) & (e2 >= 0.0) & (e2 <= len2) &
+           (n * n <= tol * tol * len2) & (len2 > 0.0);
 }
 
 LIANPU_INLINE bool within_tolerance_inline(const Vec2* p, double tol) {
-    return fast_within_tolerance(p, tol) || chord_distance_bound(p) <= tol;
+    return fast_within_tolerance(p, tol) || chord_bound(p) <= tol;
 }
 
+}  // namespace
+
+Vec2 cubic_point(const Vec2* p, double t) { return point_at(p, t); }
+
+double chord_distance_bound(const Vec2* p) { return chord_bound(p); }
+
 bool within_tolerance(const Vec2* p, double tol) { return within_tolerance_inline(p, tol); }
+
+namespace {
+
+// The output, written in place through plain pointers into its block (points, then t,
+// then segment, each `capacity` long), so that the per-point work has no capacity check.
+struct Output {
+    Flattening& f;
+    std::size_t size = 0, capacity = 0;
+    Vec2* points = nullptr;
+    double* t = nullptr;
+    std::int64_t* segment = nullptr;
+
+    // `estimate()`: the whole output's likely size, asked only when it must grow.
+    template <typename Estimate>
+    LIANPU_INLINE void ensure(std::size_t more, const Estimate& estimate) {
+        if (size + more > capacity) grow(std::max(size + more, estimate()));
+    }
+    void grow(std::size_t to) {
+        const std::size_t cap = std::max(to, capacity + capacity / 2);
+        static_assert(sizeof(Vec2) + sizeof(double) + sizeof(std::int64_t) == 32 &&
+                          alignof(Vec2) <= alignof(std::max_align_t),
+                      "the block holds the three arrays back to back, each aligned");
+        void* block = std::malloc(32 * cap);
+        if (!block) throw std::bad_alloc();
+        auto* new_points = static_cast<Vec2*>(block);
+        auto* new_t = reinterpret_cast<double*>(new_points + cap);
+        auto* new_segment = reinterpret_cast<std::int64_t*>(new_t + cap);
+        if (size) {
+            std::memcpy(new_points, points, size * sizeof *points);
+            std::memcpy(new_t, t, size * sizeof *t);
+            std::memcpy(new_segment, segment, size * sizeof *segment);
+        }
+        f.block.reset(block);
+        points = new_points, t = new_t, segment = new_segment, capacity = cap;
+    }
+    LIANPU_INLINE void emit(std::size_t s, double t_at, Vec2 point) {
+        points[size] = point, segment[size] = static_cast<std::int64_t>(s), t[size] = t_at;
+        ++size;
+    }
+    void finish() {
+        f.points = {points, size}, f.t = {t, size}, f.segment = {segment, size};
+    }
+};
+
+// A grow-only scratch array of doubles, reused from segment to segment.
+struct Scratch {
+    std::unique_ptr<double[]> data;
+    std::size_t capacity = 0;
+    double* at_least(std::size_t n) {
+        if (n > capacity) data.reset(new double[capacity = std::max(n, 2 * capacity)]);
+        return data.get();
+    }
+};
+
+// A power of two that brings the largest coordinate below 2^32: scaling by it is exact, and
+// it keeps the products below from overflowing for coordinates up to the largest double
+// (fourth powers of coordinates in the fast tests, squares in the single-precision part of
+// point_density).
+LIANPU_INLINE double exact_scale(double extent) {
+    const int excess = std::ilogb(extent) - 31;
+    return excess > 0 ? std::ldexp(1.0, -excess) : 1.0;
+}
+
+}  // namespace
 
 LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, double tol) {
     if (!(tol > 0.0) || !std::isfinite(tol))
         fail("tol", "expected a positive finite tolerance in canvas units, got " +
                         std::to_string(tol));
-    double extent = 1.0;
-    for (std::size_t q = 0; q < 4 * segments; ++q) {
-        if (!std::isfinite(ctrl[q].x) || !std::isfinite(ctrl[q].y))
-            fail("ctrl", "expected finite control points, got a non-finite value in segment " +
-                             std::to_string(q / 4) + ", control point " +
-                             std::to_string(q % 4));
-        extent = std::max({extent, std::fabs(ctrl[q].x), std::fabs(ctrl[q].y)});
+    // Finiteness and the largest coordinate, four doubles at a time (4 * segments points
+    // are 8 * segments doubles).
+    const double* flat = &ctrl[0].x;
+    V4 largest = splat4(1.0);
+    I4 finite = I4{} - 1;
+    for (std::size_t q = 0; q < 8 * segments; q += 4) {
+        const V4 v = abs4(load4(flat + q));
+        finite &= v <= std::numeric_limits<double>::max();  // false for NaN and infinities
+        largest = max4(largest, v);
     }
+    if (count4(finite) != 4)
+        for (std::size_t q = 0; q < 4 * segments; ++q)
+            if (!std::isfinite(ctrl[q].x) || !std::isfinite(ctrl[q].y))
+                fail("ctrl", "expected finite control points, got a non-finite value in "
+                             "segment " + std::to_string(q / 4) + ", control point " +
+                                 std::to_string(q % 4));
+    const double extent = std::max(std::max(largest[0], largest[1]), std::max(largest[2], largest[3]));
     // Below this, rounding in the coordinates themselves exceeds the tolerance.
     const double min_tol = 1e-9 * extent;
     if (tol < min_tol)
         fail("tol", "expected at least " + std::to_string(min_tol) +
                         " (1e-9 of the largest coordinate), got " + std::to_string(tol));
+    // Everything below works on coordinates (and tol) scaled by `scale`, and scales the
+    // points it emits back: bit for bit what an unscaled computation that never overflows
+    // would give.
+    const double scale = exact_scale(extent), unscale = 1.0 / scale;
+    tol *= scale;
 
+    // Wang's bound: n uniform pieces with n^2 >= 3 * 2 / 8 * max |second difference| / tol
+    // are always within tol. It caps the placement below (where sampling sqrt(kappa) goes
+    // wrong: near cusps, or with tiny coordinates), which never places more pieces, so
+    // summed over the segments it also sizes the output, allocated once: memory that grows
+    // is copied, and comes back from the allocator in fresh pages that fault on first
+    // touch, which costs more than flattening into them. Since tol >= 1e-9 of the largest
+    // coordinate, wang < sqrt(0.75 * 4 sqrt(2) * 1e9) < 7e4 per segment; the reservation
+    // stops at a million points (bisection, or more, then grows it).
+    Scratch wang_buf;
+    double* wangs = wang_buf.at_least(segments);
+    double bound = 0.0;
+    for (std::size_t s = 0; s < segments; ++s) {
+        const Vec2 q[4] = {ctrl[4 * s] * scale, ctrl[4 * s + 1] * scale,
+                           ctrl[4 * s + 2] * scale, ctrl[4 * s + 3] * scale};
+        const Vec2 a = q[2] - 2.0 * q[1] + q[0], b = q[3] - 2.0 * q[2] + q[1];
+        const double second = std::sqrt(std::max(glm::dot(a, a), glm::dot(b, b)));
+        wangs[s] = std::ceil(std::sqrt(0.75 * second / tol));
+        bound += std::max(wangs[s], 1.0) + 1.0;
+    }
     Flattening out;
-    out.points.reserve(segments * 8), out.segment.reserve(segments * 8), out.t.reserve(segments * 8);
-    const auto emit = [&](std::size_t s, double t, Vec2 point) {
-        out.points.push_back(point);
-        out.segment.push_back(static_cast<std::int64_t>(s));
-        out.t.push_back(t);
-    };
+    Output o{out};
+    o.grow(static_cast<std::size_t>(std::min(bound, std::max(8.0 * segments, 1e6))) + 8);
+    // The estimate of the whole output should it grow: what the segments so far needed on
+    // average, for all of them, plus a quarter.
+    std::size_t s = 0;
+    const auto estimate = [&] { return o.size + (o.size / (s + 1) + 2) * (segments - s) * 5 / 4; };
 
-    std::size_t path_start = 0;
-    // Per-segment scratch, reused: the placed parameters, the curve's points and
-    // derivatives there (structure of arrays, so the loops over pieces vectorise), and
-    // which pieces pass the fast test.
-    std::vector<double> ts, xs, ys, dxs, dys;
-    std::vector<unsigned char> pass;
+    // Sizes that do not depend on the segment.
+    const V4 lanes = V4{0.0, 1.0, 2.0, 3.0};
+    const double tol2 = tol * tol;
+    const double pieces_per_sum = 1.0 / (kSamples * std::sqrt(8.0 * kPlacementShare * tol));
+    // Per-segment scratch: the placed parameters, then the curve's points and derivatives
+    // there (structure of arrays, four pieces per vector), and each piece's fast test.
+    Scratch ts_buf, xs_buf, ys_buf, dxs_buf, dys_buf, pass_buf;
     struct Piece {
         double a, b;
         Vec2 pa, pb;
@@ -178,114 +297,152 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
     // Bisection is depth-first with the left half on top, so the stack never holds more
     // than one piece per level.
     std::array<Piece, kMaxDepth + 2> stack;
-    for (std::size_t s = 0; s < segments; ++s) {
-        const Vec2* p = ctrl + 4 * s;
-        const bool continues = s + 1 < segments && ctrl[4 * (s + 1)] == p[3];
+    std::size_t path_start = 0;
+    for (s = 0; s < segments; ++s) {
+        const Vec2* original = ctrl + 4 * s;
+        const bool continues = s + 1 < segments && ctrl[4 * (s + 1)] == original[3];
         if (s > 0 && ctrl[4 * s] != ctrl[4 * s - 1]) path_start = s;
-        const bool closes = !continues && p[3] == ctrl[4 * path_start];
+        const bool closes = !continues && original[3] == ctrl[4 * path_start];
+        const Vec2 p[4] = {original[0] * scale, original[1] * scale, original[2] * scale,
+                           original[3] * scale};
 
-        // Curvature placement: equal shares of the integral of sqrt(curvature) ds.
-        ts.assign(1, 0.0);
+        // Curvature placement: cuts at equal shares of the integral of sqrt(curvature) ds,
+        // capped by Wang's bound.
+        const double wang = wangs[s];
+        // Room for wang + 1 parameters, rounded up to whole vectors of pieces, plus one.
+        const std::size_t room = static_cast<std::size_t>(wang) + 9;
+        double* ts = ts_buf.at_least(room);
+        std::size_t n = 1;  // parameters placed, t = 0 first
+        ts[0] = 0.0;
         if (!fast_within_tolerance(p, tol)) {
-            double density[kSamples + 1], cumulative[kSamples + 1];
-            point_density(p, kSamples + 1, density);
+            double density[kSamples], cumulative[kSamples + 1], below[kSamples];
+            point_density(p, density);
             cumulative[0] = 0.0;
-            for (int k = 1; k <= kSamples; ++k)
-                cumulative[k] = cumulative[k - 1] + 0.5 * (density[k - 1] + density[k]) / kSamples;
-            const double total = cumulative[kSamples];
-            const double wanted = total / std::sqrt(8.0 * kPlacementShare * tol);
-            // Wang's bound: n uniform pieces with n^2 >= 3 * 2 / 8 * max |second difference|
-            // / tol are always within tol. It caps the estimate where sampling sqrt(kappa)
-            // goes wrong (near cusps, or with tiny coordinates), and bounds the output.
-            const double second = std::max(glm::length(p[2] - 2.0 * p[1] + p[0]),
-                                           glm::length(p[3] - 2.0 * p[2] + p[1]));
-            const double wang = std::ceil(std::sqrt(0.75 * second / tol));
+            for (int k = 0; k < kSamples; ++k) cumulative[k + 1] = cumulative[k] + density[k];
+            const double total = cumulative[kSamples];  // kSamples * the integral
+            const double wanted = total * pieces_per_sum;
             if (!(wanted < wang)) {
-                for (double q = 1; q < wang; ++q) ts.push_back(q / wang);
+                for (std::size_t q = 1; q < wang; ++q) ts[q] = q / wang;
+                n = std::max<std::size_t>(1, static_cast<std::size_t>(wang));
             } else if (wanted > 1.0) {
-                // Cut q of `pieces` sits where the cumulative density reaches q * step; walk
-                // the sample intervals once, placing the cuts that fall in each.
+                // Cut q of `pieces` sits where the cumulative density reaches v = q * step,
+                // in the sample interval k with cumulative[k] < v <= cumulative[k + 1]:
+                // k counts the interval ends below v, found four at a time without a
+                // branch (cumulative rises, so a walk would branch on every cut).
+                for (int k = 0; k + 1 < kSamples; ++k) below[k] = cumulative[k + 1];
+                below[kSamples - 1] = std::numeric_limits<double>::infinity();
+                V4 ends[kSamples / 4];
+                for (int j = 0; j < kSamples / 4; ++j) ends[j] = load4(below + 4 * j);
                 const double pieces = std::ceil(wanted), step = total / pieces;
-                double q = 1.0;
-                for (int k = 0; k < kSamples && q < pieces; ++k) {
-                    const double span = cumulative[k + 1] - cumulative[k];
-                    if (!(span > 0.0)) continue;
-                    const double inv = 1.0 / (span * kSamples);
-                    for (; q < pieces && q * step <= cumulative[k + 1]; ++q) {
-                        const double t = k / double(kSamples) + (q * step - cumulative[k]) * inv;
-                        if (t > ts.back() && t < 1.0) ts.push_back(t);
-                    }
+                for (double q = 1.0; q < pieces; ++q) {
+                    const double v = q * step;
+                    I4 count = I4{};
+                    for (int j = 0; j < kSamples / 4; ++j) count += ends[j] < v;
+                    const int k = count4(count);
+                    const double t = (k + (v - cumulative[k]) / density[k]) * (1.0 / kSamples);
+                    // Rounding (or a zero density) may break the order: such a cut is dropped.
+                    ts[n] = t;
+                    n += (t > ts[n - 1]) & (t < 1.0);
                 }
             }
         }
-        ts.push_back(1.0);
+        ts[n++] = 1.0;
 
         // Points and derivatives at the cuts, in power form: B(t) = P0 + t (c1 + t (c2 +
-        // t c3)). The ends are the control points themselves, exactly.
-        const std::size_t n = ts.size();
-        xs.resize(n), ys.resize(n), dxs.resize(n), dys.resize(n), pass.resize(n);
+        // t c3)), four at a time, over whole vectors of pieces (parameters past the end
+        // repeat t = 1; their pieces are masked off below).
+        const std::size_t pieces = n - 1, blocks = (pieces + 3) / 4, evaluated = 4 * blocks + 4;
+        for (std::size_t k = n; k < evaluated; ++k) ts[k] = 1.0;
+        double* xs = xs_buf.at_least(evaluated);
+        double* ys = ys_buf.at_least(evaluated);
+        double* dxs = dxs_buf.at_least(evaluated);
+        double* dys = dys_buf.at_least(evaluated);
+        double* pass = pass_buf.at_least(4 * blocks);
         const Vec2 c1 = 3.0 * (p[1] - p[0]), c2 = 3.0 * (p[2] - 2.0 * p[1] + p[0]);
         const Vec2 c3 = p[3] - p[0] + 3.0 * (p[1] - p[2]);
-        for (std::size_t k = 0; k < n; ++k) {
-            const double t = ts[k];
-            xs[k] = p[0].x + t * (c1.x + t * (c2.x + t * c3.x));
-            ys[k] = p[0].y + t * (c1.y + t * (c2.y + t * c3.y));
-            dxs[k] = c1.x + t * (2.0 * c2.x + 3.0 * t * c3.x);
-            dys[k] = c1.y + t * (2.0 * c2.y + 3.0 * t * c3.y);
+        for (std::size_t k = 0; k < evaluated; k += 4) {
+            const V4 t = load4(ts + k);
+            store4(xs + k, p[0].x + t * (c1.x + t * (c2.x + t * c3.x)));
+            store4(ys + k, p[0].y + t * (c1.y + t * (c2.y + t * c3.y)));
+            store4(dxs + k, c1.x + t * (2.0 * c2.x + 3.0 * t * c3.x));
+            store4(dys + k, c1.y + t * (2.0 * c2.y + 3.0 * t * c3.y));
         }
-        xs[n - 1] = p[3].x, ys[n - 1] = p[3].y;
-        // The fast test on every placed piece at once. The piece [a, b] is the cubic with
-        // control points Q0 = B(a), Q1 = Q0 + h/3 B'(a), Q2 = Q3 - h/3 B'(b), Q3 = B(b).
-        const double tol2 = tol * tol;
-        for (std::size_t k = 0; k + 1 < n; ++k) {
-            const double h3 = (ts[k + 1] - ts[k]) / 3.0;
-            const double cx = xs[k + 1] - xs[k], cy = ys[k + 1] - ys[k];
-            const double q1x = h3 * dxs[k], q1y = h3 * dys[k];
-            const double q2x = cx - h3 * dxs[k + 1], q2y = cy - h3 * dys[k + 1];
-            const double len2 = cx * cx + cy * cy;
-            const double e1 = cx * q1x + cy * q1y, e2 = cx * q2x + cy * q2y;
-            const double n1 = std::fabs(cx * q1y - cy * q1x), n2 = std::fabs(cx * q2y - cy * q2x);
-            const double nmax = 0.75 * std::max(n1, n2);
-            pass[k] = (e1 >= 0.0) & (e1 <= len2) & (e2 >= 0.0) & (e2 <= len2) &
-                      (nmax * nmax <= tol2 * len2) & (len2 > 0.0);
+        xs[n - 1] = p[3].x, ys[n - 1] = p[3].y;  // exactly, as xs[0], ys[0] are
+        // The fast test on every placed piece, four at a time. The piece [a, b] is the
+        // cubic with control points Q0 = B(a), Q1 = Q0 + h/3 B'(a), Q2 = Q3 - h/3 B'(b),
+        // Q3 = B(b).
+        I4 failed = I4{};
+        for (std::size_t k = 0; k < 4 * blocks; k += 4) {
+            const V4 h3 = (load4(ts + k + 1) - load4(ts + k)) * (1.0 / 3.0);
+            const V4 cx = load4(xs + k + 1) - load4(xs + k), cy = load4(ys + k + 1) - load4(ys + k);
+            const V4 q1x = h3 * load4(dxs + k), q1y = h3 * load4(dys + k);
+            const V4 q2x = cx - h3 * load4(dxs + k + 1), q2y = cy - h3 * load4(dys + k + 1);
+            const V4 len2 = cx * cx + cy * cy;
+            const V4 e1 = cx * q1x + cy * q1y, e2 = cx * q2x + cy * q2y;
+            const V4 nmax = 0.75 * max4(abs4(cx * q1y - cy * q1x), abs4(cx * q2y - cy * q2x));
+            const I4 ok = (e1 >= 0.0) & (e1 <= len2) & (e2 >= 0.0) & (e2 <= len2) &
+                          (nmax * nmax <= tol2 * len2) & (len2 > 0.0);
+            const I4 real = lanes + double(k) < double(pieces);
+            failed |= real & ~ok;
+            store4(pass + k, ok ? splat4(1.0) : splat4(0.0));
         }
 
-        // Emit left to right; pieces that fail the fast test get the exact bound, then
-        // bisection.
-        for (std::size_t k = 0; k + 1 < n; ++k) {
-            const Vec2 pa(xs[k], ys[k]), pb(xs[k + 1], ys[k + 1]);
-            if (pass[k]) {
-                emit(s, ts[k], pa);
-                continue;
+        // Emit left to right: every piece's start, then the segment's end where the
+        // sub-path is open and ends here.
+        o.ensure(4 * blocks + 1, estimate);
+        if (count4(failed) == 0) {
+            // The common case: every piece passed, so the output is the cuts themselves.
+            Vec2* out_points = o.points + o.size;
+            for (std::size_t k = 0; k < 4 * blocks; k += 4) {
+                const V4 x = load4(xs + k) * unscale, y = load4(ys + k) * unscale;
+                store4(&out_points[k].x, __builtin_shuffle(x, y, I4{0, 4, 1, 5}));
+                store4(&out_points[k + 2].x, __builtin_shuffle(x, y, I4{2, 6, 3, 7}));
+                store4(o.t + o.size + k, load4(ts + k));
             }
-            const double h3 = (ts[k + 1] - ts[k]) / 3.0;
-            const Vec2 q[4] = {pa, pa + h3 * Vec2(dxs[k], dys[k]),
-                               pb - h3 * Vec2(dxs[k + 1], dys[k + 1]), pb};
-            if (chord_distance_bound(q) <= tol) {
-                emit(s, ts[k], pa);
-                continue;
-            }
-            int top = 0;
-            stack[top++] = {ts[k], ts[k + 1], pa, pb, 0};
-            while (top > 0) {
-                const Piece piece = stack[--top];
-                Vec2 sub[4];
-                subcurve(p, piece.a, piece.b, piece.pa, piece.pb, sub);
-                if (within_tolerance_inline(sub, tol)) {
-                    emit(s, piece.a, piece.pa);
+            for (std::size_t k = 0; k < pieces; ++k) o.segment[o.size + k] = static_cast<std::int64_t>(s);
+            o.size += pieces;
+        } else {
+            // Pieces that failed the fast test get the exact bound, then bisection.
+            for (std::size_t k = 0; k < pieces; ++k) {
+                const Vec2 pa(xs[k], ys[k]), pb(xs[k + 1], ys[k + 1]);
+                if (pass[k] != 0.0) {
+                    o.ensure(1, estimate);
+                    o.emit(s, ts[k], pa * unscale);
                     continue;
                 }
-                if (piece.depth >= kMaxDepth)
-                    fail("tol", "segment " + std::to_string(s) + " could not be flattened to " +
-                                    std::to_string(tol) + " within double precision");
-                const double mid = 0.5 * (piece.a + piece.b);
-                const Vec2 pm = point_at(p, mid);
-                stack[top++] = {mid, piece.b, pm, piece.pb, piece.depth + 1};
-                stack[top++] = {piece.a, mid, piece.pa, pm, piece.depth + 1};
+                const double h3 = (ts[k + 1] - ts[k]) / 3.0;
+                const Vec2 q[4] = {pa, pa + h3 * Vec2(dxs[k], dys[k]),
+                                   pb - h3 * Vec2(dxs[k + 1], dys[k + 1]), pb};
+                if (chord_bound(q) <= tol) {
+                    o.ensure(1, estimate);
+                    o.emit(s, ts[k], pa * unscale);
+                    continue;
+                }
+                int top = 0;
+                stack[top++] = {ts[k], ts[k + 1], pa, pb, 0};
+                while (top > 0) {
+                    const Piece piece = stack[--top];
+                    Vec2 sub[4];
+                    subcurve(p, piece.a, piece.b, piece.pa, piece.pb, sub);
+                    if (within_tolerance_inline(sub, tol)) {
+                        o.ensure(1, estimate);
+                        o.emit(s, piece.a, piece.pa * unscale);
+                        continue;
+                    }
+                    if (piece.depth >= kMaxDepth)
+                        fail("tol", "segment " + std::to_string(s) + " could not be flattened to " +
+                                        std::to_string(tol * unscale) + " within double precision");
+                    const double mid = 0.5 * (piece.a + piece.b);
+                    const Vec2 pm = point_at(p, mid);
+                    stack[top++] = {mid, piece.b, pm, piece.pb, piece.depth + 1};
+                    stack[top++] = {piece.a, mid, piece.pa, pm, piece.depth + 1};
+                }
             }
+            o.ensure(1, estimate);
         }
-        if (!continues && !closes) emit(s, 1.0, p[3]);
+        if (!continues && !closes) o.emit(s, 1.0, original[3]);
     }
+    o.finish();
     return out;
 }
 

@@ -23,7 +23,7 @@ double distance_to_segment(Vec2 p, Vec2 a, Vec2 b) {
 
 // Largest distance from densely sampled curve points to the polyline.
 double max_error(const std::vector<Vec2>& ctrl, const Flattening& f, bool closed) {
-    std::vector<Vec2> poly = f.points;
+    std::vector<Vec2> poly(f.points.begin(), f.points.end());
     if (closed) poly.push_back(poly.front());
     double worst = 0.0;
     for (std::size_t s = 0; s < ctrl.size() / 4; ++s)

@@ -9,7 +9,8 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <vector>
+#include <cstdlib>
+#include <memory>
 
 #include <glm/vec2.hpp>
 
@@ -17,10 +18,29 @@ namespace lianpu {
 
 using Vec2 = glm::dvec2;
 
+// The output: three arrays of equal length in one block of memory (malloc'd). The binding
+// hands the block to NumPy as it is, and one block goes back to the allocator, and comes
+// out of it again, as a whole: three separate ones, call after call, can make glibc trim
+// its heap and refill it, and the page faults on the fresh memory cost more than the
+// flattening.
 struct Flattening {
-    std::vector<Vec2> points;
-    std::vector<std::int64_t> segment;  // index of the segment each point lies on
-    std::vector<double> t;              // its parameter on that segment
+    // `size` elements of the block.
+    template <typename T>
+    struct Run {
+        T* first = nullptr;
+        std::size_t count = 0;
+        T* begin() const { return first; }
+        T* end() const { return first + count; }
+        T* data() const { return first; }
+        std::size_t size() const { return count; }
+        T& operator[](std::size_t k) const { return first[k]; }
+        T& front() const { return first[0]; }
+        T& back() const { return first[count - 1]; }
+    };
+    Run<Vec2> points;
+    Run<std::int64_t> segment;  // index of the segment each point lies on
+    Run<double> t;              // its parameter on that segment
+    std::unique_ptr<void, void (*)(void*)> block{nullptr, std::free};  // all three
 };
 
 // ctrl holds `segments` cubics of 4 control points each. Segment s + 1 continues segment s

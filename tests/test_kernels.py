@@ -6,6 +6,8 @@ lattices have degrees 1..8 along each axis, weights in [0.5, 2] and random boxes
 fixed seeds.
 """
 
+import math
+
 import numpy as np
 import pytest
 
@@ -648,6 +650,20 @@ def test_flatten_closed_loop_segment(impl):
     loop = np.array([[[0, 0], [10, 10], [-10, 10], [0, 0]]], dtype=np.float64)
     points, segment, t = check_flattening(impl, loop, 0.01)
     assert t[0] == 0.0 and t[-1] < 1.0 and len(points) > 3
+
+
+@pytest.mark.parametrize("exponent", [600, 1000])
+def test_flatten_is_exact_under_power_of_two_scaling(impl, exponent):
+    # Curves and tol scaled by 4^k: the same parameters, the vertices scaled exactly (by an
+    # even power of two, square roots of squares scale exactly too). Near 1e300 squares of
+    # coordinates overflow unless the kernel works on rescaled curves: a cusp with
+    # coordinates near 1e200 once came back as 2 points, its fast test passing on inf <= inf.
+    ctrl = random_path(np.random.default_rng(5))
+    points, segment, t = impl.flatten_cubics(ctrl, 0.05)
+    big_points, big_segment, big_t = impl.flatten_cubics(np.ldexp(ctrl, exponent),
+                                                         math.ldexp(0.05, exponent))
+    assert np.array_equal(big_t, t) and np.array_equal(big_segment, segment)
+    assert np.array_equal(big_points, np.ldexp(points, exponent))
 
 
 @pytest.mark.parametrize("tol", [0.0, -1.0, np.nan, 1e-300])

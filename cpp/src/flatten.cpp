@@ -215,9 +215,11 @@ struct Scratch {
 // A power of two that brings the largest coordinate below 2^32: scaling by it is exact, and
 // it keeps the products below from overflowing for coordinates up to the largest double
 // (fourth powers of coordinates in the fast tests, squares in the single-precision part of
-// point_density).
+// point_density). An even power, so that square roots of scaled squares scale exactly too:
+// the flattening of curves scaled by 4^k is then exactly the scaled flattening.
 LIANPU_INLINE double exact_scale(double extent) {
-    const int excess = std::ilogb(extent) - 31;
+    int excess = std::ilogb(extent) - 31;
+    excess += excess & 1;
     return excess > 0 ? std::ldexp(1.0, -excess) : 1.0;
 }
 

@@ -245,10 +245,16 @@ def flatten_cubics(ctrl, tol):
     if not (math.isfinite(tol) and tol > 0.0):
         raise ValueError(f"tol must be a finite number > 0, got {tol!r}")
 
+    # Bisection works on the curves scaled by an exact (even) power of two that brings the
+    # largest coordinate below 2^32, as the core does: squares of coordinates near 1e300
+    # overflow. The vertices are evaluated on the original curves below.
+    exponent = max(0, math.frexp(float(np.abs(ctrl).max()))[1] - 32)
+    exponent += exponent % 2
+    work, work_tol = np.ldexp(ctrl, -exponent), math.ldexp(tol, -exponent)
     segments, params = [], []
     for first, last, closed in _subpaths(ctrl):
         for s in range(first, last + 1):
-            ends = _piece_ends(ctrl[s], tol, s)
+            ends = _piece_ends(work[s], work_tol, s)
             ts = [0.0] + ends[:-1]  # t = 1 is the next segment's t = 0 ...
             if s == last and not closed:
                 ts.append(1.0)  # ... except at the end of an open sub-path

@@ -212,6 +212,48 @@ struct Scratch {
     }
 };
 
+// Where a segment's cuts go, worked out ahead of the segment (see kBatch).
+struct Plan {
+    double cumulative[kSamples];  // sums of the density before each sample interval
+    double ends[kSamples];        // ... and after it, but +inf after the last
+    double density[kSamples];
+    double step = 0.0;            // of the sum between cuts, for placed cuts
+    std::size_t pieces = 1;
+    bool uniform = false;         // cuts at q / pieces
+};
+
+// Segments planned at a time: the density samples, their sums and the piece count of a
+// segment form a long chain of dependent operations (square roots, a division, a running
+// sum), and a segment's cuts, points and tests another one after it. Planned in a separate
+// loop, the chains of several segments overlap instead of following one another.
+constexpr std::size_t kBatch = 16;
+
+// The plan of the cubic p (scaled) with Wang's bound `wang`.
+LIANPU_INLINE void plan_cuts(const Vec2* p, double tol, double wang, double pieces_per_sum,
+                             Plan& plan) {
+    plan.pieces = 1, plan.uniform = false;
+    if (fast_within_tolerance(p, tol)) return;
+    // Curvature placement: cuts at equal shares of the integral of sqrt(curvature) ds,
+    // capped by Wang's bound.
+    point_density(p, plan.density);
+    double sum = 0.0;
+    for (int k = 0; k < kSamples; ++k) {
+        plan.cumulative[k] = sum;
+        sum += plan.density[k];
+        plan.ends[k] = sum;
+    }
+    plan.ends[kSamples - 1] = std::numeric_limits<double>::infinity();
+    const double wanted = sum * pieces_per_sum;  // sum = kSamples * the integral
+    if (!(wanted < wang)) {
+        plan.uniform = true;
+        plan.pieces = std::max<std::size_t>(1, static_cast<std::size_t>(wang));
+    } else if (wanted > 1.0) {
+        const double count = std::ceil(wanted);
+        plan.pieces = static_cast<std::size_t>(count);
+        plan.step = sum / count;
+    }
+}
+
 // A power of two that brings the largest coordinate below 2^32: scaling by it is exact, and
 // it keeps the products below from overflowing for coordinates up to the largest double
 // (fourth powers of coordinates in the fast tests, squares in the single-precision part of
@@ -299,6 +341,7 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
     // Bisection is depth-first with the left half on top, so the stack never holds more
     // than one piece per level.
     std::array<Piece, kMaxDepth + 2> stack;
+    std::array<Plan, kBatch> plans;
     std::size_t path_start = 0;
     for (s = 0; s < segments; ++s) {
         const Vec2* original = ctrl + 4 * s;
@@ -308,85 +351,88 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
         const Vec2 p[4] = {original[0] * scale, original[1] * scale, original[2] * scale,
                            original[3] * scale};
 
-        // Curvature placement: cuts at equal shares of the integral of sqrt(curvature) ds,
-        // capped by Wang's bound.
-        const double wang = wangs[s];
-        // Room for wang + 1 parameters, rounded up to whole vectors of pieces, plus one.
-        const std::size_t room = static_cast<std::size_t>(wang) + 9;
-        double* ts = ts_buf.at_least(room);
-        std::size_t n = 1;  // parameters placed, t = 0 first
+        if (s % kBatch == 0)
+            for (std::size_t b = s; b < std::min(s + kBatch, segments); ++b) {
+                const Vec2 q[4] = {ctrl[4 * b] * scale, ctrl[4 * b + 1] * scale,
+                                   ctrl[4 * b + 2] * scale, ctrl[4 * b + 3] * scale};
+                plan_cuts(q, tol, wangs[b], pieces_per_sum, plans[b - s]);
+            }
+        const Plan& plan = plans[s % kBatch];
+        std::size_t pieces = plan.pieces;
+        // Room for the parameters, rounded up to whole vectors of pieces, plus one.
+        double* ts = ts_buf.at_least(pieces + 9);
         ts[0] = 0.0;
-        if (!fast_within_tolerance(p, tol)) {
-            double density[kSamples], cumulative[kSamples + 1], below[kSamples];
-            point_density(p, density);
-            cumulative[0] = 0.0;
-            for (int k = 0; k < kSamples; ++k) cumulative[k + 1] = cumulative[k] + density[k];
-            const double total = cumulative[kSamples];  // kSamples * the integral
-            const double wanted = total * pieces_per_sum;
-            if (!(wanted < wang)) {
-                for (std::size_t q = 1; q < wang; ++q) ts[q] = q / wang;
-                n = std::max<std::size_t>(1, static_cast<std::size_t>(wang));
-            } else if (wanted > 1.0) {
-                // Cut q of `pieces` sits where the cumulative density reaches v = q * step,
-                // in the sample interval k with cumulative[k] < v <= cumulative[k + 1]:
-                // k counts the interval ends below v, found four at a time without a
-                // branch (cumulative rises, so a walk would branch on every cut).
-                for (int k = 0; k + 1 < kSamples; ++k) below[k] = cumulative[k + 1];
-                below[kSamples - 1] = std::numeric_limits<double>::infinity();
-                V4 ends[kSamples / 4];
-                for (int j = 0; j < kSamples / 4; ++j) ends[j] = load4(below + 4 * j);
-                const double pieces = std::ceil(wanted), step = total / pieces;
-                for (double q = 1.0; q < pieces; ++q) {
-                    const double v = q * step;
-                    I4 count = I4{};
-                    for (int j = 0; j < kSamples / 4; ++j) count += ends[j] < v;
-                    const int k = count4(count);
-                    const double t = (k + (v - cumulative[k]) / density[k]) * (1.0 / kSamples);
-                    // Rounding (or a zero density) may break the order: such a cut is dropped.
-                    ts[n] = t;
-                    n += (t > ts[n - 1]) & (t < 1.0);
-                }
+        if (plan.uniform) {
+            for (std::size_t q = 1; q < pieces; ++q) ts[q] = double(q) / double(pieces);
+        } else if (pieces > 1) {
+            // Cut q sits where the cumulative density reaches v = q * step, in the sample
+            // interval k with cumulative[k] < v <= ends[k]: k counts the interval ends
+            // below v, found four at a time without a branch (a walk along the intervals
+            // would branch on every cut). The cuts do not depend on each other; their order
+            // is checked below.
+            V4 ends[kSamples / 4];
+            for (int j = 0; j < kSamples / 4; ++j) ends[j] = load4(plan.ends + 4 * j);
+            for (std::size_t q = 1; q < pieces; ++q) {
+                const double v = q * plan.step;
+                I4 below = I4{};
+                for (int j = 0; j < kSamples / 4; ++j) below += ends[j] < v;
+                const int k = count4(below);
+                ts[q] = (k + (v - plan.cumulative[k]) / plan.density[k]) * (1.0 / kSamples);
             }
         }
-        ts[n++] = 1.0;
+        ts[pieces] = 1.0;
 
-        // Points and derivatives at the cuts, in power form: B(t) = P0 + t (c1 + t (c2 +
-        // t c3)), four at a time, over whole vectors of pieces (parameters past the end
-        // repeat t = 1; their pieces are masked off below).
-        const std::size_t pieces = n - 1, blocks = (pieces + 3) / 4, evaluated = 4 * blocks + 4;
-        for (std::size_t k = n; k < evaluated; ++k) ts[k] = 1.0;
-        double* xs = xs_buf.at_least(evaluated);
-        double* ys = ys_buf.at_least(evaluated);
-        double* dxs = dxs_buf.at_least(evaluated);
-        double* dys = dys_buf.at_least(evaluated);
-        double* pass = pass_buf.at_least(4 * blocks);
-        const Vec2 c1 = 3.0 * (p[1] - p[0]), c2 = 3.0 * (p[2] - 2.0 * p[1] + p[0]);
-        const Vec2 c3 = p[3] - p[0] + 3.0 * (p[1] - p[2]);
-        for (std::size_t k = 0; k < evaluated; k += 4) {
-            const V4 t = load4(ts + k);
-            store4(xs + k, p[0].x + t * (c1.x + t * (c2.x + t * c3.x)));
-            store4(ys + k, p[0].y + t * (c1.y + t * (c2.y + t * c3.y)));
-            store4(dxs + k, c1.x + t * (2.0 * c2.x + 3.0 * t * c3.x));
-            store4(dys + k, c1.y + t * (2.0 * c2.y + 3.0 * t * c3.y));
-        }
-        xs[n - 1] = p[3].x, ys[n - 1] = p[3].y;  // exactly, as xs[0], ys[0] are
-        // The fast test on every placed piece, four at a time. The piece [a, b] is the
-        // cubic with control points Q0 = B(a), Q1 = Q0 + h/3 B'(a), Q2 = Q3 - h/3 B'(b),
-        // Q3 = B(b).
-        I4 failed = I4{};
-        for (std::size_t k = 0; k < 4 * blocks; k += 4) {
-            const V4 h3 = (load4(ts + k + 1) - load4(ts + k)) * (1.0 / 3.0);
-            const V4 cx = load4(xs + k + 1) - load4(xs + k), cy = load4(ys + k + 1) - load4(ys + k);
-            const V4 q1x = h3 * load4(dxs + k), q1y = h3 * load4(dys + k);
-            const V4 q2x = cx - h3 * load4(dxs + k + 1), q2y = cy - h3 * load4(dys + k + 1);
-            const V4 len2 = cx * cx + cy * cy;
-            const V4 e1 = cx * q1x + cy * q1y, e2 = cx * q2x + cy * q2y;
-            const V4 nmax = 0.75 * max4(abs4(cx * q1y - cy * q1x), abs4(cx * q2y - cy * q2x));
-            const I4 ok = (e1 >= 0.0) & (e1 <= len2) & (e2 >= 0.0) & (e2 <= len2) &
-                          (nmax * nmax <= tol2 * len2) & (len2 > 0.0);
-            const I4 real = lanes + double(k) < double(pieces);
-            failed |= real & ~ok;
-            store4(pass + k, ok ? splat4(1.0) : splat4(0.0));
+        std::size_t blocks;
+        double *xs, *ys, *dxs, *dys, *pass;
+        I4 failed;
+        for (;;) {
+            // Points and derivatives at the cuts, in power form: B(t) = P0 + t (c1 + t (c2 +
+            // t c3)), four at a time, over whole vectors of pieces (parameters past the end
+            // repeat t = 1; their pieces are masked off below).
+            blocks = (pieces + 3) / 4;
+            const std::size_t evaluated = 4 * blocks + 4;
+            for (std::size_t k = pieces + 1; k < evaluated; ++k) ts[k] = 1.0;
+            xs = xs_buf.at_least(evaluated), ys = ys_buf.at_least(evaluated);
+            dxs = dxs_buf.at_least(evaluated), dys = dys_buf.at_least(evaluated);
+            pass = pass_buf.at_least(4 * blocks);
+            const Vec2 c1 = 3.0 * (p[1] - p[0]), c2 = 3.0 * (p[2] - 2.0 * p[1] + p[0]);
+            const Vec2 c3 = p[3] - p[0] + 3.0 * (p[1] - p[2]);
+            for (std::size_t k = 0; k < evaluated; k += 4) {
+                const V4 t = load4(ts + k);
+                store4(xs + k, p[0].x + t * (c1.x + t * (c2.x + t * c3.x)));
+                store4(ys + k, p[0].y + t * (c1.y + t * (c2.y + t * c3.y)));
+                store4(dxs + k, c1.x + t * (2.0 * c2.x + 3.0 * t * c3.x));
+                store4(dys + k, c1.y + t * (2.0 * c2.y + 3.0 * t * c3.y));
+            }
+            xs[pieces] = p[3].x, ys[pieces] = p[3].y;  // exactly, as xs[0], ys[0] are
+            // The fast test on every placed piece, four at a time. The piece [a, b] is the
+            // cubic with control points Q0 = B(a), Q1 = Q0 + h/3 B'(a), Q2 = Q3 - h/3 B'(b),
+            // Q3 = B(b). And the order of the cuts: a < b for every piece.
+            failed = I4{};
+            I4 disorder = I4{};
+            for (std::size_t k = 0; k < 4 * blocks; k += 4) {
+                const V4 a = load4(ts + k), b = load4(ts + k + 1), h3 = (b - a) * (1.0 / 3.0);
+                const V4 cx = load4(xs + k + 1) - load4(xs + k), cy = load4(ys + k + 1) - load4(ys + k);
+                const V4 q1x = h3 * load4(dxs + k), q1y = h3 * load4(dys + k);
+                const V4 q2x = cx - h3 * load4(dxs + k + 1), q2y = cy - h3 * load4(dys + k + 1);
+                const V4 len2 = cx * cx + cy * cy;
+                const V4 e1 = cx * q1x + cy * q1y, e2 = cx * q2x + cy * q2y;
+                const V4 nmax = 0.75 * max4(abs4(cx * q1y - cy * q1x), abs4(cx * q2y - cy * q2x));
+                const I4 ok = (e1 >= 0.0) & (e1 <= len2) & (e2 >= 0.0) & (e2 <= len2) &
+                              (nmax * nmax <= tol2 * len2) & (len2 > 0.0);
+                const I4 real = lanes + double(k) < double(pieces);
+                failed |= real & ~ok;
+                disorder |= real & ~(a < b);  // NaN too
+                store4(pass + k, ok ? splat4(1.0) : splat4(0.0));
+            }
+            if (count4(disorder) == 0) break;
+            // Rounding (or a zero density) broke the order of the cuts: drop the cuts out of
+            // order (and any NaN), then evaluate again.
+            std::size_t kept = 1;
+            for (std::size_t q = 1; q < pieces; ++q)
+                if (ts[q] > ts[kept - 1] && ts[q] < 1.0) ts[kept++] = ts[q];
+            pieces = kept;
+            ts[pieces] = 1.0;
         }
 
         // Emit left to right: every piece's start, then the segment's end where the

@@ -1,6 +1,10 @@
 """Expressions: ``accumulate`` of many action units, and the fused ``Rig`` against the
 same work composed in Python (``accumulate`` then ``apply`` per class, then concatenated).
 
+``accumulate`` runs with every intensity nonzero (dense, the most work) and with as many
+nonzero as the median preset of the bundled AU bank has (typical: the kernel skips the
+rows of idle actions, though it still checks that they are finite).
+
 The rig is makeup-like: 12 classes of 1500-2500 points, each on its own lattice (degrees
 from (1, 1) to (5, 5), boxes scattered over a 1000-unit canvas), 50 AUs of which 8 random
 ones act on each class.
@@ -13,6 +17,8 @@ import numpy as np
 import lianpu
 from fixtures import check_close, rng
 from lianpu import _reference
+from lianpu.aubank import AUBank
+from lianpu.expression import presets
 from report import Row
 
 AUS = 50
@@ -22,23 +28,37 @@ DEGREES = ((3, 3), (3, 2), (5, 5), (1, 1), (4, 4), (2, 3), (3, 3), (5, 3), (2, 2
 LOOP = "accumulate+apply per class (Python loop)"
 
 
+def typical_active(aus):
+    """int: nonzero intensities of the median preset of the bundled bank (at most aus)."""
+    bank = AUBank()
+    counts = [int(np.count_nonzero(e.vector(bank.names))) for e in presets(bank).values()]
+    return min(aus, int(np.median(counts)))
+
+
 def accumulate(timer, quick):
-    """Rows of ms per ``accumulate`` of 50 AUs x 10 000 control points, and its read rate."""
+    """Rows of ms per ``accumulate`` of 50 AUs x 10 000 control points, dense and typical,
+    and the dense case's read rate."""
     del quick
     gen = rng("accumulate")
     D = gen.normal(0.0, 0.02, (AUS, 100, 100, 2))
-    alpha = gen.uniform(0.0, 1.0, AUS)
     size = (320.0, 240.0)
-    check_close(lianpu.accumulate(D, alpha, size), _reference.accumulate(D, alpha, size),
-                "accumulate")
-    t = timer.best(partial(lianpu.accumulate, D, alpha, size))
-    t_ref = timer.best(partial(_reference.accumulate, D, alpha, size))
-    case = f"A={AUS} K=10000 (D {D.nbytes / 1e6:.0f} MB)"
-    return [
-        Row("accumulate", case, t * 1e3, "ms", "_reference.accumulate", t_ref / t,
-            ("<=", ACCUMULATE_TARGET)),
-        Row("accumulate", case, D.nbytes / t / 1e9, "GB/s read"),
-    ]
+    dense = gen.uniform(0.0, 1.0, AUS)
+    active = typical_active(AUS)
+    typical = np.zeros(AUS)
+    typical[gen.choice(AUS, active, replace=False)] = gen.uniform(0.0, 1.0, active)
+    rows = []
+    for name, alpha in ((f"dense ({AUS} nonzero)", dense),
+                        (f"typical ({active} nonzero, median preset)", typical)):
+        check_close(lianpu.accumulate(D, alpha, size), _reference.accumulate(D, alpha, size),
+                    f"accumulate {name}")
+        t = timer.best(partial(lianpu.accumulate, D, alpha, size))
+        t_ref = timer.best(partial(_reference.accumulate, D, alpha, size))
+        case = f"A={AUS} K=10000 (D {D.nbytes / 1e6:.0f} MB) {name}"
+        rows.append(Row("accumulate", case, t * 1e3, "ms", "_reference.accumulate", t_ref / t,
+                        ("<=", ACCUMULATE_TARGET)))
+        if alpha is dense:
+            rows.append(Row("accumulate", case, D.nbytes / t / 1e9, "GB/s read"))
+    return rows
 
 
 def _makeup(gen):

@@ -521,6 +521,42 @@ def test_accumulate(impl, gain):
     assert_close(out, expected, np.abs(expected).max())
 
 
+@pytest.mark.parametrize("frames", [1, 3, 6])
+def test_accumulate_idle_actions_and_every_width(impl, frames):
+    # Widths 2 .. 72 doubles: whole tiles of the core's kernel, the vectors after them and
+    # a last x, y pair; idle actions differ from frame to frame, and from 4 frames on the
+    # core copies a tile's rows together first.
+    rng = np.random.default_rng(frames)
+    for shape in [(1, 1), (2, 2), (2, 3), (3, 5), (4, 4), (5, 7), (4, 9)]:
+        D = rng.normal(0.0, 0.1, (7,) + shape + (2,))
+        alpha = rng.uniform(0.0, 1.0, (frames, 7))
+        alpha[rng.uniform(size=alpha.shape) < 0.5] = 0.0
+        alpha[:, 3] = 0.0  # idle in every frame
+        expected = 0.6 * np.einsum("fa,a...->f...", alpha, D) * np.array([80.0, 30.0])
+        assert_close(impl.accumulate(D, alpha, (80.0, 30.0), 0.6), expected,
+                     max(1.0, np.abs(expected).max()))
+
+
+@pytest.mark.parametrize("idle", [False, True])
+def test_accumulate_refuses_non_finite_displacements_active_or_idle(idle):
+    # The core skips idle actions (zero intensity) but still checks their displacements.
+    import lianpu._core as core
+
+    D = np.zeros((3, 4, 4, 2))
+    D[1, 2, 3, 0] = np.inf
+    alpha = [0.5, 0.0 if idle else 0.2, 1.0]
+    with pytest.raises(ValueError, match="^D: .*action 1"):
+        core.accumulate(D, alpha, (10.0, 10.0))
+
+
+def test_accumulate_overflow_is_not_an_input_error():
+    # Finite displacements whose sum overflows give inf, as NumPy would, not an error.
+    import lianpu._core as core
+
+    D = np.full((2, 2, 2, 2), 1e308)
+    assert np.all(np.isinf(core.accumulate(D, [1.0, 1.0], (1.0, 1.0))))
+
+
 # ------------------------------------------------------------------ flattening
 
 

@@ -90,11 +90,8 @@ aus : int
                                          "(" + std::to_string(aus) + ", " +
                                              std::to_string(lat.l() + 1) + ", " +
                                              std::to_string(lat.m() + 1) + ", 2)");
-                std::vector<Vec2> d(vec2s(D), vec2s(D) + D.size() / 2);
-                for (const Vec2& v : d)
-                    if (!std::isfinite(v.x) || !std::isfinite(v.y))
-                        fail("D", "expected finite relative displacements");
-                return rig.add(bound, std::move(d));
+                // Rig::add checks that D is finite.
+                return rig.add(bound, std::vector<Vec2>(vec2s(D), vec2s(D) + D.size() / 2));
             },
             py::arg("bound"), py::arg("D"),
             R"doc(Add a class: its bound points and relative displacements D (A, l+1, m+1, 2).

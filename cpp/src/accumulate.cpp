@@ -3,61 +3,165 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "lianpu/errors.hpp"
 #include "lianpu/finite.hpp"
 #include "lianpu/simd.hpp"
+#include "vec4.hpp"
 
 namespace lianpu {
 
-LIANPU_HOT void accumulate(const Vec2* D, std::size_t aus, std::size_t count,
-                           const double* alpha, std::size_t frames, Vec2 box_size,
-                           double gain, Vec2* dP) {
-    const double* d = &D[0].x;
-    const std::size_t width = 2 * count;  // plain doubles, so the loops vectorise
-    if (!all_finite(d, aus * width))
-        for (std::size_t q = 0; q < aus * width; ++q)
-            if (!std::isfinite(d[q]))
-                fail("D", "expected finite relative displacements, got a non-finite value in "
-                          "action " + std::to_string(q / width));
-    if (!all_finite(alpha, frames * aus))
-        for (std::size_t q = 0; q < frames * aus; ++q)
-            if (!std::isfinite(alpha[q]))
-                fail("alpha", "expected finite intensities, got " + std::to_string(alpha[q]) +
-                                  " at flat index " + std::to_string(q));
-    // Four actions per pass over the sum: each action streams through memory once, and the
-    // sum (small, in cache) is read and written a quarter as often. Idle actions (most, in
-    // most frames) are skipped.
-    const double sx = gain * box_size.x, sy = gain * box_size.y;
-    std::vector<std::size_t> active;
-    for (std::size_t f = 0; f < frames; ++f) {
-        const double* w = alpha + f * aus;
-        double* out = &dP[f * count].x;
-        active.clear();
-        for (std::size_t a = 0; a < aus; ++a)
-            if (w[a] != 0.0) active.push_back(a);
-        for (std::size_t q = 0; q < width; ++q) out[q] = 0.0;
-        std::size_t k = 0;
-        for (; k + 4 <= active.size(); k += 4) {
-            const double* d0 = d + active[k] * width;
-            const double* d1 = d + active[k + 1] * width;
-            const double* d2 = d + active[k + 2] * width;
-            const double* d3 = d + active[k + 3] * width;
-            const double w0 = w[active[k]], w1 = w[active[k + 1]];
-            const double w2 = w[active[k + 2]], w3 = w[active[k + 3]];
-            for (std::size_t q = 0; q < width; ++q)
-                out[q] += (w0 * d0[q] + w1 * d1[q]) + (w2 * d2[q] + w3 * d3[q]);
-        }
-        for (; k < active.size(); ++k) {
-            const double* da = d + active[k] * width;
-            const double wa = w[active[k]];
-            for (std::size_t q = 0; q < width; ++q) out[q] += wa * da[q];
-        }
-        for (std::size_t q = 0; q < width; q += 2) {
-            out[q] *= sx;
-            out[q + 1] *= sy;
+namespace {
+
+using detail::V4, detail::splat4, detail::load4, detail::store4;
+
+// Output doubles kept in registers while every action of a frame is added to them: eight
+// vectors of four, so that each action's row is read in runs of 256 bytes.
+constexpr std::size_t kTile = 32;
+// From this many frames on, a tile's rows of D are first copied next to each other: rows
+// width apart in memory fall into the same few sets of the L1 cache, which holds only a
+// few of them at once, so that every frame would read them again from L2.
+constexpr std::size_t kPackFrames = 4;
+
+// The actions with a nonzero intensity, frame by frame: skipping the idle ones (most of
+// them, in most frames of real expressions) skips their rows of D entirely.
+struct Active {
+    std::vector<std::size_t> start;  // frame f's actions are index[start[f] .. start[f + 1])
+    std::vector<std::size_t> index;
+    std::vector<double> weight;
+    std::vector<unsigned char> ever;  // per action: nonzero in some frame
+
+    Active(const double* alpha, std::size_t frames, std::size_t aus) : ever(aus, 0) {
+        start.reserve(frames + 1);
+        start.push_back(0);
+        for (std::size_t f = 0; f < frames; ++f) {
+            for (std::size_t a = 0; a < aus; ++a)
+                if (alpha[f * aus + a] != 0.0) {
+                    index.push_back(a);
+                    weight.push_back(alpha[f * aus + a]);
+                    ever[a] = 1;
+                }
+            start.push_back(index.size());
         }
     }
+};
+
+// Adds the active actions of frame f to N vectors of the output at q (rows of D `stride`
+// apart from `rows`), stores them scaled, and returns their sum times 0: NaN exactly when
+// one of them is not finite.
+template <int N>
+LIANPU_INLINE V4 tile(const double* rows, std::size_t stride, const Active& active,
+                      std::size_t f, V4 sv, double* out) {
+    V4 sum[N];
+#pragma GCC unroll 8
+    for (int i = 0; i < N; ++i) sum[i] = splat4(0.0);
+    for (std::size_t k = active.start[f]; k < active.start[f + 1]; ++k) {
+        const double* r = rows + active.index[k] * stride;
+        const double w = active.weight[k];
+#pragma GCC unroll 8
+        for (int i = 0; i < N; ++i) sum[i] += w * load4(r + 4 * i);
+    }
+    V4 all = splat4(0.0);
+#pragma GCC unroll 8
+    for (int i = 0; i < N; ++i) {
+        store4(out + 4 * i, sum[i] * sv);
+        all += sum[i];
+    }
+    return all * 0.0;
+}
+
+// dP[f] = scale (*) sum over the active actions of frame f of weight * D[action], with
+// scale = gain * box_size, for every frame. Tile by tile of the output, frame after frame
+// within a tile, so that a tile's rows of D (at most aus * 256 bytes) are read from memory
+// once and from the L1 cache for every further frame. Returns false when a result is not
+// finite, which a non-finite value in an active row of D makes sure of (w * inf and
+// w * NaN are not finite for w != 0), and an overflow could too.
+LIANPU_HOT bool weighted_sum(const double* d, std::size_t aus, std::size_t width,
+                             const Active& active, std::size_t frames, Vec2 scale,
+                             double* dP) {
+    const V4 sv = V4{scale.x, scale.y, scale.x, scale.y};  // rows are x, y, x, y, ...
+    V4 poison = splat4(0.0);  // x * 0 is NaN exactly when x is not finite
+    const bool pack = frames >= kPackFrames;
+    std::vector<double> packed(pack ? aus * kTile : 0);
+    std::size_t q = 0;
+    for (; q + kTile <= width; q += kTile) {
+        const double* rows = d + q;
+        std::size_t stride = width;
+        if (pack) {
+            for (std::size_t a = 0; a < aus; ++a)
+                if (active.ever[a]) std::copy(d + a * width + q, d + a * width + q + kTile, &packed[a * kTile]);
+            rows = packed.data(), stride = kTile;
+        }
+        for (std::size_t f = 0; f < frames; ++f)
+            poison += tile<kTile / 4>(rows, stride, active, f, sv, dP + f * width + q);
+    }
+    // The rest, fewer than kTile doubles: whole vectors, then one x, y pair (width is even).
+    const std::size_t vectors = (width - q) / 4;
+    for (std::size_t f = 0; f < frames; ++f) {
+        double* out = dP + f * width + q;
+        switch (vectors) {
+            case 7: poison += tile<7>(d + q, width, active, f, sv, out); break;
+            case 6: poison += tile<6>(d + q, width, active, f, sv, out); break;
+            case 5: poison += tile<5>(d + q, width, active, f, sv, out); break;
+            case 4: poison += tile<4>(d + q, width, active, f, sv, out); break;
+            case 3: poison += tile<3>(d + q, width, active, f, sv, out); break;
+            case 2: poison += tile<2>(d + q, width, active, f, sv, out); break;
+            case 1: poison += tile<1>(d + q, width, active, f, sv, out); break;
+            default: break;
+        }
+    }
+    bool finite = poison[0] == 0.0 && poison[1] == 0.0 && poison[2] == 0.0 && poison[3] == 0.0;
+    if (width % 4)
+        for (std::size_t f = 0; f < frames; ++f) {
+            const std::size_t at = width - 2;
+            double x = 0.0, y = 0.0;
+            for (std::size_t k = active.start[f]; k < active.start[f + 1]; ++k) {
+                const double* r = d + active.index[k] * width + at;
+                x += active.weight[k] * r[0], y += active.weight[k] * r[1];
+            }
+            finite = finite && std::isfinite(x) && std::isfinite(y);
+            dP[f * width + at] = x * scale.x, dP[f * width + at + 1] = y * scale.y;
+        }
+    return finite;
+}
+
+// all_finite in the x86-64-v3 clone (an integer test per double, four at a time there).
+LIANPU_HOT bool finite_run(const double* v, std::size_t n) { return all_finite(v, n); }
+
+// The first non-finite value of D, if any, as an InputError naming its action.
+void check_finite_displacements(const double* d, std::size_t aus, std::size_t width) {
+    if (finite_run(d, aus * width)) return;
+    for (std::size_t q = 0; q < aus * width; ++q)
+        if (!std::isfinite(d[q]))
+            fail("D", "expected finite relative displacements, got a non-finite value in "
+                      "action " + std::to_string(q / width));
+}
+
+void check_finite_intensities(const double* alpha, std::size_t n) {
+    if (finite_run(alpha, n)) return;
+    for (std::size_t q = 0; q < n; ++q)
+        if (!std::isfinite(alpha[q]))
+            fail("alpha", "expected finite intensities, got " + std::to_string(alpha[q]) +
+                              " at flat index " + std::to_string(q));
+}
+
+}  // namespace
+
+void accumulate(const Vec2* D, std::size_t aus, std::size_t count, const double* alpha,
+                std::size_t frames, Vec2 box_size, double gain, Vec2* dP) {
+    const auto* d = reinterpret_cast<const double*>(D);
+    const std::size_t width = 2 * count;  // plain doubles: x, y, x, y, ...
+    check_finite_intensities(alpha, frames * aus);
+    const Active active(alpha, frames, aus);
+    // Finiteness of D without a pass of its own over the rows that are read anyway: their
+    // values reach the sums, which weighted_sum checks. Rows idle in every frame are
+    // checked here.
+    for (std::size_t a = 0; a < aus; ++a)
+        if (!active.ever[a] && !finite_run(d + a * width, width))
+            check_finite_displacements(d, aus, width);
+    if (!weighted_sum(d, aus, width, active, frames, gain * box_size, reinterpret_cast<double*>(dP)))
+        check_finite_displacements(d, aus, width);  // else a sum overflowed: so be it
 }
 
 std::size_t Rig::add(BoundPoints bound, std::vector<Vec2> D) {
@@ -66,6 +170,9 @@ std::size_t Rig::add(BoundPoints bound, std::vector<Vec2> D) {
         fail("D", "expected " + std::to_string(aus_) + " x " +
                       std::to_string(bound.lattice().count()) + " displacements, got " +
                       std::to_string(D.size()));
+    // Checked once here, so that evaluate() need not.
+    check_finite_displacements(reinterpret_cast<const double*>(D.data()), aus_,
+                               2 * bound.lattice().count());
     const std::size_t offset = size_;
     size_ += bound.size();
     parts_.push_back(Part{std::move(bound), std::move(D), offset});
@@ -73,12 +180,16 @@ std::size_t Rig::add(BoundPoints bound, std::vector<Vec2> D) {
 }
 
 void Rig::evaluate(const double* alpha, std::size_t frames, double gain, Vec2* out) const {
+    check_finite_intensities(alpha, frames * aus_);
+    const Active active(alpha, frames, aus_);
     std::vector<Vec2> dP;
     for (const Part& part : parts_) {
         const Lattice& lat = part.bound.lattice();
         dP.resize(frames * lat.count());
-        accumulate(part.D.data(), aus_, lat.count(), alpha, frames,
-                   Vec2(lat.box().width(), lat.box().height()), gain, dP.data());
+        weighted_sum(reinterpret_cast<const double*>(part.D.data()), aus_, 2 * lat.count(),
+                     active, frames,
+                     gain * Vec2(lat.box().width(), lat.box().height()),
+                     reinterpret_cast<double*>(dP.data()));
         part.bound.apply(dP.data(), frames, out + part.offset, size_);
     }
 }

@@ -1,13 +1,16 @@
-"""Expressions: ``accumulate`` of many action units, and the fused ``Rig`` against the
-same work composed in Python (``accumulate`` then ``apply`` per class, then concatenated).
+"""Expressions: ``accumulate`` of many action units, the fused ``Rig`` against the same
+work composed in Python (``accumulate`` then ``apply`` per class, then concatenated), and a
+real makeup bound by ``MakeupRig`` under one expression and under an animation.
 
 ``accumulate`` runs with every intensity nonzero (dense, the most work) and with as many
 nonzero as the median preset of the bundled AU bank has (typical: the kernel skips the
 rows of idle actions, though it still checks that they are finite).
 
-The rig is makeup-like: 12 classes of 1500-2500 points, each on its own lattice (degrees
+``rig`` is makeup-like: 12 classes of 1500-2500 points, each on its own lattice (degrees
 from (1, 1) to (5, 5), boxes scattered over a 1000-unit canvas), 50 AUs of which 8 random
 ones act on each class.
+
+``makeup`` is the bundled guan_yu with the bundled AU bank (see :func:`makeup`).
 """
 
 from functools import partial
@@ -18,6 +21,8 @@ import lianpu
 from fixtures import check_close, rng
 from lianpu import _reference
 from lianpu.aubank import AUBank
+from lianpu.bank import PatternBank
+from lianpu.express import MakeupRig
 from lianpu.expression import presets
 from report import Row
 
@@ -26,6 +31,11 @@ ACCUMULATE_TARGET = 0.25  # ms
 DEGREES = ((3, 3), (3, 2), (5, 5), (1, 1), (4, 4), (2, 3), (3, 3), (5, 3), (2, 2), (4, 3),
            (3, 4), (1, 2))
 LOOP = "accumulate+apply per class (Python loop)"
+MAKEUP, EXPRESSION = "guan_yu", "angry"  # a full makeup, and a preset that moves much of it
+FRAMES = 1000
+EXPRESSION_TARGET = 50.0  # us, one expression on a full makeup
+ANIMATION_TARGET = 50.0  # ms, the geometry of FRAMES frames
+TWIN = "NumPy twin per class"
 
 
 def typical_active(aus):
@@ -103,3 +113,85 @@ def rig(timer, quick):
         t_loop = timer.best(partial(_loop, classes, alpha))
         rows.append(Row("rig", f"{case} F={frames}", t * scale, unit, LOOP, t_loop / t))
     return rows
+
+
+def _twin(makeup_rig):
+    """The NumPy twin of a MakeupRig's compiled rig: per class instance, in the rig's
+    order, a ``_reference.Lattice``, its bound points at rest and its displacements D."""
+    rest = makeup_rig.rig.evaluate(np.zeros(len(makeup_rig.names)))
+    ends = makeup_rig.rig.offsets[1:] + [makeup_rig.rig.size]
+    classes = []
+    for (cls, instance), start, stop in zip(makeup_rig.instances, makeup_rig.rig.offsets, ends,
+                                            strict=True):
+        lattice = makeup_rig.au_bank.lattices[cls].lattice(instance)
+        twin = _reference.Lattice(lattice.box, lattice.degree, lattice.weights)
+        D = makeup_rig.au_bank.stack(cls, instance, makeup_rig.names)
+        classes.append((twin, rest[start:stop], D))
+    return classes
+
+
+def _twin_points(classes, alpha):
+    """Every point under intensities alpha (A,) or (F, A), by the NumPy twin."""
+    parts = []
+    for lattice, points, D in classes:
+        x0, y0, x1, y1 = lattice.box
+        parts.append(lattice.deform(points, _reference.accumulate(D, alpha, (x1 - x0, y1 - y0))))
+    return np.concatenate(parts, axis=-2)
+
+
+def makeup(timer, quick):
+    """Rows of a real makeup under one expression and under a 1000-frame animation.
+
+    One expression (a preset at 60 %): ``MakeupRig.points`` (intensity vector, then the
+    fused rig), its parts ``MakeupRig.alpha`` and ``Rig.evaluate``, and for information
+    ``MakeupRig.deform``, which also builds a Makeup of straight cubics. The animation: presets
+    at random intensities, frame by frame; ``MakeupRig.points`` of the whole list (Python
+    builds the (F, A) intensities, one core call evaluates them) and its two parts. Baselines:
+    the NumPy twin (``_reference.accumulate`` and ``_reference.Lattice.deform`` per class
+    instance), and for the animation also one ``MakeupRig.points`` call per frame.
+    """
+    del quick
+    gen = rng("makeup")
+    rig = MakeupRig(PatternBank().makeup(MAKEUP))
+    twin = _twin(rig)
+    named = presets(rig.au_bank)
+    expression = named[EXPRESSION].at(0.6)
+    alpha = rig.alpha(expression)
+    check_close(rig.points(expression), _twin_points(twin, alpha), "makeup one expression")
+    case = f"{MAKEUP} {rig.rig.size} pts {rig.rig.classes} classes {EXPRESSION}@0.6"
+    t_twin = timer.best(partial(_twin_points, twin, alpha))
+    t_points = timer.best(partial(rig.points, expression))
+    t_alpha = timer.best(partial(rig.alpha, expression))
+    t_evaluate = timer.best(partial(rig.rig.evaluate, alpha))
+    t_deform = timer.best(partial(rig.deform, expression))
+    rows = [
+        Row("makeup", f"{case} MakeupRig.points", t_points * 1e6, "us", TWIN, t_twin / t_points,
+            ("<=", EXPRESSION_TARGET)),
+        Row("makeup", f"{case} of which MakeupRig.alpha", t_alpha * 1e6, "us"),
+        Row("makeup", f"{case} of which Rig.evaluate", t_evaluate * 1e6, "us", TWIN,
+            t_twin / t_evaluate),
+        Row("makeup", f"{case} MakeupRig.deform (info)", t_deform * 1e6, "us", TWIN,
+            t_twin / t_deform),
+    ]
+
+    names = sorted(named)
+    frames = [named[names[k]].at(float(u))
+              for k, u in zip(gen.integers(0, len(names), FRAMES), gen.uniform(0.0, 1.0, FRAMES),
+                              strict=True)]
+    stacked = np.stack([rig.alpha(f) for f in frames])
+    check_close(rig.points(frames), _twin_points(twin, stacked), "makeup animation")
+    case = f"{MAKEUP} F={FRAMES} random presets"
+    t_anim = timer.best(partial(rig.points, frames))
+    t_stack = timer.best(lambda: np.stack([rig.alpha(f) for f in frames]))
+    t_batch = timer.best(partial(rig.rig.evaluate, stacked))
+    t_single = timer.best(lambda: [rig.points(f) for f in frames])
+    t_twin = timer.best(partial(_twin_points, twin, stacked))
+    return rows + [
+        Row("animation", f"{case} MakeupRig.points", t_anim * 1e3, "ms",
+            f"{FRAMES} MakeupRig.points calls", t_single / t_anim, ("<=", ANIMATION_TARGET)),
+        Row("animation", f"{case} MakeupRig.points", t_anim * 1e3, "ms", TWIN, t_twin / t_anim),
+        Row("animation", f"{case} of which (F, A) intensities (Python)", t_stack * 1e3, "ms"),
+        Row("animation", f"{case} of which Rig.evaluate", t_batch * 1e3, "ms", TWIN,
+            t_twin / t_batch, ("<=", ANIMATION_TARGET)),
+        Row("animation", f"{case} intensities' share", t_stack / t_anim, "of points"),
+    ]

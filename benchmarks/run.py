@@ -25,8 +25,13 @@ inverse_map
     ``Lattice.inverse_map`` of a 1024 x 1024 image: ms, max error in pixels against the
     exact inverse, against the exact per-pixel route and against the warp (``cv2.remap``).
 accumulate, rig
-    ``accumulate`` of 50 AUs x 10 000 control points; ``Rig.evaluate`` of a 12-class
-    makeup for 1 and 1000 frames against the same work composed in Python.
+    ``accumulate`` of 50 AUs x 10 000 control points, every intensity nonzero and as many
+    as the median preset; ``Rig.evaluate`` of a 12-class makeup-like rig for 1 and 1000
+    frames against the same work composed in Python.
+makeup
+    End to end on the bundled guan_yu: ``MakeupRig.points`` for one expression (and its
+    parts, and ``MakeupRig.deform`` for information), and for a 1000-frame animation (its
+    Python and core parts), against the NumPy twin and against one call per frame.
 pygem
     ``deform`` at 1e6 points against a re-implementation of PyGeM's FFD algorithm
     (``pygem_like.py``: Python loop over control points, NumPy over points).
@@ -81,6 +86,7 @@ BENCHMARKS = {
     "inverse_map": bench_inverse.inverse_map,
     "accumulate": bench_rig.accumulate,
     "rig": bench_rig.rig,
+    "makeup": bench_rig.makeup,
     "pygem": bench_scaling.pygem,
     "threads": bench_scaling.threads,
 }

@@ -557,6 +557,15 @@ def test_accumulate_overflow_is_not_an_input_error():
     assert np.all(np.isinf(core.accumulate(D, [1.0, 1.0], (1.0, 1.0))))
 
 
+def test_rig_offsets_are_what_add_returned():
+    import lianpu._core as core
+
+    rig = core.Rig(2)
+    got = [rig.add(core.Lattice((0, 0, 1, 1), (1, 2)).bind(np.full((n, 2), 0.5)),
+                   np.zeros((2, 2, 3, 2))) for n in (3, 1, 4)]
+    assert got == [0, 3, 4] and rig.offsets == got
+
+
 # ------------------------------------------------------------------ flattening
 
 

@@ -81,6 +81,15 @@ aus : int
         .def_property_readonly("aus", &Rig::aus)
         .def_property_readonly("size", &Rig::size, "Total number of points.")
         .def_property_readonly("classes", &Rig::classes)
+        .def_property_readonly(
+            "offsets",
+            [](const Rig& rig) {
+                py::list out;
+                for (std::size_t k = 0; k < rig.classes(); ++k) out.append(rig.offset(k));
+                return out;
+            },
+            "Index of each class's first point in :meth:`evaluate`'s output, in the order "
+            "added (a list of int).")
         .def(
             "add",
             [](Rig& rig, const BoundPoints& bound, py::handle D_obj) {

@@ -30,6 +30,8 @@ class Rig {
     std::size_t aus() const { return aus_; }
     std::size_t size() const { return size_; }
     std::size_t classes() const { return parts_.size(); }
+    // Index of class k's first point in evaluate()'s output (what add() returned).
+    std::size_t offset(std::size_t k) const { return parts_.at(k).offset; }
 
     // out[f * size() + p] for alpha of frames * aus() intensities.
     void evaluate(const double* alpha, std::size_t frames, double gain, Vec2* out) const;

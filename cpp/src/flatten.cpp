@@ -133,18 +133,41 @@ LIANPU_INLINE double chord_bound(const Vec2* p) {
     return std::sqrt(h_max * h_max + over * over);
 }
 
-// A cheap sufficient test, with no square root: the distance from the chord's line is at
-// most 3/4 max(|d1|, |d2|) (equality for a parabola, which short pieces of smooth curves
-// nearly are), and the convex hull keeps the curve between the chord's ends when the inner
-// control points project inside it.
+LIANPU_INLINE double absolute(double a) { return std::fabs(a); }
+LIANPU_INLINE V4 absolute(V4 a) { return abs4(a); }
+LIANPU_INLINE double larger(double a, double b) { return a > b ? a : b; }
+LIANPU_INLINE V4 larger(V4 a, V4 b) { return max4(a, b); }
+LIANPU_INLINE double smaller(double a, double b) { return a < b ? a : b; }
+LIANPU_INLINE V4 smaller(V4 a, V4 b) { return a < b ? a : b; }
+
+// A cheap sufficient test that the cubic Q0..Q3 lies within tol of its chord c = Q3 - Q0,
+// from n_k = c x (Q_k - Q0), e_k = c . (Q_k - Q0) and len2 = |c|^2, for one piece (T =
+// double) or four (T = V4); no square root, no branch. With B1 = 3t(1-t)^2 and B2 =
+// 3t^2(1-t), both at most 4/9 and summing to at most 3/4:
+// - the distance from the chord's line is |B1 d1 + B2 d2| (d_k = n_k / |c|), at most
+//   3/4 max |d_k| and 4/9 (|d1| + |d2|) when d1 and d2 share a sign, and 4/9 max |d_k|
+//   when they do not;
+// - the position along the chord falls short of 0 by at most 4/9 (max(0, -g1) +
+//   max(0, -g2)) and passes |c| by at most 4/9 (max(0, g1 - |c|) + max(0, g2 - |c|))
+//   (g_k = e_k / |c|);
+// and the distance from the chord is at most the root of the sum of their squares. All of
+// it times |c|, so that no division is needed either.
+template <typename T>
+LIANPU_INLINE auto fast_test(T n1, T n2, T e1, T e2, T len2, double tol2) {
+    constexpr double kPeak = 4.0 / 9.0;
+    const T a1 = absolute(n1), a2 = absolute(n2), most = larger(a1, a2);
+    const T line = n1 * n2 >= 0.0 ? smaller(0.75 * most, kPeak * (a1 + a2)) : kPeak * most;
+    const T zero{};
+    const T under = larger(zero, -e1) + larger(zero, -e2);
+    const T past = larger(zero, e1 - len2) + larger(zero, e2 - len2);
+    const T along = kPeak * larger(under, past);
+    return (line * line + along * along <= tol2 * len2) & (len2 > 0.0);
+}
+
 LIANPU_INLINE bool fast_within_tolerance(const Vec2* p, double tol) {
     const Vec2 c = p[3] - p[0], q1 = p[1] - p[0], q2 = p[2] - p[0];
-    const double len2 = glm::dot(c, c);
-    const double e1 = glm::dot(c, q1), e2 = glm::dot(c, q2);
-    const double n = 0.75 * std::max(std::fabs(cross(c, q1)), std::fabs(cross(c, q2)));
-    // & rather than &&: one branch on the result, not one per condition.
-    return (e1 >= 0.0) & (e1 <= len2) & (e2 >= 0.0) & (e2 <= len2) &
-           (n * n <= tol * tol * len2) & (len2 > 0.0);
+    return fast_test(cross(c, q1), cross(c, q2), glm::dot(c, q1), glm::dot(c, q2),
+                     glm::dot(c, c), tol * tol);
 }
 
 LIANPU_INLINE bool within_tolerance_inline(const Vec2* p, double tol) {
@@ -415,11 +438,9 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
                 const V4 cx = load4(xs + k + 1) - load4(xs + k), cy = load4(ys + k + 1) - load4(ys + k);
                 const V4 q1x = h3 * load4(dxs + k), q1y = h3 * load4(dys + k);
                 const V4 q2x = cx - h3 * load4(dxs + k + 1), q2y = cy - h3 * load4(dys + k + 1);
-                const V4 len2 = cx * cx + cy * cy;
-                const V4 e1 = cx * q1x + cy * q1y, e2 = cx * q2x + cy * q2y;
-                const V4 nmax = 0.75 * max4(abs4(cx * q1y - cy * q1x), abs4(cx * q2y - cy * q2x));
-                const I4 ok = (e1 >= 0.0) & (e1 <= len2) & (e2 >= 0.0) & (e2 <= len2) &
-                              (nmax * nmax <= tol2 * len2) & (len2 > 0.0);
+                const I4 ok = (I4)(fast_test(cx * q1y - cy * q1x, cx * q2y - cy * q2x,
+                                                          cx * q1x + cy * q1y, cx * q2x + cy * q2y,
+                                                          cx * cx + cy * cy, tol2));
                 const I4 real = lanes + double(k) < double(pieces);
                 failed |= real & ~ok;
                 disorder |= real & ~(a < b);  // NaN too

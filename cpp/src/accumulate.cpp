@@ -90,7 +90,8 @@ LIANPU_HOT bool weighted_sum(const double* d, std::size_t aus, std::size_t width
         std::size_t stride = width;
         if (pack) {
             for (std::size_t a = 0; a < aus; ++a)
-                if (active.ever[a]) std::copy(d + a * width + q, d + a * width + q + kTile, &packed[a * kTile]);
+                if (active.ever[a])
+                    std::copy(d + a * width + q, d + a * width + q + kTile, &packed[a * kTile]);
             rows = packed.data(), stride = kTile;
         }
         for (std::size_t f = 0; f < frames; ++f)
@@ -160,7 +161,8 @@ void accumulate(const Vec2* D, std::size_t aus, std::size_t count, const double*
     for (std::size_t a = 0; a < aus; ++a)
         if (!active.ever[a] && !finite_run(d + a * width, width))
             check_finite_displacements(d, aus, width);
-    if (!weighted_sum(d, aus, width, active, frames, gain * box_size, reinterpret_cast<double*>(dP)))
+    if (!weighted_sum(d, aus, width, active, frames, gain * box_size,
+                      reinterpret_cast<double*>(dP)))
         check_finite_displacements(d, aus, width);  // else a sum overflowed: so be it
 }
 

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <limits>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <new>
 #include <string>
@@ -296,7 +296,7 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
                         std::to_string(tol));
     // Finiteness and the largest coordinate, four doubles at a time (4 * segments points
     // are 8 * segments doubles).
-    const double* flat = &ctrl[0].x;
+    const auto* flat = reinterpret_cast<const double*>(ctrl);
     V4 largest = splat4(1.0);
     I4 finite = I4{} - 1;
     for (std::size_t q = 0; q < 8 * segments; q += 4) {
@@ -310,7 +310,8 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
                 fail("ctrl", "expected finite control points, got a non-finite value in "
                              "segment " + std::to_string(q / 4) + ", control point " +
                                  std::to_string(q % 4));
-    const double extent = std::max(std::max(largest[0], largest[1]), std::max(largest[2], largest[3]));
+    const double extent =
+        std::max(std::max(largest[0], largest[1]), std::max(largest[2], largest[3]));
     // Below this, rounding in the coordinates themselves exceeds the tolerance.
     const double min_tol = 1e-9 * extent;
     if (tol < min_tol)
@@ -435,12 +436,14 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
             I4 disorder = I4{};
             for (std::size_t k = 0; k < 4 * blocks; k += 4) {
                 const V4 a = load4(ts + k), b = load4(ts + k + 1), h3 = (b - a) * (1.0 / 3.0);
-                const V4 cx = load4(xs + k + 1) - load4(xs + k), cy = load4(ys + k + 1) - load4(ys + k);
+                const V4 cx = load4(xs + k + 1) - load4(xs + k);
+                const V4 cy = load4(ys + k + 1) - load4(ys + k);
                 const V4 q1x = h3 * load4(dxs + k), q1y = h3 * load4(dys + k);
                 const V4 q2x = cx - h3 * load4(dxs + k + 1), q2y = cy - h3 * load4(dys + k + 1);
-                const I4 ok = (I4)(fast_test(cx * q1y - cy * q1x, cx * q2y - cy * q2x,
-                                                          cx * q1x + cy * q1y, cx * q2x + cy * q2y,
-                                                          cx * cx + cy * cy, tol2));
+                // (The comparisons' lanes are long, I4's long long: the same bits.)
+                const I4 ok = (I4)fast_test(cx * q1y - cy * q1x, cx * q2y - cy * q2x,
+                                            cx * q1x + cy * q1y, cx * q2x + cy * q2y,
+                                            cx * cx + cy * cy, tol2);
                 const I4 real = lanes + double(k) < double(pieces);
                 failed |= real & ~ok;
                 disorder |= real & ~(a < b);  // NaN too
@@ -468,7 +471,8 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
                 store4(&out_points[k + 2].x, __builtin_shuffle(x, y, I4{2, 6, 3, 7}));
                 store4(o.t + o.size + k, load4(ts + k));
             }
-            for (std::size_t k = 0; k < pieces; ++k) o.segment[o.size + k] = static_cast<std::int64_t>(s);
+            for (std::size_t k = 0; k < pieces; ++k)
+                o.segment[o.size + k] = static_cast<std::int64_t>(s);
             o.size += pieces;
         } else {
             // Pieces that failed the fast test get the exact bound, then bisection.

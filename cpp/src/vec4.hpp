@@ -38,6 +38,8 @@ LIANPU_INLINE F4 to_float4(V4 a) { return __builtin_convertvector(a, F4); }
 LIANPU_INLINE V4 to_double4(F4 a) { return __builtin_convertvector(a, V4); }
 
 // The number of lanes set in a comparison result (lanes are 0 or -1).
-LIANPU_INLINE int count4(I4 mask) { return -static_cast<int>(mask[0] + mask[1] + mask[2] + mask[3]); }
+LIANPU_INLINE int count4(I4 mask) {
+    return -static_cast<int>(mask[0] + mask[1] + mask[2] + mask[3]);
+}
 
 }  // namespace lianpu::detail

@@ -471,8 +471,9 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
                 store4(&out_points[k + 2].x, __builtin_shuffle(x, y, I4{2, 6, 3, 7}));
                 store4(o.t + o.size + k, load4(ts + k));
             }
-            for (std::size_t k = 0; k < pieces; ++k)
-                o.segment[o.size + k] = static_cast<std::int64_t>(s);
+            const I4 index = I4{} + static_cast<long long>(s);
+            for (std::size_t k = 0; k < 4 * blocks; k += 4)
+                std::memcpy(o.segment + o.size + k, &index, sizeof index);
             o.size += pieces;
         } else {
             // Pieces that failed the fast test get the exact bound, then bisection.

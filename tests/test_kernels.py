@@ -566,6 +566,26 @@ def test_rig_offsets_are_what_add_returned():
     assert got == [0, 3, 4] and rig.offsets == got
 
 
+def test_rig_many_frames_equal_accumulate_then_deform():
+    # 150 frames: more than the core's Rig.evaluate applies at once to small lattices (it
+    # goes a few frames at a time), with idle actions differing from frame to frame.
+    import lianpu._core as core
+
+    rng = np.random.default_rng(8)
+    rig, twins = core.Rig(4), []
+    for box, degree in (((0, 0, 10, 8), (1, 1)), ((5, 5, 30, 20), (3, 3)), ((0, 0, 9, 9), (7, 6))):
+        points = rng.uniform(box[:2], box[2:], (37, 2))
+        D = rng.normal(0.0, 0.05, (4, degree[0] + 1, degree[1] + 1, 2))
+        rig.add(core.Lattice(box, degree).bind(points), D)
+        size = (box[2] - box[0], box[3] - box[1])
+        twins.append((reference.Lattice(box, degree), points, D, size))
+    alpha = rng.uniform(0.0, 1.0, (150, 4))
+    alpha[rng.uniform(size=alpha.shape) < 0.4] = 0.0
+    expect = np.concatenate([lattice.deform(points, reference.accumulate(D, alpha, size))
+                             for lattice, points, D, size in twins], axis=1)
+    assert_close(rig.evaluate(alpha), expect, 30.0)
+
+
 # ------------------------------------------------------------------ flattening
 
 

@@ -23,6 +23,8 @@ constexpr std::size_t kTile = 32;
 // width apart in memory fall into the same few sets of the L1 cache, which holds only a
 // few of them at once, so that every frame would read them again from L2.
 constexpr std::size_t kPackFrames = 4;
+// Bytes of displacements per Rig::evaluate call of apply() (see there).
+constexpr std::size_t kFrameBytes = 16384;
 
 // The actions with a nonzero intensity, frame by frame: skipping the idle ones (most of
 // them, in most frames of real expressions) skips their rows of D entirely.
@@ -192,7 +194,14 @@ void Rig::evaluate(const double* alpha, std::size_t frames, double gain, Vec2* o
                      active, frames,
                      gain * Vec2(lat.box().width(), lat.box().height()),
                      reinterpret_cast<double*>(dP.data()));
-        part.bound.apply(dP.data(), frames, out + part.offset, size_);
+        // A few frames at a time: apply() keeps each chunk of points' basis for all its
+        // frames and reads every frame's displacements for every chunk, so these (64 bytes
+        // per control point and frame) should stay in the L1 cache; 1000 frames at once
+        // read them from L3, slower than one call per frame.
+        const std::size_t block = std::max<std::size_t>(1, kFrameBytes / (64 * lat.count()));
+        for (std::size_t f = 0; f < frames; f += block)
+            part.bound.apply(dP.data() + f * lat.count(), std::min(block, frames - f),
+                             out + f * size_ + part.offset, size_);
     }
 }
 

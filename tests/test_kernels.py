@@ -549,12 +549,13 @@ def test_accumulate_refuses_non_finite_displacements_active_or_idle(idle):
         core.accumulate(D, alpha, (10.0, 10.0))
 
 
-def test_accumulate_overflow_is_not_an_input_error():
-    # Finite displacements whose sum overflows give inf, as NumPy would, not an error.
+def test_accumulate_refuses_a_sum_that_overflows():
+    # Finite displacements whose sum overflows: refused, as Rig.evaluate refuses them.
     import lianpu._core as core
 
     D = np.full((2, 2, 2, 2), 1e308)
-    assert np.all(np.isinf(core.accumulate(D, [1.0, 1.0], (1.0, 1.0))))
+    with pytest.raises(ValueError, match="^D: expected .* finite"):
+        core.accumulate(D, [1.0, 1.0], (1.0, 1.0))
 
 
 def test_rig_offsets_are_what_add_returned():

@@ -78,7 +78,7 @@ LIANPU_INLINE V4 tile(const double* rows, std::size_t stride, const Active& acti
 // within a tile, so that a tile's rows of D (at most aus * 256 bytes) are read from memory
 // once and from the L1 cache for every further frame. Returns false when a result is not
 // finite, which a non-finite value in an active row of D makes sure of (w * inf and
-// w * NaN are not finite for w != 0), and an overflow could too.
+// w * NaN are not finite for w != 0), and so does an overflow.
 LIANPU_HOT bool weighted_sum(const double* d, std::size_t aus, std::size_t width,
                              const Active& active, std::size_t frames, Vec2 scale,
                              double* dP) {
@@ -164,8 +164,13 @@ void accumulate(const Vec2* D, std::size_t aus, std::size_t count, const double*
         if (!active.ever[a] && !finite_run(d + a * width, width))
             check_finite_displacements(d, aus, width);
     if (!weighted_sum(d, aus, width, active, frames, gain * box_size,
-                      reinterpret_cast<double*>(dP)))
-        check_finite_displacements(d, aus, width);  // else a sum overflowed: so be it
+                      reinterpret_cast<double*>(dP))) {
+        check_finite_displacements(d, aus, width);
+        // Finite input, and yet a sum is not: it overflowed. Refused, as Rig::evaluate
+        // refuses the displacements it would apply.
+        fail("D", "expected displacements whose weighted sum (times gain and box size) is "
+                  "finite, got one that overflows");
+    }
 }
 
 std::size_t Rig::add(BoundPoints bound, std::vector<Vec2> D) {

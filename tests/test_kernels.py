@@ -6,6 +6,8 @@ lattices have degrees 1..8 along each axis, weights in [0.5, 2] and random boxes
 fixed seeds.
 """
 
+import math
+
 import numpy as np
 import pytest
 
@@ -519,6 +521,72 @@ def test_accumulate(impl, gain):
     assert_close(out, expected, np.abs(expected).max())
 
 
+@pytest.mark.parametrize("frames", [1, 3, 6])
+def test_accumulate_idle_actions_and_every_width(impl, frames):
+    # Widths 2 .. 72 doubles: whole tiles of the core's kernel, the vectors after them and
+    # a last x, y pair; idle actions differ from frame to frame, and from 4 frames on the
+    # core copies a tile's rows together first.
+    rng = np.random.default_rng(frames)
+    for shape in [(1, 1), (2, 2), (2, 3), (3, 5), (4, 4), (5, 7), (4, 9)]:
+        D = rng.normal(0.0, 0.1, (7,) + shape + (2,))
+        alpha = rng.uniform(0.0, 1.0, (frames, 7))
+        alpha[rng.uniform(size=alpha.shape) < 0.5] = 0.0
+        alpha[:, 3] = 0.0  # idle in every frame
+        expected = 0.6 * np.einsum("fa,a...->f...", alpha, D) * np.array([80.0, 30.0])
+        assert_close(impl.accumulate(D, alpha, (80.0, 30.0), 0.6), expected,
+                     max(1.0, np.abs(expected).max()))
+
+
+@pytest.mark.parametrize("idle", [False, True])
+def test_accumulate_refuses_non_finite_displacements_active_or_idle(idle):
+    # The core skips idle actions (zero intensity) but still checks their displacements.
+    import lianpu._core as core
+
+    D = np.zeros((3, 4, 4, 2))
+    D[1, 2, 3, 0] = np.inf
+    alpha = [0.5, 0.0 if idle else 0.2, 1.0]
+    with pytest.raises(ValueError, match="^D: .*action 1"):
+        core.accumulate(D, alpha, (10.0, 10.0))
+
+
+def test_accumulate_refuses_a_sum_that_overflows():
+    # Finite displacements whose sum overflows: refused, as Rig.evaluate refuses them.
+    import lianpu._core as core
+
+    D = np.full((2, 2, 2, 2), 1e308)
+    with pytest.raises(ValueError, match="^D: expected .* finite"):
+        core.accumulate(D, [1.0, 1.0], (1.0, 1.0))
+
+
+def test_rig_offsets_are_what_add_returned():
+    import lianpu._core as core
+
+    rig = core.Rig(2)
+    got = [rig.add(core.Lattice((0, 0, 1, 1), (1, 2)).bind(np.full((n, 2), 0.5)),
+                   np.zeros((2, 2, 3, 2))) for n in (3, 1, 4)]
+    assert got == [0, 3, 4] and rig.offsets == got
+
+
+def test_rig_many_frames_equal_accumulate_then_deform():
+    # 150 frames: more than the core's Rig.evaluate applies at once to small lattices (it
+    # goes a few frames at a time), with idle actions differing from frame to frame.
+    import lianpu._core as core
+
+    rng = np.random.default_rng(8)
+    rig, twins = core.Rig(4), []
+    for box, degree in (((0, 0, 10, 8), (1, 1)), ((5, 5, 30, 20), (3, 3)), ((0, 0, 9, 9), (7, 6))):
+        points = rng.uniform(box[:2], box[2:], (37, 2))
+        D = rng.normal(0.0, 0.05, (4, degree[0] + 1, degree[1] + 1, 2))
+        rig.add(core.Lattice(box, degree).bind(points), D)
+        size = (box[2] - box[0], box[3] - box[1])
+        twins.append((reference.Lattice(box, degree), points, D, size))
+    alpha = rng.uniform(0.0, 1.0, (150, 4))
+    alpha[rng.uniform(size=alpha.shape) < 0.4] = 0.0
+    expect = np.concatenate([lattice.deform(points, reference.accumulate(D, alpha, size))
+                             for lattice, points, D, size in twins], axis=1)
+    assert_close(rig.evaluate(alpha), expect, 30.0)
+
+
 # ------------------------------------------------------------------ flattening
 
 
@@ -648,6 +716,20 @@ def test_flatten_closed_loop_segment(impl):
     loop = np.array([[[0, 0], [10, 10], [-10, 10], [0, 0]]], dtype=np.float64)
     points, segment, t = check_flattening(impl, loop, 0.01)
     assert t[0] == 0.0 and t[-1] < 1.0 and len(points) > 3
+
+
+@pytest.mark.parametrize("exponent", [600, 1000])
+def test_flatten_is_exact_under_power_of_two_scaling(impl, exponent):
+    # Curves and tol scaled by 4^k: the same parameters, the vertices scaled exactly (by an
+    # even power of two, square roots of squares scale exactly too). Near 1e300 squares of
+    # coordinates overflow unless the kernel works on rescaled curves: a cusp with
+    # coordinates near 1e200 once came back as 2 points, its fast test passing on inf <= inf.
+    ctrl = random_path(np.random.default_rng(5))
+    points, segment, t = impl.flatten_cubics(ctrl, 0.05)
+    big_points, big_segment, big_t = impl.flatten_cubics(np.ldexp(ctrl, exponent),
+                                                         math.ldexp(0.05, exponent))
+    assert np.array_equal(big_t, t) and np.array_equal(big_segment, segment)
+    assert np.array_equal(big_points, np.ldexp(points, exponent))
 
 
 @pytest.mark.parametrize("tol", [0.0, -1.0, np.nan, 1e-300])

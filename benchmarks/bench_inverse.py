@@ -33,7 +33,7 @@ def _pixel_centres(rows, cols):
     return np.column_stack([gx.ravel(), gy.ravel()]), (sx, sy)
 
 
-def _fold_free_dP(lattice, gen):
+def fold_free_dP(lattice, gen):
     """Inner control points moved by 8 % of the box width; raise if the map folds."""
     x0, y0, x1, _ = BOX
     dP = np.zeros(lattice.shape + (2,))
@@ -51,7 +51,7 @@ def inverse_map(timer, quick):
     cv2.setNumThreads(1)
     gen = rng("inverse_map")
     lattice = lianpu.Lattice(BOX, (3, 3))
-    dP = _fold_free_dP(lattice, gen)
+    dP = fold_free_dP(lattice, gen)
     make_map = partial(lattice.inverse_map, SHAPE, dP, rect=BOX)
     map_x, map_y = make_map()
     t_map = timer.best(make_map)

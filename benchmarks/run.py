@@ -32,6 +32,11 @@ makeup
     End to end on the bundled guan_yu: ``MakeupRig.points`` for one expression (and its
     parts, and ``MakeupRig.deform`` for information), and for a 1000-frame animation (its
     Python and core parts), against the NumPy twin and against one call per frame.
+editor, render, warp
+    One slider move in the editor (deform + SVG) against re-binding for it; one animation
+    frame rendered, and exported to GIF and MP4, against the reference rasteriser at 16
+    samples; the FFD bitmap warp of 1024 x 1024 end to end against scikit-image's ``warp``
+    (``bench_views.py``).
 pygem
     ``deform`` at 1e6 points against a re-implementation of PyGeM's FFD algorithm
     (``pygem_like.py``: Python loop over control points, NumPy over points).
@@ -72,6 +77,7 @@ import bench_flatten  # noqa: E402
 import bench_inverse  # noqa: E402
 import bench_rig  # noqa: E402
 import bench_scaling  # noqa: E402
+import bench_views  # noqa: E402
 import machine  # noqa: E402
 import report  # noqa: E402
 from timing import Timer  # noqa: E402
@@ -87,6 +93,9 @@ BENCHMARKS = {
     "accumulate": bench_rig.accumulate,
     "rig": bench_rig.rig,
     "makeup": bench_rig.makeup,
+    "editor": bench_views.editor,
+    "render": bench_views.render,
+    "warp": bench_views.warp,
     "pygem": bench_scaling.pygem,
     "threads": bench_scaling.threads,
 }

@@ -265,10 +265,6 @@ KINDS: dict[str, tuple[str, Callable]] = {
     "none": ("None", lambda g: None),
     "empty": ("empty (no rows)", lambda g: g[:0]),
 }
-RIG_NAN = ("a NaN or inf intensity aborts the interpreter (std::terminate): the exception "
-           "thrown inside the target_clones accumulate() does not unwind into Rig::evaluate, "
-           "its caller in the same translation unit (GCC 12, release build only); check "
-           "alpha in Rig::evaluate before calling it")
 OPTIONAL = {("Lattice", "weights"), ("Lattice.inverse_map", "rect")}  # None: the default
 for (entry, arg), (good, call) in ARGS.items():
     for kind, (words, make) in KINDS.items():
@@ -281,32 +277,24 @@ for (entry, arg), (good, call) in ARGS.items():
             bad = "np.nan" if kind == "nan" else "-np.inf"
             case(f"{entry}-{arg}-{kind}", entry, f"{arg}: {words}", InputError, fragment,
                  isolated("(lambda r: (r.add(lianpu.Lattice((0,0,10,10),(2,3)).bind([[1.,2]]),"
-                          f" np.zeros((2,3,4,2))), r.evaluate([0.5, {bad}])))(lianpu.Rig(2))"),
-                 known=RIG_NAN)
+                          f" np.zeros((2,3,4,2))), r.evaluate([0.5, {bad}])))(lianpu.Rig(2))"))
             continue
         case(f"{entry}-{arg}-{kind}", entry, f"{arg}: {words}", InputError, fragment,
              lambda tmp, call=call, make=make, good=good: call(make(good)))
 
-EMPTY_FRAMES = ("F = 0 frames reads past the end of the array (ASan: heap-buffer-overflow): "
-                "frames == 0 also means 'no frame axis' in the bindings; refuse an empty "
-                "frame axis")
 case("deform-zero-frames", "Lattice.deform", "dP of shape (0, l+1, m+1, 2)", InputError,
      "dP: expected at least one frame",
-     isolated("lianpu.Lattice((0,0,10,10),(2,3)).deform([[1.,2]], np.zeros((0,3,4,2)))"),
-     known=EMPTY_FRAMES)
+     isolated("lianpu.Lattice((0,0,10,10),(2,3)).deform([[1.,2]], np.zeros((0,3,4,2)))"))
 case("apply-zero-frames", "BoundPoints.apply", "dP of shape (0, l+1, m+1, 2)", InputError,
      "dP: expected at least one frame",
-     isolated("lianpu.Lattice((0,0,10,10),(2,3)).bind([[1.,2]]).apply(np.zeros((0,3,4,2)))"),
-     known=EMPTY_FRAMES)
+     isolated("lianpu.Lattice((0,0,10,10),(2,3)).bind([[1.,2]]).apply(np.zeros((0,3,4,2)))"))
 case("accumulate-zero-frames", "accumulate", "alpha of shape (0, A)", InputError,
      "alpha: expected at least one frame",
-     isolated("lianpu.accumulate(np.ones((2,3,4,2)), np.zeros((0,2)), (1,1))"),
-     known=EMPTY_FRAMES)
+     isolated("lianpu.accumulate(np.ones((2,3,4,2)), np.zeros((0,2)), (1,1))"))
 case("rig-zero-frames", "Rig.evaluate", "alpha of shape (0, A)", InputError,
      "alpha: expected at least one frame",
      isolated("(lambda r: (r.add(lianpu.Lattice((0,0,10,10),(2,3)).bind([[1.,2]]), "
-              "np.ones((2,3,4,2))), r.evaluate(np.zeros((0,2)))))(lianpu.Rig(2))"),
-     known=EMPTY_FRAMES)
+              "np.ones((2,3,4,2))), r.evaluate(np.zeros((0,2)))))(lianpu.Rig(2))"))
 
 case("lattice-degree-0", "Lattice", "degree (0, 2)", InputError, "degree: expected",
      lambda tmp: lianpu.Lattice((0, 0, 1, 1), (0, 2)))
@@ -318,9 +306,7 @@ case("lattice-degree-fraction", "Lattice", "degree (2.5, 2)", InputError, "degre
      lambda tmp: lianpu.Lattice((0, 0, 1, 1), (2.5, 2)))
 case("lattice-box-overflow", "Lattice", "box (-1.7e308, 0, 1.7e308, 1): width overflows to inf",
      InputError, "box: expected",
-     lambda tmp: lianpu.Lattice((-1.7e308, 0, 1.7e308, 1), (2, 2)),
-     known="accepted, with NaN rest points: the constructor checks the corners, not that "
-           "x1 - x0 and y1 - y0 are finite")
+     lambda tmp: lianpu.Lattice((-1.7e308, 0, 1.7e308, 1), (2, 2)))
 case("inverse-map-shape-huge", "Lattice.inverse_map", "shape (10**6, 10**6)", InputError,
      "shape: expected", lambda tmp: LAT.inverse_map((10**6, 10**6), DP))
 case("inverse-map-shape-negative", "Lattice.inverse_map", "shape (-1, 8)", InputError,
@@ -344,16 +330,22 @@ def _far_translation(tmp):
 
 case("inverse-map-far", "Lattice.inverse_map", "dP of 1e10 (the box moved far away)", None,
      "the same statuses as Lattice.invert (NONE inside the box)", _far_translation,
-     check=_same_status_as_invert,
-     known="identity map with status OUTSIDE: static_cast<int>(ceil(phi.x)) of 1e10 in "
-           "inverse_map.cpp:120 is undefined behaviour (UBSan: float-cast-overflow); clamp "
-           "in double before the cast")
-case("flatten-huge-coordinates", "flatten_cubics", "control points of 1e200, tol 1e192",
-     InputError, "ctrl: expected",
-     isolated("lianpu.flatten_cubics([[[0,0],[1e200,1e200],[-1e200,1e200],[1e200,0]]], 1e192)"),
-     known="squared lengths overflow to inf beyond about 1e154, Wang's bound becomes inf and "
-           "the placement loop pushes points until std::bad_alloc; refuse coordinates above "
-           "1e150 (or scale them)")
+     check=_same_status_as_invert)
+HUGE_CUBIC = np.array([[[0, 0], [1e200, 1e200], [-1e200, 1e200], [1e200, 0]]])
+
+
+def _flattened_as_at_any_scale(result) -> None:
+    # Flattening is scale-invariant under powers of two: the same points, exactly.
+    (points, _, t), (small, _, small_t) = result
+    assert np.isfinite(points).all()
+    assert np.array_equal(points, small * 2.0**600) and np.array_equal(t, small_t)
+
+
+case("flatten-huge-coordinates", "flatten_cubics", "control points of 1e200, tol 1e192", None,
+     "the points of the same curve scaled by 2**-600, scaled back (bit for bit)",
+     lambda tmp: (lianpu.flatten_cubics(HUGE_CUBIC, 1e192),
+                  lianpu.flatten_cubics(HUGE_CUBIC / 2.0**600, 1e192 / 2.0**600)),
+     check=_flattened_as_at_any_scale)
 case("flatten-tol-tiny", "flatten_cubics", "tol 1e-300", InputError, "tol: expected",
      lambda tmp: lianpu.flatten_cubics(CUBIC, 1e-300))
 case("flatten-tol-str", "flatten_cubics", "tol 'x'", InputError, "tol: expected",
@@ -366,8 +358,7 @@ case("accumulate-gain-none", "accumulate", "gain None", InputError, "gain: expec
 case("rig-aus-fraction", "Rig", "aus 2.5", InputError, "aus: expected",
      lambda tmp: lianpu.Rig(2.5), known="pybind11's TypeError, as flatten_cubics' tol")
 case("accumulate-overflow", "accumulate", "D of 1e308 twice: the sum overflows", InputError,
-     "D: expected", lambda tmp: lianpu.accumulate(np.full((2, 3, 4, 2), 1e308), [1, 1], (1, 1)),
-     known="returns inf silently (Rig.evaluate refuses the same sum, naming 'dP')")
+     "D: expected", lambda tmp: lianpu.accumulate(np.full((2, 3, 4, 2), 1e308), [1, 1], (1, 1)))
 case("deform-far-points", "Lattice.deform", "points at 1e300, far outside the box", None,
      "unchanged (outside points do not move)",
      lambda tmp: (LAT.deform([[1e300, 1e300], [-1e300, 5]], DP), [[1e300, 1e300], [-1e300, 5]]),

@@ -10,7 +10,12 @@ std::pair<Doubles, std::size_t> intensities(py::handle obj, std::size_t aus) {
     const Doubles a = as_doubles(obj, "alpha");
     const auto A = static_cast<py::ssize_t>(aus);
     if (a.ndim() == 1 && a.shape(0) == A) return {a, 0};
-    if (a.ndim() == 2 && a.shape(1) == A) return {a, static_cast<std::size_t>(a.shape(0))};
+    if (a.ndim() == 2 && a.shape(1) == A) {
+        // F = 0 would read as "no frame axis" (frames == 0) and the kernel read one frame.
+        if (a.shape(0) == 0)
+            fail("alpha", "expected at least one frame (F >= 1), got shape " + shape_string(a));
+        return {a, static_cast<std::size_t>(a.shape(0))};
+    }
     fail("alpha", "expected shape (" + std::to_string(aus) + ",) or (F, " +
                       std::to_string(aus) + "), one intensity per action, got " +
                       shape_string(a));

@@ -46,8 +46,12 @@ std::pair<Doubles, std::size_t> displacements(const Lattice& lat, py::handle obj
     if (a.ndim() == 3 && a.shape(0) == l1 && a.shape(1) == m1 && a.shape(2) == 2)
         return {a, 0};
     if (allow_frames && a.ndim() == 4 && a.shape(1) == l1 && a.shape(2) == m1 &&
-        a.shape(3) == 2)
+        a.shape(3) == 2) {
+        // F = 0 would read as "no frame axis" (frames == 0) and the kernel read one frame.
+        if (a.shape(0) == 0)
+            fail(name, "expected at least one frame (F >= 1), got shape " + shape_string(a));
         return {a, static_cast<std::size_t>(a.shape(0))};
+    }
     fail(name, "expected shape " + dp_shape(lat) +
                    (allow_frames ? " or (F, " + std::to_string(l1) + ", " +
                                        std::to_string(m1) + ", 2)"

@@ -115,10 +115,15 @@ void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double t
             hi = glm::max(hi, p);
         }
     const Vec2 plo = pixel(lo), phi = pixel(hi);
-    const int c0 = std::max(0, static_cast<int>(std::floor(plo.x)) - 1);
-    const int r0 = std::max(0, static_cast<int>(std::floor(plo.y)) - 1);
-    const int c1 = std::min(cols - 1, static_cast<int>(std::ceil(phi.x)) + 1);
-    const int r1 = std::min(rows - 1, static_cast<int>(std::ceil(phi.y)) + 1);
+    // Clamped in double before the cast: a displacement far off the image puts pixel
+    // coordinates beyond the range of int, and that conversion is undefined behaviour.
+    const auto clamp = [](double v, int lo, int hi) {
+        return static_cast<int>(std::clamp(v, double(lo), double(hi)));
+    };
+    const int c0 = clamp(std::floor(plo.x) - 1.0, 0, cols);
+    const int r0 = clamp(std::floor(plo.y) - 1.0, 0, rows);
+    const int c1 = clamp(std::ceil(phi.x) + 1.0, -1, cols - 1);
+    const int r1 = clamp(std::ceil(phi.y) + 1.0, -1, rows - 1);
     // The identity outside the region (all of the image if the region lies off it).
     const bool off_image = c0 > c1 || r0 > r1;
     for (int r = 0; r < rows; ++r) {

@@ -48,6 +48,10 @@ Lattice::Lattice(Box box, int l, int m, std::vector<double> weights)
     : box_(box), l_(l), m_(m), rational_(!weights.empty()), weights_(std::move(weights)) {
     if (!(finite(box.x0) && finite(box.y0) && finite(box.x1) && finite(box.y1)))
         fail("box", "expected finite (x0, y0, x1, y1)");
+    // Finite corners can still be a box too wide for a double: the parameters would be NaN.
+    if (!finite(box.x1 - box.x0) || !finite(box.y1 - box.y0))
+        fail("box", "expected a width and height below 1.8e308, got (" + num(box.x0) + ", " +
+                        num(box.y0) + ", " + num(box.x1) + ", " + num(box.y1) + ")");
     if (!(box.x1 > box.x0) || !(box.y1 > box.y0))
         fail("box", "expected x1 > x0 and y1 > y0 (a box of positive area), got (" +
                         num(box.x0) + ", " + num(box.y0) + ", " + num(box.x1) + ", " +

@@ -349,14 +349,11 @@ case("flatten-huge-coordinates", "flatten_cubics", "control points of 1e200, tol
 case("flatten-tol-tiny", "flatten_cubics", "tol 1e-300", InputError, "tol: expected",
      lambda tmp: lianpu.flatten_cubics(CUBIC, 1e-300))
 case("flatten-tol-str", "flatten_cubics", "tol 'x'", InputError, "tol: expected",
-     lambda tmp: lianpu.flatten_cubics(CUBIC, "x"),
-     known="pybind11's TypeError 'incompatible function arguments' (not a LianpuError, no "
-           "argument named): scalar arguments are typed double/int/bool in the bindings")
+     lambda tmp: lianpu.flatten_cubics(CUBIC, "x"))
 case("accumulate-gain-none", "accumulate", "gain None", InputError, "gain: expected",
-     lambda tmp: lianpu.accumulate(D, ALPHA, (10, 10), gain=None),
-     known="pybind11's TypeError, as flatten_cubics' tol")
+     lambda tmp: lianpu.accumulate(D, ALPHA, (10, 10), gain=None))
 case("rig-aus-fraction", "Rig", "aus 2.5", InputError, "aus: expected",
-     lambda tmp: lianpu.Rig(2.5), known="pybind11's TypeError, as flatten_cubics' tol")
+     lambda tmp: lianpu.Rig(2.5))
 case("accumulate-overflow", "accumulate", "D of 1e308 twice: the sum overflows", InputError,
      "D: expected", lambda tmp: lianpu.accumulate(np.full((2, 3, 4, 2), 1e308), [1, 1], (1, 1)))
 case("deform-far-points", "Lattice.deform", "points at 1e300, far outside the box", None,

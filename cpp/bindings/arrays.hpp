@@ -45,6 +45,38 @@ inline Doubles as_doubles(py::handle obj, const char* name) {
     return Doubles::ensure(arr);
 }
 
+inline std::string type_name(py::handle obj) {
+    return py::str(py::type::of(obj).attr("__name__"));
+}
+
+// A real number argument (Python or NumPy int or float), refused with the argument's name
+// otherwise: pybind11's own conversion would raise a TypeError that names no argument.
+// Booleans and strings are refused rather than read as 0/1 or parsed.
+inline double real_number(py::handle obj, const char* name) {
+    if (!PyBool_Check(obj.ptr()) && (PyFloat_Check(obj.ptr()) || PyIndex_Check(obj.ptr()) ||
+                                     py::isinstance(obj, py::module_::import("numpy")
+                                                             .attr("floating")))) {
+        const double v = PyFloat_AsDouble(obj.ptr());
+        if (!(v == -1.0 && PyErr_Occurred())) return v;
+        PyErr_Clear();  // an int too large for a double
+    }
+    fail(name, "expected a real number, got " + type_name(obj) + " " +
+                   std::string(py::repr(obj)));
+}
+
+// A whole-number argument (Python or NumPy int), as for real_number().
+inline long long whole_number(py::handle obj, const char* name) {
+    if (!PyBool_Check(obj.ptr()) && PyIndex_Check(obj.ptr())) {
+        const auto index = py::reinterpret_steal<py::object>(PyNumber_Index(obj.ptr()));
+        int overflow = 0;
+        const long long v = index ? PyLong_AsLongLongAndOverflow(index.ptr(), &overflow) : -1;
+        if (index && !overflow && !(v == -1 && PyErr_Occurred())) return v;
+        PyErr_Clear();
+    }
+    fail(name, "expected a whole number, got " + type_name(obj) + " " +
+                   std::string(py::repr(obj)));
+}
+
 // Checks the shape against `expected`, where -1 accepts any length; returns the array.
 inline Doubles shaped(py::handle obj, const char* name, std::vector<py::ssize_t> expected,
                       const std::string& description) {

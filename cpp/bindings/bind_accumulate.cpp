@@ -26,7 +26,8 @@ std::pair<Doubles, std::size_t> intensities(py::handle obj, std::size_t aus) {
 void bind_accumulate(py::module_& m) {
     m.def(
         "accumulate",
-        [](py::handle D_obj, py::handle alpha_obj, py::handle box_size, double gain) {
+        [](py::handle D_obj, py::handle alpha_obj, py::handle box_size, py::handle gain_obj) {
+            const double gain = real_number(gain_obj, "gain");
             const Doubles D = as_doubles(D_obj, "D");
             if (D.ndim() != 4 || D.shape(3) != 2)
                 fail("D", "expected shape (A, l+1, m+1, 2), got " + shape_string(D));
@@ -78,7 +79,8 @@ Parameters
 aus : int
     Number of actions in the shared intensity vector.
 )doc")
-        .def(py::init([](long long aus) {
+        .def(py::init([](py::handle aus_obj) {
+                 const long long aus = whole_number(aus_obj, "aus");
                  if (aus < 1) fail("aus", "expected a positive number of actions");
                  return Rig(static_cast<std::size_t>(aus));
              }),
@@ -117,7 +119,8 @@ int
 )doc")
         .def(
             "evaluate",
-            [](const Rig& rig, py::handle alpha_obj, double gain) {
+            [](const Rig& rig, py::handle alpha_obj, py::handle gain_obj) {
+                const double gain = real_number(gain_obj, "gain");
                 const auto [alpha, frames] = intensities(alpha_obj, rig.aus());
                 if (!std::isfinite(gain)) fail("gain", "expected a finite number");
                 const auto n = static_cast<py::ssize_t>(rig.size());

@@ -379,7 +379,8 @@ def test_smil_svg(anim, tmp_path):
         animates = p.findall(f"{SVG_NS}animate")
         n_vertices = sum(len(s) for s in shapes[0][i])
         assert len(animates) == (1 if moving[i] else 0)
-        assert _structure(p.get("d"))[1] == 2 * n_vertices
+        # Per sub-path: M at its first vertex, an L to each vertex after it and back to it.
+        assert _structure(p.get("d"))[1] == 2 * (n_vertices + len(shapes[0][i]))
         if not animates:
             continue
         a = animates[0]

@@ -122,11 +122,9 @@ import tempfile
 from collections.abc import Callable, Iterator, Sequence
 from fractions import Fraction
 from pathlib import Path
-from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
 
-from lianpu._core import flatten_cubics
 from lianpu._files import staged_file, staged_folder, write_atomic
 from lianpu._toml import check_fields, read_toml
 from lianpu.aumap import ExpressionTrack
@@ -137,8 +135,8 @@ from lianpu.makeup import Makeup
 from lianpu.palette import parse_hex
 from lianpu.raster import composite, encode_png, image_shape, layer_coverages
 from lianpu.schema import CANVAS
-from lianpu.svgout import DEFAULT_SKIN
-from lianpu.svgpath import number
+from lianpu.svgout import DEFAULT_SKIN, makeup_groups, makeup_root
+from lianpu.svgpath import number, path_data
 
 __all__ = [
     "DEFAULT_SIZE",
@@ -803,45 +801,39 @@ class Animation:
         keep = list(range(0, len(self), stride))
         if keep[-1] != len(self) - 1:
             keep.append(len(self) - 1)
-        base = self.makeup(0)
-        # The rig moves the face outline only with a "field" lattice; else it keeps cubics.
-        outline_tol = None if "field" in self.rig.au_bank.lattices else self.rig.tol
-        # Per frame: the polyline vertices of every drawn shape, in document order.
-        frames = [_drawn_shapes(self.makeup(k), outline_tol) for k in keep]
-        counts = [[len(s) for s in sub] for sub, _ in frames[0]]
-        for k, shapes in zip(keep, frames, strict=True):
-            if [[len(s) for s in sub] for sub, _ in shapes] != counts:
+        # Per kept frame, the document's groups and their shapes (svgout's own, so the
+        # animated document has the same ids, attributes and titles as a still one).
+        makeups = [self.makeup(k) for k in keep]
+        frames = [makeup_groups(m) for m in makeups]
+        sizes = [[[len(s) for s in shape.subpaths] for _, shapes in groups for shape in shapes]
+                 for groups in frames]
+        for k, frame_sizes in zip(keep, sizes, strict=True):
+            if frame_sizes != sizes[0]:
                 raise RuntimeError(f"frame {k}: vertex counts differ from frame 0's; the rig's "
                                    "polylines should have fixed sizes")
         span = keep[-1] - keep[0]
         key_times = ";".join(number(k / span if span else 0.0, 6) for k in keep)
         dur = number(span / self.fps, 6)
         x0, y0, w, h = CANVAS
-        head = f' width="{size}" height="{number(size * h / w, 3)}"' if size else ""
-        out = ['<?xml version="1.0" encoding="UTF-8"?>',
-               f'<svg xmlns="http://www.w3.org/2000/svg" version="1.1" '
-               f'viewBox="{x0:g} {y0:g} {w:g} {h:g}"{head} data-makeup={quoteattr(base.id)}>',
-               f"<title>{escape(base.title)}</title>",
+        out = [makeup_root(makeups[0], size),
                f"<desc>lianpu animation: {len(self)} frames at {self.fps:g} fps, "
                f"{len(keep)} stored</desc>"]
         if background is not None:
             out.append(f'<rect x="{x0:g}" y="{y0:g}" width="{w:g}" height="{h:g}" '
                        f'fill="{background.lower()}"/>')
-        groups = _groups(base)
-        index = 0
-        for gid, colour, attrs, n_shapes in groups:
-            out.append(f'<g id="{gid}" fill="{colour}"{attrs}>')
-            for _ in range(n_shapes):
-                ds = [_path_d(shapes[index][0], precision) for shapes in frames]
-                rule = frames[0][index][1]
+        for g, (head, shapes) in enumerate(frames[0]):
+            out.append(head)
+            for i, shape in enumerate(shapes):
+                # The rig's polylines are straight segments: M, then one L per vertex, Z.
+                ds = [path_data(groups[g][1][i].subpaths, precision=precision)
+                      for groups in frames]
                 if len(set(ds)) == 1:
-                    out.append(f'<path d="{ds[0]}" fill-rule="{rule}"/>')
+                    out.append(f'<path d="{ds[0]}" fill-rule="{shape.fill_rule}"/>')
                 else:
-                    out.append(f'<path d="{ds[0]}" fill-rule="{rule}"><animate '
+                    out.append(f'<path d="{ds[0]}" fill-rule="{shape.fill_rule}"><animate '
                                f'attributeName="d" dur="{dur}s" repeatCount="indefinite" '
                                f'calcMode="linear" keyTimes="{key_times}" '
                                f'values="{";".join(ds)}"/></path>')
-                index += 1
             out.append("</g>")
         out.append("</svg>")
         return "\n".join(out) + "\n"
@@ -955,58 +947,7 @@ def _nearest(rgb: np.ndarray, palette: np.ndarray) -> np.ndarray:
     return d.argmin(axis=1).astype(np.uint8)[inverse].reshape(rgb.shape[:2])
 
 
-# -- SVG --------------------------------------------------------------------------------------
-
-def _groups(m: Makeup) -> list[tuple[str, str, str, int]]:
-    """``(id, fill, extra attributes, number of shapes)`` of each group, document order."""
-    out = []
-    if m.canvas is not None and m.canvas.outline:
-        skin = m.hex(m.colours["skin"]) if "skin" in m.colours else DEFAULT_SKIN
-        out.append(("face", skin, ' data-layer="face"', 1))
-    for i, layer in enumerate(m.layers):
-        p = layer.pattern
-        n = sum(len(painted.shapes) for painted in layer.painted)
-        out.append((m.layer_id(i), m.layer_colour(i),
-                    f' data-pattern={quoteattr(p.key)} data-layer="{p.layer}" '
-                    f'data-role="{layer.role}"', n))
-    return out
-
-
-def _drawn_shapes(m: Makeup, outline_tol: float | None
-                  ) -> list[tuple[list[np.ndarray], str]]:
-    """Every drawn shape as (vertex arrays of its sub-paths, fill rule), document order.
-
-    The deformed makeups of :meth:`MakeupRig.from_points` carry polylines as straight
-    cubics, so the vertices are the segments' start points; an outline the rig does not
-    move (``outline_tol`` given) is still cubic and is flattened within that tolerance.
-    """
-    out = []
-    if m.canvas is not None and m.canvas.outline:
-        if outline_tol is None:
-            subs = [np.asarray(s)[:, 0] for s in m.canvas.outline]
-        else:
-            subs = [flatten_cubics(np.ascontiguousarray(s, dtype=np.float64), outline_tol)[0]
-                    for s in m.canvas.outline]
-        out.append((subs, "nonzero"))
-    for layer in m.layers:
-        for painted in layer.painted:
-            for shape in painted.shapes:
-                out.append(([np.asarray(s)[:, 0] for s in shape.subpaths], shape.fill_rule))
-    return out
-
-
-def _path_d(subpaths: list[np.ndarray], precision: int) -> str:
-    """Closed polylines as path data: ``M x y L x y x y ... Z`` per sub-path."""
-    parts = []
-    for pts in subpaths:
-        nums = [number(v, precision) for v in np.asarray(pts, dtype=np.float64).ravel()]
-        head = " ".join(nums[:2])
-        rest = " ".join(nums[2:])
-        parts.append(f"M{head}L{rest}Z" if rest else f"M{head}Z")
-    return "".join(parts)
-
-
-# -- safe files -------------------------------------------------------------------------------
+# -- options and destinations ----------------------------------------------------------------
 
 def _check_raster(size, ss, background) -> None:
     """Refuse bad raster options before any file is touched."""

@@ -16,7 +16,7 @@ from lianpu.pattern import Pattern, Shape
 from lianpu.schema import CANVAS
 from lianpu.svgpath import path_data
 
-__all__ = ["DEFAULT_SKIN", "makeup_svg", "pattern_svg"]
+__all__ = ["DEFAULT_SKIN", "makeup_groups", "makeup_root", "makeup_svg", "pattern_svg"]
 
 #: Skin colour under a makeup that gives its ``skin`` role no colour.
 DEFAULT_SKIN = "#f1d9c4"
@@ -109,26 +109,61 @@ def makeup_svg(makeup: Makeup, *, width: float | None = None, face: bool = True,
         The document: ``<title>``, optional ``<desc>`` with the credits, then one ``<g>``
         per layer.
     """
-    out = ['<?xml version="1.0" encoding="UTF-8"?>',
-           _root(CANVAS, width, f" data-makeup={quoteattr(makeup.id)}"),
-           f"<title>{escape(makeup.title)}</title>"]
+    out = [makeup_root(makeup, width)]
     if makeup.credits:
         out.append(f"<desc>{escape(makeup.credits)}</desc>")
-    if face and makeup.canvas is not None and makeup.canvas.outline:
-        skin = makeup.hex(makeup.colours["skin"]) if "skin" in makeup.colours else DEFAULT_SKIN
-        out += [f'<g id="face" data-layer="face" fill="{skin}">', "<title>脸 Face</title>",
-                f'<path d="{path_data(makeup.canvas.outline, precision=precision)}" '
-                'fill-rule="nonzero"/>', "</g>"]
-    for i, layer in enumerate(makeup.layers):
-        p = layer.pattern
-        out.append(
-            f'<g id="{makeup.layer_id(i)}" data-pattern={quoteattr(p.key)} '
-            f'data-layer="{p.layer}" data-role="{layer.role}" '
-            f'data-mirror="{str(layer.mirror).lower()}" fill="{makeup.layer_colour(i)}">'
-        )
-        out.append(f"<title>{escape(p.title)}</title>")
-        for painted in layer.painted:
-            out += _paths(painted.shapes, precision)
-        out.append("</g>")
+    for head, shapes in makeup_groups(makeup, face=face):
+        out += [head, *_paths(shapes, precision), "</g>"]
     out.append("</svg>")
     return "\n".join(out) + "\n"
+
+
+def makeup_root(makeup: Makeup, width: float | None = None) -> str:
+    """The XML declaration, ``<svg>`` start tag and ``<title>`` of a makeup's document.
+
+    Parameters
+    ----------
+    makeup : Makeup
+        The makeup.
+    width : float, optional
+        ``width`` attribute in px (height follows the aspect ratio).
+
+    Returns
+    -------
+    str
+        Three lines, without a newline at the end.
+    """
+    return "\n".join(['<?xml version="1.0" encoding="UTF-8"?>',
+                      _root(CANVAS, width, f" data-makeup={quoteattr(makeup.id)}"),
+                      f"<title>{escape(makeup.title)}</title>"])
+
+
+def makeup_groups(makeup: Makeup, *, face: bool = True) -> list[tuple[str, tuple[Shape, ...]]]:
+    """The groups of a makeup's document in painting order, each with the shapes it draws.
+
+    Parameters
+    ----------
+    makeup : Makeup
+        The makeup.
+    face : bool, default True
+        Start with the face outline (group id ``face``), as :func:`makeup_svg`.
+
+    Returns
+    -------
+    list of (str, tuple of Shape)
+        The group's start tag (its id, ``data-*`` attributes and fill) with its ``<title>``,
+        and the shapes to draw in it; the caller writes the paths and the ``</g>``.
+    """
+    out = []
+    if face and makeup.canvas is not None and makeup.canvas.outline:
+        skin = makeup.hex(makeup.colours["skin"]) if "skin" in makeup.colours else DEFAULT_SKIN
+        out.append((f'<g id="face" data-layer="face" fill="{skin}">\n<title>脸 Face</title>',
+                    (Shape(tuple(makeup.canvas.outline), "nonzero"),)))
+    for i, layer in enumerate(makeup.layers):
+        p = layer.pattern
+        head = (f'<g id="{makeup.layer_id(i)}" data-pattern={quoteattr(p.key)} '
+                f'data-layer="{p.layer}" data-role="{layer.role}" '
+                f'data-mirror="{str(layer.mirror).lower()}" fill="{makeup.layer_colour(i)}">'
+                f"\n<title>{escape(p.title)}</title>")
+        out.append((head, tuple(shape for painted in layer.painted for shape in painted.shapes)))
+    return out

@@ -44,7 +44,7 @@ from lianpu.errors import AUBankError, InputError, LianpuError
 from lianpu.express import DEFAULT_TOL, MakeupRig
 from lianpu.expression import Expression, _unit, presets
 from lianpu.makeup import Makeup
-from lianpu.raster import encode_png, rasterize_makeup
+from lianpu.raster import composite, encode_png, image_shape, layer_coverages
 from lianpu.schema import CANVAS
 from lianpu.svgout import makeup_svg
 from lianpu.svgpath import number
@@ -141,20 +141,6 @@ def free_path(path: str | os.PathLike) -> Path:
         k += 1
         candidate = path.with_name(f"{path.stem}-{k}{path.suffix}")
     return candidate
-
-
-def _paint_over(image: np.ndarray, coverage: np.ndarray, colour: str, opacity: float) -> None:
-    """Composite a flat colour with a coverage mask over a straight-RGBA uint8 image."""
-    src_a = coverage.astype(np.float64) * (opacity / 255.0)
-    dst = image.astype(np.float64) / 255.0
-    dst_a = dst[..., 3]
-    out_a = src_a + dst_a * (1.0 - src_a)
-    rgb = np.array([int(colour[k:k + 2], 16) for k in (1, 3, 5)]) / 255.0
-    premultiplied = rgb * src_a[..., None] + dst[..., :3] * (dst_a * (1.0 - src_a))[..., None]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        straight = np.where(out_a[..., None] > 0, premultiplied / out_a[..., None], 0.0)
-    image[..., :3] = np.clip(np.rint(straight * 255.0), 0, 255)
-    image[..., 3] = np.clip(np.rint(out_a * 255.0), 0, 255)
 
 
 def _check_bool(value, what: str) -> bool:
@@ -553,22 +539,28 @@ class EditorModel:
         bytes
             The PNG file: straight RGBA, transparent around the face.
         """
-        image = rasterize_makeup(self.deformed(), size)  # at the model's tolerance
+        layers = [(c, cov) for _, c, cov in layer_coverages(self.deformed(), size)]
         if self._show_lattice:
-            self._draw_lattices(image, size)
-        return encode_png(image)
+            layers += self._lattice_layers(image_shape(size), size)
+        return encode_png(composite(layers, image_shape(size)))
 
-    def _draw_lattices(self, image: np.ndarray, size: int) -> None:
-        """Paint :meth:`lattice_points` over an RGBA raster of the canvas, as the SVG does."""
+    def _lattice_layers(self, shape: tuple[int, int], size: int
+                        ) -> list[tuple[str, np.ndarray]]:
+        """:meth:`lattice_points` as ``(colour, coverage)`` layers over the face, as in the SVG.
+
+        The opacities of the SVG (the halo's, the faint field lattice's) are folded into the
+        coverages, so :func:`lianpu.raster.composite` paints them with the face's layers.
+        """
         x0, y0, w, _ = CANVAS
         ss = 4  # masks drawn 4 x larger and averaged down: line widths below a pixel hold
         scale = ss * size / w
         shift = 4  # OpenCV's fixed-point coordinates: sixteenths of a pixel
-        rows, cols = image.shape[:2]
+        rows, cols = shape
         faint, strong = [], []
         for (cls, _), grid in self.lattice_points().items():
             (faint if cls == "field" else strong).append(
                 np.rint((grid - (x0, y0)) * scale * (1 << shift)).astype(np.int32))
+        layers = []
         for grids, opacity in ((faint, 0.5), (strong, 1.0)):
             if not grids:
                 continue
@@ -584,7 +576,8 @@ class EditorModel:
                         cv2.circle(mask, (int(x), int(y)), round(radius * scale * (1 << shift)),
                                    255, -1, cv2.LINE_8, shift)
                 coverage = cv2.resize(mask, (cols, rows), interpolation=cv2.INTER_AREA)
-                _paint_over(image, coverage, colour, alpha * opacity)
+                layers.append((colour, coverage * (alpha * opacity / 255.0)))
+        return layers
 
     def export(self, path: str | os.PathLike, *, overwrite: bool = False,
                size: int = 512) -> Path:

@@ -262,7 +262,9 @@ def _elements(dtype, finite: bool):
     plain = st.floats(-1e6, 1e6, width=8 * dtype.itemsize)
     if finite:
         return plain
-    huge = 1e300 if dtype.itemsize == 8 else 3e38
+    # Rounded to the dtype: hypothesis (since 6.175) refuses a sampled element the dtype
+    # cannot represent exactly, and 3e38 is not a float32.
+    huge = float(dtype.type(1e300 if dtype.itemsize == 8 else 3e38))
     return st.one_of(plain, st.sampled_from([math.nan, math.inf, -math.inf, huge, -huge]))
 
 

@@ -14,6 +14,7 @@ from lianpu._core import (
     accumulate,
     flatten_cubics,
 )
+from lianpu._version import __version__
 from lianpu.animation import Animation, Keyframe, read_keyframes
 from lianpu.aubank import ActionUnit, AUBank
 from lianpu.aumap import ExpressionTrack, load_channel_map, to_expressions
@@ -34,9 +35,8 @@ from lianpu.makeup import Layer, Makeup
 from lianpu.pattern import Pattern
 from lianpu.sweep import compare
 
-__version__ = "0.1.0"
-
 __all__ = [
+    "__version__",
     "Animation",
     "Keyframe",
     "read_keyframes",

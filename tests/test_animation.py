@@ -31,6 +31,7 @@ from lianpu.animation import (
 from lianpu.aubank import AUBank
 from lianpu.aumap import ExpressionTrack, to_expressions
 from lianpu.aureaders import read_openface, read_pyfeat
+from lianpu.data import keyframes_file
 from lianpu.errors import AUBankError, InputError
 from lianpu.express import MakeupRig
 from lianpu.expression import Expression, parse_expression, preset
@@ -41,7 +42,7 @@ DATA = Path(__file__).parent / "data"
 OF1 = DATA / "au" / "openface1_excerpt.csv"
 PF2 = DATA / "au" / "pyfeat_v2_excerpt.csv"
 KEYS = DATA / "anim_keyframes.toml"
-EXAMPLE = Path(__file__).parents[1] / "notebooks" / "data" / "keyframes.toml"
+EXAMPLE = keyframes_file()
 SVG_NS = "{http://www.w3.org/2000/svg}"
 WHITE = "#ffffff"
 
@@ -445,9 +446,11 @@ def test_existing_output_is_never_replaced_without_overwrite(rig, tmp_path, name
         target.mkdir()
         (target / "frame_00000.png").write_bytes(b"keep")
     with pytest.raises(InputError, match=re.escape(str(target)) + ": exists"):
-        a.write(target, size=32)
+        a.write(target, size=32, overwrite=False)
     kept = target if target.suffix else target / "frame_00000.png"
     assert kept.read_bytes() == b"keep"
+    a.write(target, size=32)  # the Python default replaces it, as savefig does
+    assert kept.exists() and kept.read_bytes() != b"keep"
     a.write(target, size=32, overwrite=True)
     if target.suffix:
         assert target.read_bytes() != b"keep" and target.stat().st_size > 100
@@ -475,8 +478,10 @@ def test_output_names_refused(anim, tmp_path):
         anim.write(tmp_path / "one.gif", stride=2)
     with pytest.raises(InputError, match="crf: expected an integer 0..51"):
         anim.write(tmp_path / "one.mp4", crf=70)
-    with pytest.raises(InputError, match="background: expected '#rrggbb'"):
-        anim.write(tmp_path / "one.gif", background="red")
+    with pytest.raises(InputError, match="background: expected a CSS colour name"):
+        anim.write(tmp_path / "one.gif", background="no such colour")
+    with pytest.raises(InputError, match="background: expected an opaque colour"):
+        anim.write(tmp_path / "one.gif", background="#ff000080")
     with pytest.raises(InputError, match="size: expected a positive integer"):
         anim.write(tmp_path / "frames", size=0)
     with pytest.raises(InputError, match="ss: expected an integer 1..32"):
@@ -513,7 +518,7 @@ def test_a_folder_moved_aside_by_a_killed_swap_comes_back(anim, tmp_path):
     aside.mkdir()
     (aside / "frame_00000.png").write_bytes(b"the previous export")
     with pytest.raises(InputError, match="exists"):
-        anim.write(tmp_path / "frames", size=16)
+        anim.write(tmp_path / "frames", size=16, overwrite=False)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["frames"]
     assert (tmp_path / "frames" / "frame_00000.png").read_bytes() == b"the previous export"
 

@@ -240,7 +240,7 @@ def test_render_refuses_to_overwrite(tmp_path, suffix):
     path = tmp_path / f"face{suffix}"
     path.write_bytes(b"mine")
     with pytest.raises(InputError, match="exists"):
-        write_render(makeup, path, size=32)
+        write_render(makeup, path, size=32, overwrite=False)
     status, _, err = _cli(["render", "--bank", str(DATA), "--makeup", "test_face", "-o",
                            str(path), "--size", "32"])
     assert status == 2 and "exists" in err and "--force" in err
@@ -320,7 +320,7 @@ def test_demo_refuses_to_overwrite(tmp_path):
 
     (tmp_path / "demo.svg").write_text("mine")
     with pytest.raises(InputError, match=r"demo\.svg: exists"):
-        render_demo(tmp_path)
+        render_demo(tmp_path, overwrite=False)
     status, _, err = _cli(["demo", "--out", str(tmp_path)])
     assert status == 2 and "demo.svg: exists" in err
     assert os.listdir(tmp_path) == ["demo.svg"] and (tmp_path / "demo.svg").read_text() == "mine"

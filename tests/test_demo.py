@@ -25,7 +25,7 @@ def test_demo_writes_every_file_and_refuses_to_overwrite(tmp_path):
             "ssim", "seconds"} <= set(rows[0])
     before = (tmp_path / "demo.png").read_bytes()
     with pytest.raises(InputError, match="exists"):
-        render_demo(tmp_path)
+        render_demo(tmp_path, overwrite=False)
     assert (tmp_path / "demo.png").read_bytes() == before
 
 

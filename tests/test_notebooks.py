@@ -25,8 +25,7 @@ def test_notebook_is_stripped(path):
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
 def test_notebook_executes(path, tmp_path, monkeypatch):
     monkeypatch.setenv("MPLBACKEND", "Agg")
-    # The notebooks read notebooks/data from here while they run (and write) in tmp_path.
-    monkeypatch.setenv("LIANPU_NOTEBOOK_DATA", str(NOTEBOOK_DIR / "data"))
+    # They run (and write) in tmp_path; their example data ships in lianpu.data.
     nb = nbformat.read(path, as_version=4)
     client = NotebookClient(nb, timeout=600, kernel_name="python3", allow_errors=False,
                             resources={"metadata": {"path": str(tmp_path)}})

@@ -284,14 +284,14 @@ def test_svg_export_round_trips(model, tmp_path):
                 assert np.array_equal(a, b)  # the deformed geometry, bit for bit
 
 
-def test_export_never_overwrites_silently(model, tmp_path):
+def test_export_replaces_unless_told_not_to(model, tmp_path):
     path = model.export(tmp_path / "face.svg")
     first = path.read_bytes()
     model.choose_preset("happy")
     with pytest.raises(InputError, match="exists"):
-        model.export(path)
+        model.export(path, overwrite=False)
     assert path.read_bytes() == first
-    model.export(path, overwrite=True)
+    model.export(path)
     assert path.read_text(encoding="utf-8") == model.svg()
 
 

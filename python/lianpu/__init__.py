@@ -6,6 +6,7 @@ kernels are compiled (``lianpu._core``); ``lianpu._reference`` holds their NumPy
 Coordinates are face-canvas user units (SVG, y down) throughout.
 """
 
+from lianpu import data
 from lianpu._core import (
     BoundPoints,
     InverseStatus,
@@ -25,6 +26,8 @@ from lianpu.errors import (
     AUDataError,
     InputError,
     LianpuError,
+    MissingExtraError,
+    MissingFileError,
     PatternError,
     SvgError,
     WriteError,
@@ -37,6 +40,7 @@ from lianpu.sweep import compare
 
 __all__ = [
     "__version__",
+    "data",
     "Animation",
     "Keyframe",
     "read_keyframes",
@@ -59,6 +63,8 @@ __all__ = [
     "Lattice",
     "Layer",
     "LianpuError",
+    "MissingExtraError",
+    "MissingFileError",
     "Makeup",
     "Pattern",
     "PatternBank",

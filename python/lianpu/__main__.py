@@ -6,6 +6,7 @@ import argparse
 import os
 import sys
 
+from lianpu._version import __version__
 from lianpu.errors import LianpuError
 
 __all__ = ["main"]
@@ -17,6 +18,19 @@ def _bank(folder: str | None):
     if folder:
         return PatternBank(folder, bundled=bundled_path() is not None)
     return PatternBank()
+
+
+def _cmd_data(args) -> int:
+    from lianpu import data
+    from lianpu._files import write_atomic
+
+    source = data.path(args.name)
+    if args.out is None:
+        print(source)
+        return 0
+    write_atomic(args.out, source.read_bytes(), overwrite=args.force)
+    print(f"wrote {args.out} ({args.name})")
+    return 0
 
 
 def _cmd_makeups(args) -> int:
@@ -240,6 +254,7 @@ def _cmd_animate(args) -> int:
 def main(argv: list[str] | None = None) -> int:
     """Run the ``lianpu`` command; returns the exit status."""
     parser = argparse.ArgumentParser(prog="lianpu", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"lianpu {__version__}")
     commands = parser.add_subparsers(dest="command", required=True)
     demo = commands.add_parser("demo", help="flatten, deform and write demo.svg / demo.png")
     demo.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
@@ -249,6 +264,17 @@ def main(argv: list[str] | None = None) -> int:
     makeups = commands.add_parser("makeups", help="list the bank's makeups")
     makeups.add_argument("--bank", metavar="DIR", help="a user folder besides the bundled bank")
     makeups.set_defaults(run=_cmd_makeups)
+
+    from lianpu.data import FILES
+
+    data = commands.add_parser("data", help="the example files shipped with lianpu: print "
+                                            "the path, or copy one out with -o")
+    data.add_argument("name", choices=sorted(FILES),
+                      help="sample-track: 100 frames of real OpenFace AUs (CSV); keyframes: "
+                           "the example keyframe file (TOML)")
+    data.add_argument("-o", "--out", metavar="FILE", help="copy it here")
+    data.add_argument("--force", action="store_true", help="replace an existing file")
+    data.set_defaults(run=_cmd_data)
 
     render = commands.add_parser("render", help="render a makeup to .svg or .png")
     render.add_argument("--makeup", required=True, help="makeup id (see `lianpu makeups`)")
@@ -361,7 +387,7 @@ def main(argv: list[str] | None = None) -> int:
                       help="drive a Py-Feat file by its MediaPipe blendshapes (per side)")
     anim.add_argument("--channel-map", metavar="TOML",
                       help="a channel-to-AU map (default: au_bank/channel_map.toml)")
-    anim.add_argument("--background", metavar="#RRGGBB",
+    anim.add_argument("--background", metavar="COLOUR",
                       help="opaque background (default: white for .mp4/.gif, transparent "
                            "for .svg and PNGs)")
     anim.add_argument("--stride", type=int, help=".svg: keep every N-th frame (default 1)")

@@ -11,7 +11,7 @@ import shutil
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
-from lianpu.errors import InputError, WriteError
+from lianpu.errors import InputError, WriteError, missing_file_error
 
 __all__ = ["bundled_folder", "read_bounded", "staged_file", "staged_folder", "sweep_stale",
            "write_atomic"]
@@ -55,6 +55,8 @@ def read_bounded(path: str | os.PathLike, max_bytes: int, error: type[Exception]
     try:
         with open(path, "rb") as f:
             data = f.read(max_bytes + 1)  # never more than the limit, whatever stat says
+    except FileNotFoundError:
+        raise missing_file_error(error)(f"{path}: no such file") from None
     except OSError as e:
         raise error(f"{path}: cannot be read: {e.strerror or e}") from None
     if len(data) > max_bytes:

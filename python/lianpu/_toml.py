@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from lianpu._files import read_bounded
-from lianpu.errors import PatternError
+from lianpu.errors import LianpuError, PatternError
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -22,7 +22,8 @@ MAX_DEPTH = 32
 _INT64 = (-(2**63), 2**63 - 1)
 
 
-def read_toml(path: str | os.PathLike, *, max_bytes: int = MAX_BYTES) -> dict:
+def read_toml(path: str | os.PathLike, *, max_bytes: int = MAX_BYTES,
+              error: type[LianpuError] = PatternError) -> dict:
     """Parse a TOML file of the bank.
 
     Parameters
@@ -31,6 +32,9 @@ def read_toml(path: str | os.PathLike, *, max_bytes: int = MAX_BYTES) -> dict:
         The file.
     max_bytes : int, default 1_000_000
         Largest accepted size, bytes.
+    error : LianpuError subclass, default PatternError
+        The error raised, so that each reader raises its own kind (a missing file is also
+        a :class:`~lianpu.errors.MissingFileError`).
 
     Returns
     -------
@@ -39,39 +43,39 @@ def read_toml(path: str | os.PathLike, *, max_bytes: int = MAX_BYTES) -> dict:
 
     Raises
     ------
-    PatternError
+    error
         The file is missing, too large, not UTF-8, not valid TOML, nested more than
         :data:`MAX_DEPTH` deep, or has an integer outside TOML's 64-bit range (which TOML
         requires a reader to refuse, and which no float conversion survives).
     """
     path = Path(path)
-    data = read_bounded(path, max_bytes, PatternError)
+    data = read_bounded(path, max_bytes, error)
     try:
         doc = tomllib.loads(data.decode("utf-8"))
     except UnicodeDecodeError as e:
-        raise PatternError(f"{path}: expected UTF-8 text, got {e.reason}") from None
+        raise error(f"{path}: expected UTF-8 text, got {e.reason}") from None
     except RecursionError:  # tomllib parses nested arrays and tables recursively
-        raise PatternError(f"{path}: not valid TOML: nested too deep (expected at most "
+        raise error(f"{path}: not valid TOML: nested too deep (expected at most "
                            f"{MAX_DEPTH} levels)") from None
     except ValueError as e:  # TOMLDecodeError, or an integer of more than 4300 digits
-        raise PatternError(f"{path}: not valid TOML: {e}") from None
-    _check_values(doc, path, "", 0)
+        raise error(f"{path}: not valid TOML: {e}") from None
+    _check_values(doc, path, "", 0, error)
     return doc
 
 
-def _check_values(value, path: Path, key: str, depth: int) -> None:
+def _check_values(value, path: Path, key: str, depth: int, error: type[LianpuError]) -> None:
     if depth > MAX_DEPTH:
-        raise PatternError(f"{path}: {key}: nested too deep: expected at most {MAX_DEPTH} "
+        raise error(f"{path}: {key}: nested too deep: expected at most {MAX_DEPTH} "
                            "levels of arrays and tables")
     if isinstance(value, dict):
         for k, v in value.items():
-            _check_values(v, path, f"{key}.{k}" if key else k, depth + 1)
+            _check_values(v, path, f"{key}.{k}" if key else k, depth + 1, error)
     elif isinstance(value, list):
         for i, v in enumerate(value):
-            _check_values(v, path, f"{key}[{i}]", depth + 1)
+            _check_values(v, path, f"{key}[{i}]", depth + 1, error)
     elif isinstance(value, int) and not isinstance(value, bool) and not (
             _INT64[0] <= value <= _INT64[1]):
-        raise PatternError(f"{path}: {key}: expected an integer in TOML's 64-bit range, got "
+        raise error(f"{path}: {key}: expected an integer in TOML's 64-bit range, got "
                            f"one of {len(str(abs(value)))} digits")
 
 

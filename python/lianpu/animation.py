@@ -106,7 +106,7 @@ are optional::
     easing = "ease-out"     # this keyframe to the next (default: the file's easing)
 
 Errors name the file and the field, ``keyframe[i]`` counting the ``[[keyframe]]`` tables
-from 0. ``notebooks/data/keyframes.toml`` is an example.
+from 0. ``lianpu.data.keyframes_file()`` is an example.
 """
 
 from __future__ import annotations
@@ -126,8 +126,10 @@ from pathlib import Path
 import numpy as np
 
 from lianpu._files import staged_file, staged_folder, write_atomic
+from lianpu._optional import require
 from lianpu._toml import check_fields, read_toml
 from lianpu.aumap import ExpressionTrack
+from lianpu.colour import opaque_hex
 from lianpu.errors import AUBankError, InputError, LianpuError
 from lianpu.express import MakeupRig
 from lianpu.expression import Expression, parse_expression
@@ -547,6 +549,7 @@ class Animation:
             Straight RGBA, bit for bit ``rasterize_makeup(self.makeup(k), size,
             background=background, ss=ss)`` (:func:`lianpu.raster.rasterize_makeup`).
         """
+        background = _check_background(background)
         makeup = self.makeup(k)
         covs = layer_coverages(makeup, size, ss=ss)
         return composite([(c, cov) for _, c, cov in covs], image_shape(size), background)
@@ -565,7 +568,8 @@ class Animation:
             Lower-case ``#rrggbb``, distinct, in painting order.
         """
         m = self.rig.makeup
-        out = [] if background is None else [background.lower()]
+        background = _check_background(background)
+        out = [] if background is None else [background]
         if m.canvas is not None and m.canvas.outline:
             out.append(m.hex(m.colours["skin"]) if "skin" in m.colours else DEFAULT_SKIN)
         out += [m.layer_colour(i) for i in range(len(m.layers))]
@@ -577,7 +581,7 @@ class Animation:
 
     # -- export -----------------------------------------------------------------------------
     def write(self, path: str | os.PathLike, *, size: int = DEFAULT_SIZE,
-              background: str | None = None, ss: int = DEFAULT_SS, overwrite: bool = False,
+              background: str | None = None, ss: int = DEFAULT_SS, overwrite: bool = True,
               format: str | None = None, stride: int | None = None,
               precision: int | None = None, crf: int | None = None) -> Path:
         """Export, the format chosen from the path (see the module notes).
@@ -594,8 +598,9 @@ class Animation:
             PNG.
         ss : int, default 4
             Samples per pixel along each axis of the rasters (not used by SVG).
-        overwrite : bool, default False
-            Replace an existing file or PNG folder; without it that is an error.
+        overwrite : bool, default True
+            Replace an existing file or PNG folder as a whole, atomically; False refuses
+            one.
         format : {"gif", "mp4", "svg", "png"}, optional
             Overrides the suffix.
         stride, precision : int, optional
@@ -634,7 +639,7 @@ class Animation:
 
     def write_gif(self, path: str | os.PathLike, *, size: int = DEFAULT_SIZE,
                   background: str | None = None, ss: int = DEFAULT_SS,
-                  overwrite: bool = False) -> Path:
+                  overwrite: bool = True) -> Path:
         """A looping GIF with one shared palette (see the module notes).
 
         Parameters
@@ -647,8 +652,8 @@ class Animation:
             Opaque ``#rrggbb``; white by default.
         ss : int, default 4
             Samples per pixel along each axis.
-        overwrite : bool, default False
-            Replace an existing file.
+        overwrite : bool, default True
+            Replace an existing file, atomically; False refuses one.
 
         Returns
         -------
@@ -658,13 +663,13 @@ class Animation:
         Raises
         ------
         InputError
-            The file exists (without ``overwrite``), or ``fps`` is above
+            The file exists and ``overwrite`` is False, or ``fps`` is above
             :data:`MAX_GIF_FPS`.
         """
-        from PIL import Image
+        Image = require("PIL.Image", "GIF export")
 
         path = Path(path)
-        _check_raster(size, ss, background)
+        background = _check_raster(size, ss, background)
         _refuse_existing(path, overwrite, folder=False)
         if self.fps > MAX_GIF_FPS:
             raise InputError(f"{path}: GIF delays are whole centiseconds and browsers play "
@@ -689,7 +694,7 @@ class Animation:
 
     def write_mp4(self, path: str | os.PathLike, *, size: int = DEFAULT_SIZE,
                   background: str | None = None, ss: int = DEFAULT_SS, crf: int = 18,
-                  overwrite: bool = False) -> Path:
+                  overwrite: bool = True) -> Path:
         """An H.264 / yuv420p MP4 through imageio-ffmpeg's ffmpeg (see the module notes).
 
         Parameters
@@ -705,8 +710,8 @@ class Animation:
         crf : int, default 18
             x264 constant rate factor 0..51: lower is better and larger; 18 keeps the flat
             colours and thin strokes visually lossless.
-        overwrite : bool, default False
-            Replace an existing file.
+        overwrite : bool, default True
+            Replace an existing file, atomically; False refuses one.
 
         Returns
         -------
@@ -716,14 +721,14 @@ class Animation:
         Raises
         ------
         InputError
-            The file exists (without ``overwrite``) or a bad ``crf``.
+            The file exists and ``overwrite`` is False or a bad ``crf``.
         RuntimeError
             ffmpeg failed (its messages included).
         """
-        import imageio_ffmpeg
+        imageio_ffmpeg = require("imageio_ffmpeg", "MP4 export")
 
         path = Path(path)
-        _check_raster(size, ss, background)
+        background = _check_raster(size, ss, background)
         _refuse_existing(path, overwrite, folder=False)
         if isinstance(crf, bool) or not isinstance(crf, int) or not 0 <= crf <= 51:
             raise InputError(f"crf: expected an integer 0..51, got {crf!r}")
@@ -797,7 +802,7 @@ class Animation:
         if size is not None and (isinstance(size, bool) or not isinstance(size, int)
                                  or size < 1):
             raise InputError(f"size: expected a positive integer (px) or None, got {size!r}")
-        _check_background(background)
+        background = _check_background(background)
         keep = list(range(0, len(self), stride))
         if keep[-1] != len(self) - 1:
             keep.append(len(self) - 1)
@@ -840,7 +845,7 @@ class Animation:
 
     def write_svg(self, path: str | os.PathLike, *, size: int | None = DEFAULT_SIZE,
                   background: str | None = None, stride: int = 1, precision: int = 1,
-                  overwrite: bool = False) -> Path:
+                  overwrite: bool = True) -> Path:
         """Write :meth:`svg` to a file.
 
         Parameters
@@ -849,8 +854,8 @@ class Animation:
             Destination.
         size, background, stride, precision
             As :meth:`svg`.
-        overwrite : bool, default False
-            Replace an existing file.
+        overwrite : bool, default True
+            Replace an existing file, atomically; False refuses one.
 
         Returns
         -------
@@ -864,7 +869,7 @@ class Animation:
 
     def write_png_sequence(self, folder: str | os.PathLike, *, size: int = DEFAULT_SIZE,
                            background: str | None = None, ss: int = DEFAULT_SS,
-                           overwrite: bool = False) -> Path:
+                           overwrite: bool = True) -> Path:
         """A folder of ``frame_00000.png``, ``frame_00001.png``, ... (RGBA).
 
         Parameters
@@ -877,8 +882,9 @@ class Animation:
             Opaque ``#rrggbb``; transparent by default.
         ss : int, default 4
             Samples per pixel along each axis.
-        overwrite : bool, default False
-            Replace an existing folder that holds only ``frame_*.png`` files.
+        overwrite : bool, default True
+            Replace an existing folder that holds only ``frame_*.png`` files, as a whole;
+            False refuses one.
 
         Returns
         -------
@@ -886,7 +892,7 @@ class Animation:
             The folder.
         """
         folder = Path(folder)
-        _check_raster(size, ss, background)
+        background = _check_raster(size, ss, background)
         _refuse_existing(folder, overwrite, folder=True)
         digits = max(5, len(str(len(self) - 1)))
         with staged_folder(folder, overwrite=overwrite,
@@ -949,22 +955,18 @@ def _nearest(rgb: np.ndarray, palette: np.ndarray) -> np.ndarray:
 
 # -- options and destinations ----------------------------------------------------------------
 
-def _check_raster(size, ss, background) -> None:
-    """Refuse bad raster options before any file is touched."""
+def _check_raster(size, ss, background) -> str | None:
+    """Refuse bad raster options before any file is touched; the background as ``#rrggbb``."""
     image_shape(size)
     if isinstance(ss, bool) or not isinstance(ss, int) or not 1 <= ss <= 32:
         raise InputError(f"ss: expected an integer 1..32 (samples per pixel along each axis), "
                          f"got {ss!r}")
-    _check_background(background)
+    return _check_background(background)
 
 
-def _check_background(background) -> None:
-    if background is None:
-        return
-    try:
-        parse_hex(background)
-    except LianpuError:
-        raise InputError(f"background: expected '#rrggbb' or None, got {background!r}") from None
+def _check_background(background) -> str | None:
+    """Any accepted colour form (:mod:`lianpu.colour`) as ``#rrggbb``; None stays None."""
+    return None if background is None else opaque_hex(background, "background")
 
 
 def _format_of(path) -> str:
@@ -1080,10 +1082,7 @@ def read_keyframes(path: str | os.PathLike, au_bank=None) -> KeyframeFile:
     from lianpu.aubank import AUBank
 
     path = Path(path)
-    try:
-        doc = read_toml(path)
-    except LianpuError as e:
-        raise InputError(str(e)) from None
+    doc = read_toml(path, error=InputError)
     unknown = sorted(set(doc) - set(_TOP))
     if unknown:
         raise InputError(f"{path}: {unknown[0]}: unknown field: expected only {list(_TOP)}")

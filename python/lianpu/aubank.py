@@ -35,7 +35,7 @@ import numpy as np
 from lianpu._files import bundled_folder
 from lianpu._toml import check_fields, read_toml
 from lianpu.aulattice import LatticeSpec, check_lattices, load_lattices
-from lianpu.errors import AUBankError, PatternError
+from lianpu.errors import AUBankError
 
 __all__ = ["AUBank", "ActionUnit", "au_bank_path", "mirror_displacement"]
 
@@ -127,10 +127,7 @@ class ActionUnit:
 
 
 def _read(path: Path) -> dict:
-    try:
-        return read_toml(path)
-    except PatternError as e:
-        raise AUBankError(str(e)) from None
+    return read_toml(path, error=AUBankError)
 
 
 def _catalogue(path: Path) -> dict[str, ActionUnit]:

@@ -261,10 +261,7 @@ def load_lattices(path: str | os.PathLike) -> dict[str, LatticeSpec]:
         message names the file and the field.
     """
     path = Path(path)
-    try:
-        doc = read_toml(path)
-    except PatternError as e:
-        raise AUBankError(str(e)) from None
+    doc = read_toml(path, error=AUBankError)
     out: dict[str, LatticeSpec] = {}
     for cls, table in doc.items():
         where = f"{path}: [{cls}]"

@@ -18,7 +18,7 @@ import numpy as np
 
 from lianpu._toml import read_toml
 from lianpu.aureaders import AUTrack
-from lianpu.errors import AUBankError, InputError, PatternError
+from lianpu.errors import AUBankError, InputError
 from lianpu.expression import Expression
 
 __all__ = ["ExpressionTrack", "load_channel_map", "smooth", "to_expressions"]
@@ -63,10 +63,7 @@ def load_channel_map(path: str | os.PathLike | None = None
             raise AUBankError("channel map: no bundled au_bank/ found; pass a path")
         path = folder / "channel_map.toml"
     path = Path(path)
-    try:
-        doc = read_toml(path)
-    except PatternError as e:
-        raise AUBankError(str(e)) from None
+    doc = read_toml(path, error=AUBankError)
     aus = _bank_names(path.parent if (path.parent / "action_units.toml").is_file()
                       else au_bank_path())
     out: dict[str, dict[str, dict[str, float]]] = {}

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from lianpu._files import bundled_folder
 from lianpu.canvas import Canvas, load_canvas
-from lianpu.errors import LianpuError, PatternError
+from lianpu.errors import LianpuError, PatternError, missing_file_error
 from lianpu.makeup import Layer, Makeup, load_makeup
 from lianpu.palette import Colour, load_palette
 from lianpu.pattern import Pattern, Shape, cubic_bounds
@@ -110,8 +110,9 @@ class PatternBank:
         for f in folders:
             p = Path(f)
             if not p.is_dir():
-                raise PatternError(f"{p}: expected a folder of patterns, got "
-                                   f"{'a file' if p.exists() else 'nothing'}")
+                kind = PatternError if p.exists() else missing_file_error(PatternError)
+                raise kind(f"{p}: expected a folder of patterns, got "
+                           f"{'a file' if p.exists() else 'nothing'}")
             if all(p.resolve() != r.resolve() for r in roots):
                 roots.append(p)
         if not roots:

@@ -67,7 +67,7 @@ def _lattice_svg(grid: np.ndarray, dx: float) -> list[str]:
     return out
 
 
-def render_demo(out_dir: str | Path, *, tol: float = 0.25, overwrite: bool = False) -> dict:
+def render_demo(out_dir: str | Path, *, tol: float = 0.25, overwrite: bool = True) -> dict:
     """Write the demo figures, the preset galleries and the comparison report into ``out_dir``.
 
     Parameters
@@ -76,8 +76,8 @@ def render_demo(out_dir: str | Path, *, tol: float = 0.25, overwrite: bool = Fal
         Folder for the two files (created when missing).
     tol : float, default 0.25
         Flattening tolerance, canvas units.
-    overwrite : bool, default False
-        Replace existing files.
+    overwrite : bool, default True
+        Replace existing files; False refuses them (checked before anything is written).
 
     Returns
     -------

@@ -6,7 +6,8 @@ that cannot be written is a :class:`WriteError`, also an :class:`OSError`. Each 
 names the argument, file or field, what was expected and what came.
 """
 
-__all__ = ["AUBankError", "AUDataError", "InputError", "LianpuError", "PatternError", "SvgError",
+__all__ = ["AUBankError", "AUDataError", "InputError", "LianpuError", "MissingExtraError",
+           "MissingFileError", "PatternError", "SvgError", "missing_file_error",
            "WriteError"]
 
 
@@ -40,3 +41,33 @@ class WriteError(LianpuError, OSError):
     Also an :class:`OSError`, so ``except OSError`` keeps working; the message names the
     file and the reason. Nothing is left half-written.
     """
+
+
+class MissingExtraError(LianpuError, ImportError):
+    """A feature needs an optional package that is not installed.
+
+    The message names the ``pip install "lianpu[...]"`` line that brings it; also an
+    :class:`ImportError`, so ``except ImportError`` keeps working.
+    """
+
+
+class MissingFileError(LianpuError, FileNotFoundError):
+    """A file lianpu was asked to read does not exist (also a :class:`FileNotFoundError`)."""
+
+
+_MISSING: dict[type, type] = {}
+
+
+def missing_file_error(kind: type[Exception]) -> type[Exception]:
+    """The error for a missing file of a given kind: both ``kind`` and :class:`MissingFileError`.
+
+    So ``read_au_file("nope.csv")`` raises an error that is an :class:`AUDataError`, a
+    :class:`MissingFileError` and a :class:`FileNotFoundError` at once, and each of the
+    three ``except`` clauses a caller might write catches it.
+    """
+    if issubclass(kind, MissingFileError):
+        return kind
+    if kind not in _MISSING:
+        _MISSING[kind] = type(f"Missing{kind.__name__}", (MissingFileError, kind),
+                              {"__module__": __name__, "__doc__": MissingFileError.__doc__})
+    return _MISSING[kind]

@@ -28,7 +28,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from lianpu._toml import check_fields, read_toml
-from lianpu.errors import AUBankError, InputError, PatternError
+from lianpu.errors import AUBankError, InputError
 
 __all__ = ["Expression", "parse_expression", "preset", "presets"]
 
@@ -234,10 +234,7 @@ def _load_presets(au_bank) -> dict[str, tuple[Expression, str]]:
 
     bank = au_bank if au_bank is not None else AUBank()
     path = bank.folder / "expressions.toml"
-    try:
-        doc = read_toml(path)
-    except PatternError as e:
-        raise AUBankError(str(e)) from None
+    doc = read_toml(path, error=AUBankError)
     out = {}
     for name, table in doc.items():
         where = f"{path}: [{name}]"

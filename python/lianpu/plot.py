@@ -12,6 +12,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from lianpu._optional import require
 from lianpu.makeup import Makeup
 from lianpu.pattern import Pattern
 from lianpu.raster import rasterize_makeup, rasterize_pattern
@@ -71,8 +72,8 @@ def plot(
     matplotlib.axes.Axes
         The axes drawn on.
     """
-    import matplotlib.pyplot as plt
-    from matplotlib.patches import Rectangle
+    plt = require("matplotlib.pyplot", "lianpu.plot")
+    Rectangle = require("matplotlib.patches", "lianpu.plot").Rectangle
 
     if ax is None:
         _, ax = plt.subplots(figsize=(4, 5))

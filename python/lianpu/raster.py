@@ -36,6 +36,7 @@ import cv2
 import numpy as np
 
 from lianpu._core import flatten_cubics
+from lianpu.colour import opaque_hex
 from lianpu.errors import InputError
 from lianpu.makeup import Makeup
 from lianpu.palette import parse_hex
@@ -277,8 +278,9 @@ def composite(
         ``("#rrggbb", coverage)`` pairs, bottom first.
     shape : tuple of 2 ints
         ``(rows, columns)``.
-    background : str, optional
-        Opaque ``#rrggbb`` under everything; transparent by default.
+    background : str or tuple, optional
+        An opaque colour under everything, in any form of :func:`lianpu.colour.parse_colour`
+        (``"white"``, ``"#fff"``, ``(255, 255, 255)``); transparent by default.
 
     Returns
     -------
@@ -288,7 +290,7 @@ def composite(
     rgb = np.zeros((*shape, 3))  # premultiplied
     alpha = np.zeros(shape)
     if background is not None:
-        rgb[:] = np.array(parse_hex(background)) / 255.0
+        rgb[:] = np.array(parse_hex(opaque_hex(background, "background"))) / 255.0
         alpha[:] = 1.0
     for colour, cov in layers:
         # Only the layer's box: outside it the coverage is 0, where "over" leaves a pixel

@@ -110,7 +110,7 @@ def contact_sheet(
 
 
 def write_render(makeup: Makeup, path: str | os.PathLike, *, size: int = 512,
-                 overwrite: bool = False) -> Path:
+                 overwrite: bool = True) -> Path:
     """Write a makeup as ``.svg`` (layered vector) or ``.png`` (reference raster).
 
     Parameters
@@ -122,8 +122,9 @@ def write_render(makeup: Makeup, path: str | os.PathLike, *, size: int = 512,
     size : int, default 512
         Width in px (1 to :data:`lianpu.raster.MAX_SIZE`): the PNG's size, or the SVG's
         ``width`` attribute.
-    overwrite : bool, default False
-        Replace an existing file; without it an existing file is an error.
+    overwrite : bool, default True
+        Replace an existing file, atomically (a reader sees the old file or the new one,
+        never a torn one); False refuses an existing file.
 
     Returns
     -------

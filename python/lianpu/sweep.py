@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from lianpu._optional import require
 from lianpu.errors import InputError
 
 __all__ = ["COLUMNS", "CROP", "REGION_COLUMNS", "compare", "equal_tables", "read_csv", "run_job"]
@@ -378,7 +379,8 @@ def _call(kw: dict) -> dict:
 
 def _run(kwargs: list[dict], jobs: int, dask) -> list[dict]:
     if dask is not None and dask is not False:
-        from distributed import Client, LocalCluster
+        distributed = require("distributed", "compare(dask=...)")
+        Client, LocalCluster = distributed.Client, distributed.LocalCluster
 
         if isinstance(dask, Client):
             return dask.gather(dask.map(_call, kwargs, pure=False))

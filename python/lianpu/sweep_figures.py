@@ -8,6 +8,8 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from lianpu._optional import require
+
 __all__ = ["crops_figure", "intensity_figure"]
 
 _METRICS = (("psnr", "PSNR, dB"), ("ssim", "SSIM"), ("contour_mean", "contour deviation, px"),
@@ -15,7 +17,7 @@ _METRICS = (("psnr", "PSNR, dB"), ("ssim", "SSIM"), ("contour_mean", "contour de
 
 
 def _png(fig) -> bytes:
-    import matplotlib.pyplot as plt
+    plt = require("matplotlib.pyplot", "comparison figures")
 
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=100, metadata={"Software": None})
@@ -39,7 +41,7 @@ def crops_figure(images: Mapping[str, tuple[np.ndarray, np.ndarray]], *, title: 
     bytes
         PNG.
     """
-    from matplotlib.figure import Figure
+    Figure = require("matplotlib.figure", "comparison figures").Figure
 
     n = len(images)
     fig = Figure(figsize=(7.5, 2.5 * n + 0.4), layout="constrained")
@@ -73,7 +75,7 @@ def intensity_figure(rows: list[dict]) -> bytes:
     bytes
         PNG.
     """
-    from matplotlib.figure import Figure
+    Figure = require("matplotlib.figure", "comparison figures").Figure
 
     rows = [r for r in rows if r["zoom"] == 1]
     methods = list(dict.fromkeys(r["method"] for r in rows))

@@ -17,9 +17,9 @@ tolerance and precision of a screen (:data:`LIVE_TOL`, :data:`LIVE_PRECISION`: a
 of 6-11 ms per update for the bank's makeups, against 14-35 ms at the exact settings), and
 the exports at the model's own, exact ones.
 
-Export never overwrites silently: :meth:`EditorModel.export` raises
-:class:`~lianpu.errors.InputError` for an existing file unless ``overwrite=True``; the
-editor's export buttons instead pick the next free name, ``guan_yu-angry.svg``, then
+:meth:`EditorModel.export` replaces the file it is given, atomically, as ``savefig`` does
+(``overwrite=False`` refuses an existing one); the editor's export buttons instead pick the
+next free name, ``guan_yu-angry.svg``, then
 ``guan_yu-angry-1.svg``, ``guan_yu-angry-2.svg``, ... (:func:`free_path`).
 """
 
@@ -33,11 +33,11 @@ from html import escape
 from pathlib import Path
 
 import cv2
-import ipywidgets as widgets
 import numpy as np
 
 from lianpu._core import accumulate
 from lianpu._files import write_atomic
+from lianpu._optional import require
 from lianpu.aubank import AUBank
 from lianpu.bank import PatternBank
 from lianpu.errors import AUBankError, InputError, LianpuError
@@ -48,6 +48,9 @@ from lianpu.raster import composite, encode_png, image_shape, layer_coverages
 from lianpu.schema import CANVAS
 from lianpu.svgout import makeup_svg
 from lianpu.svgpath import number
+
+# The editor is a Jupyter widget: without ipywidgets this module says which extra to install.
+widgets = require("ipywidgets", "lianpu.widgets (the Jupyter expression editor)")
 
 __all__ = [
     "GROUPS",
@@ -579,7 +582,7 @@ class EditorModel:
                 layers.append((colour, coverage * (alpha * opacity / 255.0)))
         return layers
 
-    def export(self, path: str | os.PathLike, *, overwrite: bool = False,
+    def export(self, path: str | os.PathLike, *, overwrite: bool = True,
                size: int = 512) -> Path:
         """Write what the editor shows to an ``.svg`` or ``.png`` file.
 
@@ -589,9 +592,9 @@ class EditorModel:
             Destination; the suffix chooses the format. The SVG is :meth:`svg` exactly
             (round-trip floats, no ``width``); the PNG is :meth:`png`. Both include the
             lattices when :attr:`show_lattice` is on.
-        overwrite : bool, default False
-            Replace an existing file. Without it an existing file raises (the editor's
-            buttons use :func:`free_path` to pick a new name instead).
+        overwrite : bool, default True
+            Replace an existing file, atomically; False refuses one (the editor's buttons
+            use :func:`free_path` to pick a new name instead).
         size : int, default 512
             PNG width, px.
 
@@ -844,7 +847,7 @@ class ExpressionEditor(widgets.VBox):
         for _ in range(_EXPORT_ATTEMPTS):
             path = free_path(folder / f"{stem}{suffix}")
             try:
-                written = m.export(path, size=self.png_size)
+                written = m.export(path, overwrite=False, size=self.png_size)
                 break
             except (LianpuError, OSError) as e:
                 if isinstance(e, InputError) and os.path.lexists(path):

@@ -184,7 +184,7 @@ WORKER = textwrap.dedent("""
         time.sleep(0.0005)
     result = {"race": None}
     try:
-        write_atomic(folder / "race.txt", mine, overwrite=False)  # everyone creates the same new file
+        write_atomic(folder / "race.txt", mine, overwrite=False)  # all create one new file
         result["race"] = "wrote"
     except InputError as e:
         result["race"] = "refused" if "exists" in str(e) else str(e)

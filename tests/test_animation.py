@@ -32,7 +32,7 @@ from lianpu.aubank import AUBank
 from lianpu.aumap import ExpressionTrack, to_expressions
 from lianpu.aureaders import read_openface, read_pyfeat
 from lianpu.data import keyframes_file
-from lianpu.errors import AUBankError, InputError
+from lianpu.errors import AUBankError, InputError, LianpuWarning
 from lianpu.express import MakeupRig
 from lianpu.expression import Expression, parse_expression, preset
 from lianpu.palette import parse_hex
@@ -237,7 +237,9 @@ def test_track_resampled_when_frames_are_missing(rig):
 
 def test_track_of_a_real_openface_file(rig):
     track = to_expressions(read_openface(OF1))
-    fast = Animation.from_track(rig, track)  # 1 kHz timestamps: resampled at 30 fps
+    with pytest.warns(LianpuWarning, match=r"10 frames over 0.009 s become 1 frames at 30 "
+                                           r"fps.*video_fps="):
+        fast = Animation.from_track(rig, track)  # 1 kHz timestamps: resampled at 30 fps
     assert fast.fps == TRACK_FPS and len(fast) == 1
     a = Animation.from_track(rig, track, video_fps=10)
     assert len(a) == 10 and a.fps == 10

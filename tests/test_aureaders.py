@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lianpu import Expression, LianpuError
+from lianpu import Expression, LianpuError, MissingFileError
 from lianpu.aumap import load_channel_map, smooth, to_expressions
 from lianpu.aureaders import (
     BLENDSHAPES,
@@ -307,8 +307,10 @@ def test_not_an_au_file(tmp_path):
     p.write_text("a,b\n1,2\n")
     with pytest.raises(AUDataError, match="not an OpenFace CSV"):
         read_au_file(p)
-    with pytest.raises(AUDataError, match="cannot be read"):
+    with pytest.raises(AUDataError, match="missing.csv: no such file") as missing:
         read_openface(tmp_path / "missing.csv")
+    assert isinstance(missing.value, FileNotFoundError)
+    assert isinstance(missing.value, MissingFileError)
 
 
 def test_errors_are_value_errors():

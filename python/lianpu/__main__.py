@@ -5,9 +5,10 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import warnings
 
 from lianpu._version import __version__
-from lianpu.errors import LianpuError
+from lianpu.errors import LianpuError, LianpuWarning
 
 __all__ = ["main"]
 
@@ -237,7 +238,9 @@ def _cmd_animate(args) -> int:
                                      channel_map=args.channel_map, mirror=args.mirror,
                                      smoothing=args.smooth, window=window)
         rig = MakeupRig(_bank(args.bank).makeup(args.makeup), au_bank)
-        animation = Animation.from_track(rig, expressions, fps=args.fps, video_fps=retime)
+        with warnings.catch_warnings():  # the resampling is reported just below
+            warnings.simplefilter("ignore", LianpuWarning)
+            animation = Animation.from_track(rig, expressions, fps=args.fps, video_fps=retime)
         if len(animation) != len(expressions):  # so at least 2 increasing timestamps
             ts = expressions.timestamps
             rate = retime or (len(ts) - 1) / (ts[-1] - ts[0])

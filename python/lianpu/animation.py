@@ -119,6 +119,7 @@ import os
 import re
 import subprocess
 import tempfile
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from fractions import Fraction
 from pathlib import Path
@@ -130,7 +131,7 @@ from lianpu._optional import require
 from lianpu._toml import check_fields, read_toml
 from lianpu.aumap import ExpressionTrack
 from lianpu.colour import opaque_hex
-from lianpu.errors import AUBankError, InputError, LianpuError
+from lianpu.errors import AUBankError, InputError, LianpuError, LianpuWarning
 from lianpu.express import MakeupRig
 from lianpu.expression import Expression, parse_expression
 from lianpu.makeup import Makeup
@@ -491,6 +492,13 @@ class Animation:
         elif on_grid(fps):
             return cls(rig, alpha, fps, t)
         n = math.floor(span * fps + 1e-9) + 1
+        if n < len(t) / 2:
+            # Most often a file whose timestamps are not capture times (the shipped OpenFace
+            # sample steps by 1 ms): say so, since the clip silently loses most frames.
+            warnings.warn(f"track: {len(t)} frames over {span:g} s become {n} frames at "
+                          f"{fps:g} fps; if its timestamps are not capture times, give the "
+                          "video's frame rate as video_fps= (lianpu animate --video-fps)",
+                          LianpuWarning, stacklevel=2)
         out_t = t[0] + np.arange(n) / fps
         resampled = np.stack([np.interp(out_t, t, alpha[:, j]) for j in range(alpha.shape[1])],
                              axis=1)

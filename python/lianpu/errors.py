@@ -6,9 +6,9 @@ that cannot be written is a :class:`WriteError`, also an :class:`OSError`. Each 
 names the argument, file or field, what was expected and what came.
 """
 
-__all__ = ["AUBankError", "AUDataError", "InputError", "LianpuError", "MissingExtraError",
-           "MissingFileError", "PatternError", "SvgError", "missing_file_error",
-           "WriteError"]
+__all__ = ["AUBankError", "AUDataError", "InputError", "LianpuError", "LianpuWarning",
+           "MissingExtraError", "MissingFileError", "PatternError", "SvgError", "WriteError",
+           "missing_file_error"]
 
 
 class LianpuError(Exception):
@@ -41,6 +41,10 @@ class WriteError(LianpuError, OSError):
     Also an :class:`OSError`, so ``except OSError`` keeps working; the message names the
     file and the reason. Nothing is left half-written.
     """
+
+
+class LianpuWarning(UserWarning):
+    """Something lianpu did that may not be what was meant (a track resampled to few frames)."""
 
 
 class MissingExtraError(LianpuError, ImportError):

@@ -286,8 +286,9 @@ def main(argv: list[str] | None = None) -> int:
     render.add_argument("--force", action="store_true", help="replace an existing file")
     render.add_argument("--bank", metavar="DIR", help="a user folder besides the bundled bank")
     render.add_argument("--expression", metavar="SPEC",
-                        help="a preset (see `lianpu expressions`) or AU=value items, e.g. "
-                             "'happy' or 'AU12R=0.8,AU6=0.5' (AU12 = both sides)")
+                        help="a preset (see `lianpu expressions`) or AU=value items; the "
+                             "items of a spec add up, e.g. 'sad, AU26=0.3' or "
+                             "'AU12R=0.8,AU6=0.5' (AU12 = both sides); each AU's sum at most 1")
     render.add_argument("--intensity", type=float, metavar="G",
                         help="global intensity 0..1 (default 1)")
     render.add_argument("--au-bank", metavar="DIR", help="an AU bank folder (default: bundled)")
@@ -331,8 +332,9 @@ def main(argv: list[str] | None = None) -> int:
     cmp.add_argument("--makeup", action="append", metavar="ID",
                      help="makeup id(s), repeatable or comma list (default: all)")
     cmp.add_argument("--expression", action="append", metavar="SPEC",
-                     help="a preset or AU spec ('AU12R=0.8,AU6=0.5'), repeatable (default: "
-                          "every preset)")
+                     help="a preset or AU spec; the items of one spec add up ('sad, "
+                          "AU26=0.3'), and each repetition of the option is its own case "
+                          "(default: every preset)")
     cmp.add_argument("--intensity", action="append", metavar="G",
                      help="global intensity 0..1, repeatable or comma list (default 0.5,1)")
     cmp.add_argument("--method", action="append", metavar="NAME",

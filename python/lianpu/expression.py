@@ -312,5 +312,11 @@ def parse_expression(spec: str, au_bank=None, intensity: float = 1.0) -> Express
         else:
             raise InputError(f"expression: {key!r}: expected a preset ({', '.join(table)}) or "
                              "an AU name like AU12R, AU12 (both sides) or AU26")
-        total = total + term
+        try:
+            total = total + term
+        except InputError as e:
+            # A comma adds its terms; someone who wrote "angry,happy" often meant two cases.
+            raise InputError(f"expression {spec[:200]!r}: {e}; the items of one spec add "
+                             "up: to compare cases instead, give each its own --expression "
+                             "(or a list to lianpu.compare)") from None
     return total.at(intensity)

@@ -141,6 +141,10 @@ from lianpu.schema import CANVAS
 from lianpu.svgout import DEFAULT_SKIN, makeup_groups, makeup_root
 from lianpu.svgpath import number, path_data
 
+# The inline player of a notebook (Animation._repr_html_): its width, px, and most frames.
+REPR_SIZE = 256
+REPR_FRAMES = 50
+
 __all__ = [
     "DEFAULT_SIZE",
     "DEFAULT_SS",
@@ -586,6 +590,18 @@ class Animation:
     def __repr__(self) -> str:
         return (f"<Animation {self.rig.makeup.id}: {len(self)} frames at {self.fps:g} fps "
                 f"({self.duration:.2f} s)>")
+
+    def _repr_html_(self) -> str:
+        """An inline player for Jupyter: the SMIL SVG, at most :data:`REPR_FRAMES` frames.
+
+        SMIL interpolates between the frames it keeps, so a long clip stays smooth while the
+        notebook stays small (about 25 kB per kept frame for a full makeup).
+        """
+        from html import escape
+
+        stride = max(1, math.ceil(len(self) / REPR_FRAMES))
+        return (f"<div><div>{escape(repr(self))}</div>"
+                f"{self.svg(size=REPR_SIZE, stride=stride)}</div>")
 
     # -- export -----------------------------------------------------------------------------
     def write(self, path: str | os.PathLike, *, size: int = DEFAULT_SIZE,

@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from lianpu._optional import require
+from lianpu._summary import few_names, time_span
 from lianpu._toml import read_toml
 from lianpu.aureaders import AUTrack
 from lianpu.errors import AUBankError, InputError
@@ -193,6 +195,31 @@ class ExpressionTrack:
 
     def __len__(self) -> int:
         return len(self.expressions)
+
+    def __repr__(self) -> str:
+        peak = ""
+        if self.values.size:
+            f, a = np.unravel_index(int(np.argmax(self.values)), self.values.shape)
+            peak = f", peak {self.aus[a]} {self.values[f, a]:.2f} at {self.timestamps[f]:g} s"
+        return (f"<ExpressionTrack: {len(self)} frames, {time_span(self.timestamps)}, "
+                f"{len(self.aus)} AUs ({few_names(self.aus)}){peak}>")
+
+    def to_pandas(self):
+        """The intensities as a DataFrame: one column per AU, indexed by time.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Index ``time`` (seconds), columns :attr:`aus`, values 0..1.
+
+        Raises
+        ------
+        MissingExtraError
+            pandas is not installed (``pip install "lianpu[pandas]"``).
+        """
+        pd = require("pandas", "ExpressionTrack.to_pandas")
+        return pd.DataFrame(self.values, columns=list(self.aus),
+                            index=pd.Index(self.timestamps, name="time"))
 
 
 def to_expressions(track: AUTrack, *, section: str | None = None, channel_map=None,

@@ -34,6 +34,8 @@ from pathlib import Path
 import numpy as np
 
 from lianpu._files import read_bounded
+from lianpu._optional import require
+from lianpu._summary import few_names, time_span
 from lianpu.errors import AUDataError
 
 __all__ = [
@@ -97,6 +99,31 @@ class AUTrack:
 
     def __len__(self) -> int:
         return len(self.timestamps)
+
+    def __repr__(self) -> str:
+        return (f"<AUTrack {self.source}: {len(self)} frames, {time_span(self.timestamps)}, "
+                f"{len(self.channels)} channels ({few_names(self.channels)}), "
+                f"{int(np.count_nonzero(self.success))} tracked"
+                f"{f', from {self.path.name}' if self.path is not None else ''}>")
+
+    def to_pandas(self):
+        """The track as a DataFrame: one column per channel, ``success``, indexed by time.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Index ``time`` (seconds); the channels' values (0..1) and the bool ``success``.
+
+        Raises
+        ------
+        MissingExtraError
+            pandas is not installed (``pip install "lianpu[pandas]"``).
+        """
+        pd = require("pandas", "AUTrack.to_pandas")
+        frame = pd.DataFrame(self.values, columns=list(self.channels),
+                             index=pd.Index(self.timestamps, name="time"))
+        frame["success"] = self.success
+        return frame
 
     def channel(self, name: str) -> np.ndarray:
         """The values ``(F,)`` of one channel (0..1)."""

@@ -193,6 +193,19 @@ class Expression:
         label = f"{self.name}: " if self.name else ""
         return f"<Expression {label}{body or 'neutral'} at {self._g:.0%}>"
 
+    def _repr_html_(self) -> str:
+        """A compact table for Jupyter: each AU, its intensity and what the lattices get."""
+        from html import escape
+
+        title = escape(self.name or "expression")
+        head = (f"<b>{title}</b> at {self._g:.0%} global intensity"
+                + ("" if self._alpha else ": neutral"))
+        rows = "".join(f"<tr><td>{escape(k)}</td><td>{v:.3g}</td><td>{self._g * v:.3g}</td>"
+                       "</tr>" for k, v in self._alpha.items())
+        table = ("<table><tr><th>AU</th><th>intensity</th><th>effective</th></tr>"
+                 f"{rows}</table>") if rows else ""
+        return f"<div>{head}{table}</div>"
+
 
 # -- presets and parsing ---------------------------------------------------------------------
 

@@ -12,7 +12,7 @@ from lianpu.errors import LianpuError, PatternError
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
+    import tomli as tomllib  # type: ignore[import-not-found, no-redef, unused-ignore]
 
 __all__ = ["MAX_DEPTH", "check_fields", "read_toml"]
 

@@ -149,7 +149,7 @@ def _catalogue(path: Path) -> dict[str, ActionUnit]:
                 raise AUBankError(f"{where}.{field}: missing field")
             v = e[field]
             if not isinstance(v, kind) or (kind is int and isinstance(v, bool)) or (
-                    kind is str and not v.strip()):
+                    isinstance(v, str) and not v.strip()):
                 raise AUBankError(f"{where}.{field}: expected a {'non-empty string' if kind is str else kind.__name__}, got {v!r}")  # noqa: E501
         m = _NAME.fullmatch(e["name"])
         side = {"R": "R", "L": "L", "": "C"}[m.group(2)] if m else None
@@ -275,7 +275,7 @@ class AUBank:
                 raise AUBankError(f"{folder / (name + '.toml')}: missing: every R and C AU "
                                   "needs its actions file")
         for name, au in self.aus.items():
-            if au.side == "L":
+            if au.side == "L" and au.partner is not None:  # every L AU has its R partner
                 acts = {}
                 for cls, by_inst in stored[au.partner].items():
                     spec = self.lattices[cls]

@@ -66,8 +66,11 @@ def load_channel_map(path: str | os.PathLike | None = None
         path = folder / "channel_map.toml"
     path = Path(path)
     doc = read_toml(path, error=AUBankError)
-    aus = _bank_names(path.parent if (path.parent / "action_units.toml").is_file()
-                      else au_bank_path())
+    folder = path.parent if (path.parent / "action_units.toml").is_file() else au_bank_path()
+    if folder is None:
+        raise AUBankError(f"{path}: no action_units.toml beside it and no bundled au_bank/ "
+                          "to check its AU names against")
+    aus = _bank_names(folder)
     out: dict[str, dict[str, dict[str, float]]] = {}
     for section, table in doc.items():
         if section not in SECTIONS:

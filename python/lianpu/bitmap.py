@@ -182,7 +182,7 @@ class Scene:
         map_x, map_y : ndarray of shape (rows, size), float32
             Source pixel coordinates for ``cv2.remap``.
         """
-        dPs = self.displacements(expression)
+        dPs: dict = self.displacements(expression)
         maps: dict = {}
 
         def inverse(key):
@@ -218,17 +218,17 @@ class Scene:
     def landmarks(self) -> np.ndarray:
         """Neutral feature points: canvas landmarks and face-outline samples ``(K, 2)``."""
         canvas = self.makeup.canvas
-        pts = [] if canvas is None else [canvas.landmarks[k] for k in sorted(canvas.landmarks)]
+        found = [] if canvas is None else [canvas.landmarks[k] for k in sorted(canvas.landmarks)]
         if canvas is not None and canvas.outline:
             from lianpu._core import flatten_cubics
 
             poly = flatten_cubics(np.asarray(canvas.outline[0]), 0.5)[0]
             step = max(1, len(poly) // _OUTLINE_SAMPLES)
-            pts.extend(map(tuple, poly[::step]))
-        pts = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
+            found.extend(map(tuple, poly[::step]))
+        pts = np.asarray(found, dtype=np.float64).reshape(-1, 2)
         # Drop near-duplicates (crown and chin are outline points too): a spline through two
         # coincident points is singular.
-        keep = []
+        keep: list[int] = []
         for i, p in enumerate(pts):
             if all(np.hypot(*(p - pts[j])) > 2.0 for j in keep):
                 keep.append(i)

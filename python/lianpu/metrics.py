@@ -128,7 +128,7 @@ def palette_rgb(colours, *, merge: float = 40.0) -> np.ndarray:
     """
     out: list[tuple[int, int, int]] = []
     for c in colours:
-        rgb = tuple(parse_hex(c))
+        rgb = parse_hex(c)
         if all(math.dist(rgb, o) > merge for o in out):
             out.append(rgb)
     if len(out) < 2:

@@ -60,7 +60,7 @@ def parse_hex(value: str) -> tuple[int, int, int]:
     """
     if not isinstance(value, str) or _HEX.fullmatch(value) is None:
         raise PatternError(f"colour: expected '#rrggbb', got {value!r}")
-    return tuple(int(value[k : k + 2], 16) for k in (1, 3, 5))
+    return int(value[1:3], 16), int(value[3:5], 16), int(value[5:7], 16)
 
 
 def load_palette(path: str | os.PathLike) -> dict[str, Colour]:

@@ -154,7 +154,7 @@ def makeup_groups(makeup: Makeup, *, face: bool = True) -> list[tuple[str, tuple
         The group's start tag (its id, ``data-*`` attributes and fill) with its ``<title>``,
         and the shapes to draw in it; the caller writes the paths and the ``</g>``.
     """
-    out = []
+    out: list[tuple[str, tuple[Shape, ...]]] = []
     if face and makeup.canvas is not None and makeup.canvas.outline:
         skin = makeup.hex(makeup.colours["skin"]) if "skin" in makeup.colours else DEFAULT_SKIN
         out.append((f'<g id="face" data-layer="face" fill="{skin}">\n<title>脸 Face</title>',

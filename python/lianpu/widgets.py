@@ -31,6 +31,7 @@ import math
 import os
 from html import escape
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import cv2
 import numpy as np
@@ -50,7 +51,10 @@ from lianpu.svgout import makeup_svg
 from lianpu.svgpath import number
 
 # The editor is a Jupyter widget: without ipywidgets this module says which extra to install.
-widgets = require("ipywidgets", "lianpu.widgets (the Jupyter expression editor)")
+if TYPE_CHECKING:
+    import ipywidgets as widgets
+else:
+    widgets = require("ipywidgets", "lianpu.widgets (the Jupyter expression editor)")
 
 __all__ = [
     "GROUPS",
@@ -559,7 +563,8 @@ class EditorModel:
         scale = ss * size / w
         shift = 4  # OpenCV's fixed-point coordinates: sixteenths of a pixel
         rows, cols = shape
-        faint, strong = [], []
+        faint: list[np.ndarray] = []
+        strong: list[np.ndarray] = []
         for (cls, _), grid in self.lattice_points().items():
             (faint if cls == "field" else strong).append(
                 np.rint((grid - (x0, y0)) * scale * (1 << shift)).astype(np.int32))

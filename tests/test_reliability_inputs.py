@@ -1026,6 +1026,75 @@ case("process-folder", "python -m lianpu render -o DIR --force", "a folder x.png
      "DIR.png: cannot be written", _subprocess(*RENDER, "-o", "DIR.png", "--force"))
 
 
+# -- exports: streamed files, temporaries, limits ----------------------------------------
+group("exports and limits")
+
+
+def _anim(tmp: Path | None = None, **kwargs) -> lianpu.Animation:
+    return lianpu.Animation.from_keyframes(MakeupRig(MAKE), [(0, "neutral"), (0.08, "happy")],
+                                           **kwargs)
+
+
+def isolated_in(template: str) -> Callable[[Path], Any]:
+    """As :func:`isolated`, with ``{tmp}`` in the expression the case's folder (a str)."""
+    return lambda tmp: isolated(template.format(tmp=repr(str(tmp)), bank=repr(str(BANK))))(tmp)
+
+
+# A child whose files may not grow past 100 bytes (SIGXFSZ ignored: writes fail with EFBIG),
+# as a full disk would stop them.
+_FULL = ("(__import__('signal').signal(__import__('signal').SIGXFSZ, "
+         "__import__('signal').SIG_IGN), resource.setrlimit(resource.RLIMIT_FSIZE, (100, 100)),"
+         " lianpu.Animation.from_keyframes(lianpu.MakeupRig(lianpu.PatternBank({bank}, "
+         "bundled=False).makeup('test_face')), [(0, 'neutral'), (0.08, 'happy')])"
+         ".write({tmp} + '/{name}', size=32))")
+case("export-full-png", "Animation.write", "a PNG sequence onto a full disk", WriteError,
+     "frames: cannot be written: File too large",
+     isolated_in(_FULL.replace("{name}", "frames")))
+case("export-full-mp4", "Animation.write", "an MP4 onto a full disk", WriteError,
+     "x.mp4: cannot be written: ffmpeg",
+     isolated_in(_FULL.replace("{name}", "x.mp4")))
+
+
+def _stale_pid(tmp: Path):
+    stale = write(tmp, ".x.mp4.99999999999999999999-ab.lianpu-tmp", b"left over")
+    path = _anim().write(tmp / "x.mp4", size=16)
+    return path, stale
+
+
+case("export-stale-huge-pid", "Animation.write",
+     "a stale .x.mp4.99999999999999999999-ab.lianpu-tmp beside x.mp4", None,
+     "written; the temporary (no such process) removed", _stale_pid,
+     check=lambda r: (r[0].is_file() and not r[1].exists()) or pytest.fail(str(r)))
+LONG = "n" * 241  # with a 4-character suffix: 245 bytes, a valid name
+
+
+def _long_names(tmp: Path):
+    write(tmp, LONG + ".png", b"old")
+    return [cli(*RENDER, "-o", str(tmp / (LONG + ".png")), "--force"),
+            _anim().write(tmp / (LONG + ".mp4"), size=16),
+            _anim().write(tmp / LONG, size=16), _anim().write(tmp / LONG, size=16,
+                                                              overwrite=True)]
+
+
+case("export-long-name", "lianpu render --force, Animation.write",
+     "a 245-byte output name (render --force, MP4, PNG folder new and replaced)", None,
+     "all written", _long_names,
+     check=lambda r: (r[0][0] == 0 and r[1].is_file() and r[2].is_dir()
+                      and len(list(r[3].iterdir())) == 3) or pytest.fail(str(r)))
+
+
+def _linked_folder(tmp: Path):
+    real = folder_at(tmp / "real")
+    (tmp / "frames").symlink_to(real)
+    _anim().write(tmp / "frames", size=16, overwrite=True)
+    return sorted(p.name for p in tmp.iterdir())
+
+
+case("export-png-symlink", "Animation.write", "overwrite=True onto a symlink to a folder",
+     None, "the link replaced by the folder, no hidden .lianpu-old link left", _linked_folder,
+     check=lambda names: (names == ["frames", "real"]) or pytest.fail(str(names)))
+
+
 # -- the tests ------------------------------------------------------------------------------
 
 def _param(c: Case):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import errno
+import hashlib
 import os
 import re
 import secrets
@@ -154,7 +155,24 @@ def _exists(path: Path) -> InputError:
 
 
 def _temporary_name(name: str) -> str:
-    return f".{name}.{secrets.token_hex(6)}.tmp"
+    return f".{_short(name)}.{secrets.token_hex(6)}.tmp"
+
+
+# A file name has at most 255 bytes; the hidden names add up to about 45 to the target's.
+_MAX_STEM = 160
+
+
+def _short(name: str) -> str:
+    """``name``, or for a long one a prefix and a hash of it.
+
+    So that any valid target name leaves room for the hidden suffixes; the hash keeps two
+    long names apart.
+    """
+    encoded = name.encode("utf-8", "surrogateescape")
+    if len(encoded) <= _MAX_STEM:
+        return name
+    digest = hashlib.sha256(encoded).hexdigest()[:16]
+    return encoded[:_MAX_STEM - 17].decode("utf-8", "ignore") + "~" + digest
 
 
 def _unnamed_file(folder: int, name: str) -> tuple[int, str | None]:
@@ -192,15 +210,19 @@ _ASIDE = ".lianpu-old"  # a replaced folder, moved aside for the moment of the s
 
 
 def _staged_name(path: Path, suffix: str) -> Path:
-    return path.parent / f".{path.name}.{os.getpid()}-{secrets.token_hex(4)}{suffix}"
+    return path.parent / f".{_short(path.name)}.{os.getpid()}-{secrets.token_hex(4)}{suffix}"
 
 
 def _alive(pid: int) -> bool:
     if pid == os.getpid():
         return True
+    if pid <= 0:  # os.kill would probe a process group, not a process
+        return False
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
+        return False
+    except (OverflowError, ValueError):  # not a pid any process can have: never ours
         return False
     except PermissionError:  # another user's process
         return True
@@ -217,7 +239,7 @@ def sweep_stale(path: str | os.PathLike) -> None:
     path = Path(path)
     if os.name != "posix":  # os.kill(pid, 0) would not be a harmless probe elsewhere
         return
-    pattern = re.compile(rf"\.{re.escape(path.name)}\.(\d+)-[0-9a-f]+"
+    pattern = re.compile(rf"\.{re.escape(_short(path.name))}\.(\d+)-[0-9a-f]+"
                          rf"({re.escape(_STAGED)}|{re.escape(_ASIDE)})")
     try:
         entries = list(os.scandir(path.parent))
@@ -277,7 +299,12 @@ def staged_file(path: str | os.PathLike, *, overwrite: bool = False) -> Iterator
     except OSError as e:
         raise WriteError(f"{path}: cannot be written: {e.strerror or e}") from None
     try:
-        yield tmp
+        try:
+            yield tmp
+        except WriteError:
+            raise
+        except OSError as e:  # the folder filled up (no space, a quota) while written
+            raise WriteError(f"{path}: cannot be written: {e.strerror or e}") from None
         try:
             fd = os.open(tmp, os.O_RDONLY)
             try:
@@ -345,7 +372,12 @@ def staged_folder(path: str | os.PathLike, *, overwrite: bool = False,
     except OSError as e:
         raise WriteError(f"{path}: cannot be written: {e.strerror or e}") from None
     try:
-        yield tmp
+        try:
+            yield tmp
+        except WriteError:
+            raise
+        except OSError as e:  # the folder filled up (no space, a quota) while written
+            raise WriteError(f"{path}: cannot be written: {e.strerror or e}") from None
         try:
             if os.path.lexists(path):
                 if not overwrite:
@@ -355,11 +387,24 @@ def staged_folder(path: str | os.PathLike, *, overwrite: bool = False,
                 aside = _staged_name(path, _ASIDE)
                 os.rename(path, aside)
                 os.rename(tmp, path)
-                shutil.rmtree(aside, ignore_errors=True)
+                _remove(aside)
             else:
                 os.rename(tmp, path)
         except OSError as e:
             raise WriteError(f"{path}: cannot be written: {e.strerror or e}") from None
     finally:
-        if tmp.exists():
-            shutil.rmtree(tmp, ignore_errors=True)
+        if os.path.lexists(tmp):
+            _remove(tmp)
+
+
+def _remove(path: Path) -> None:
+    """Delete a staged or replaced folder.
+
+    A symbolic link (to a folder) is unlinked, not followed: a replaced link leaves no
+    hidden link behind, and its target is kept.
+    """
+    if os.path.islink(path):
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(path)
+    else:
+        shutil.rmtree(path, ignore_errors=True)

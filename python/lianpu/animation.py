@@ -128,7 +128,7 @@ import numpy as np
 from lianpu._files import staged_file, staged_folder, write_atomic
 from lianpu._toml import check_fields, read_toml
 from lianpu.aumap import ExpressionTrack
-from lianpu.errors import AUBankError, InputError, LianpuError
+from lianpu.errors import AUBankError, InputError, LianpuError, WriteError
 from lianpu.express import MakeupRig
 from lianpu.expression import Expression, parse_expression
 from lianpu.makeup import Makeup
@@ -717,8 +717,8 @@ class Animation:
         ------
         InputError
             The file exists (without ``overwrite``) or a bad ``crf``.
-        RuntimeError
-            ffmpeg failed (its messages included).
+        WriteError
+            ffmpeg failed (its messages included): the file cannot be written.
         """
         import imageio_ffmpeg
 
@@ -760,10 +760,12 @@ class Animation:
                 proc.wait()
                 raise
             if status != 0:
+                # The input is well-formed raw video: a failure is the output's (no space,
+                # a quota, a file-size limit), so the same error as any unwritable file.
                 log.seek(0)
                 message = log.read().decode("utf-8", "replace").strip()[-2000:]
-                raise RuntimeError(f"{path}: ffmpeg ({exe}) failed with exit status {status}: "
-                                   f"{message or 'no message'}")
+                raise WriteError(f"{path}: cannot be written: ffmpeg ({exe}) failed with exit "
+                                 f"status {status}: {message or 'no message'}")
         return path
 
     def svg(self, *, size: int | None = DEFAULT_SIZE, background: str | None = None,

@@ -26,6 +26,7 @@ import textwrap
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
+from unittest import mock
 
 import numpy as np
 import pytest
@@ -1095,6 +1096,84 @@ case("export-png-symlink", "Animation.write", "overwrite=True onto a symlink to 
      check=lambda names: (names == ["frames", "real"]) or pytest.fail(str(names)))
 
 
+# -- the command line: every failure one line, the conventional status -------------------
+group("command line: failures")
+
+KEYS = ('makeup = "test_face"\nfps = 25\n[[keyframe]]\ntime = 0.0\nexpression = "neutral"\n'
+        '[[keyframe]]\ntime = 0.08\nexpression = "happy"\n')
+
+
+def _animate(*args: str, keys: str = KEYS) -> Callable[[Path], tuple[int, str, str]]:
+    return lambda tmp: cli("animate", "--bank", str(BANK), "--keyframes",
+                           str(write(tmp, "k.toml", keys)), "--size", "16",
+                           *[str(tmp / a[4:]) if a.startswith("TMP/") else a for a in args])
+
+
+case("cli-stride-0", "lianpu animate --stride", "0", 2, "stride: expected an integer >= 1",
+     _animate("-o", "TMP/x.svg", "--stride", "0"))
+case("cli-expression-empty", "lianpu render --expression", "'' (not neutral)", 2,
+     "expression: expected a preset",
+     lambda tmp: cli(*RENDER, "-o", str(tmp / "x.png"), "--expression", ""))
+case("cli-sheet-suffix", "lianpu bank check --sheet", "x.jpg", 2,
+     "--sheet: expected a .png file name",
+     lambda tmp: cli("bank", "check", str(BANK), "--sheet", str(tmp / "x.jpg")))
+COMPARE_SMALL = ("compare", "--makeup", "guan_yu", "--expression", "happy", "--method",
+                 "nearest", "--resolution", "32", "--zoom", "1", "--no-figures", "--jobs", "1")
+case("cli-dask-refused", "lianpu compare --dask", "tcp://127.0.0.1:1 (nothing listens)", 2,
+     "dask: cannot connect to the scheduler at 'tcp://127.0.0.1:1' within 5 s",
+     lambda tmp: cli(*COMPARE_SMALL, "--out", str(tmp / "c"), "--dask", "tcp://127.0.0.1:1"))
+case("cli-dask-not-address", "lianpu compare --dask", "'not a url'", 2,
+     "dask: expected a scheduler address like tcp://host:8786, got 'not a url'",
+     lambda tmp: cli(*COMPARE_SMALL, "--out", str(tmp / "c"), "--dask", "not a url"))
+
+
+def _raising(error: BaseException, *extra: str):
+    def run(tmp: Path):
+        with mock.patch("lianpu.__main__._cmd_aus", side_effect=error):
+            return cli(*extra, "aus")
+    return run
+
+
+case("cli-interrupt", "lianpu aus", "Ctrl-C (KeyboardInterrupt)", 130, "lianpu: interrupted",
+     _raising(KeyboardInterrupt()))
+case("cli-memory", "lianpu aus", "a MemoryError", 1, "lianpu: out of memory",
+     _raising(MemoryError()))
+case("cli-oserror", "lianpu aus", "an OSError (a file vanished)", 1,
+     "lianpu: /x/y: No such file or directory",
+     _raising(FileNotFoundError(2, "No such file or directory", "/x/y")))
+case("cli-debug", "lianpu --debug aus", "an OSError, with --debug", None,
+     "the one line and, before it, the traceback",
+     _raising(FileNotFoundError(2, "No such file or directory", "/x/y"), "--debug"),
+     check=lambda r: (r[0] == 1 and "Traceback" in r[2] and r[2].rstrip().endswith(
+         "lianpu: /x/y: No such file or directory")) or pytest.fail(str(r)))
+
+
+def _process(stdout, *args: str) -> tuple[int, str, str]:
+    r = subprocess.run([sys.executable, "-m", "lianpu", *args], stdout=stdout,
+                       stderr=subprocess.PIPE, text=True, timeout=120)
+    return r.returncode, "", r.stderr
+
+
+def _closed_pipe(tmp: Path):
+    read, written = os.pipe()
+    os.close(read)  # the reader is gone before the first line: `lianpu aus | head -0`
+    try:
+        return _process(written, "aus")
+    finally:
+        os.close(written)
+
+
+case("process-broken-pipe", "python -m lianpu aus | head", "stdout a pipe nobody reads", 141,
+     "", _closed_pipe)
+def _dev_full(tmp: Path):
+    with open("/dev/full", "wb") as full:
+        return _process(full, "aus")
+
+
+case("process-dev-full", "python -m lianpu aus > /dev/full", "stdout on a full device", 1,
+     "lianpu: standard output: cannot be written: No space left on device", _dev_full)
+
+
 # -- the tests ------------------------------------------------------------------------------
 
 def _param(c: Case):
@@ -1114,7 +1193,7 @@ def test_bad_input(c: Case, tmp_path):
         status, out, err = c.run(tmp_path)
         assert "Traceback" not in err, err
         assert status == c.expect, (status, out, err)
-        assert c.fragment in (err if status == 2 else out), (out, err)
+        assert c.fragment in (err if status == 2 else out + err), (out, err)
     else:
         c.check(c.run(tmp_path))
 
@@ -1141,8 +1220,9 @@ def table() -> str:
         "`python tests/test_reliability_inputs.py`). Every row is a test. *Expected* is the",
         "error type raised (all are `lianpu.errors.LianpuError`, and `ValueError` or",
         "`OSError`), the exit status of a command (2: bad input, 1: the check found",
-        "problems; never a traceback), or a correct answer; *message* is a fragment the",
-        "message (for commands: stderr, or stdout for exit 1) must contain. Rows marked",
+        "problems, 1 or 130 or 141: the run failed; never a traceback), or a correct",
+        "answer; *message* is a fragment the message (for commands: stderr for exit 2,",
+        "stdout or stderr otherwise) must contain. Rows marked",
         "**known** are bugs reported to the owners of the files involved; they are strict",
         "expected failures until fixed. The compiled core's own bad-input tests are in",
         "`tests/test_bad_input.py`; fuzzing is in `tests/test_fuzz.py` and `fuzz/`.",

@@ -6,6 +6,7 @@ import argparse
 import os
 import sys
 
+from lianpu._files import excerpt
 from lianpu.errors import LianpuError
 
 __all__ = ["main"]
@@ -44,7 +45,9 @@ def _cmd_render(args) -> int:
         from lianpu.expression import parse_expression
 
         au_bank = _au_bank(args.au_bank)
-        expression = parse_expression(args.expression or "neutral", au_bank,
+        # Only an absent --expression means neutral: '' is refused as the typo it is.
+        spec = "neutral" if args.expression is None else args.expression
+        expression = parse_expression(spec, au_bank,
                                       1.0 if args.intensity is None else args.intensity)
         makeup = express(makeup, expression, au_bank=au_bank)
     path = write_render(makeup, args.out, size=args.size, overwrite=args.force)
@@ -111,6 +114,10 @@ def _cmd_au_lattices(args) -> int:
 
 
 def _cmd_bank_check(args) -> int:
+    if args.sheet != "-" and not args.sheet.lower().endswith(".png"):
+        # The sheet is always PNG: PNG bytes under another suffix would mislead every viewer.
+        raise LianpuError(f"--sheet: expected a .png file name (or '-' for none), got "
+                          f"{excerpt(args.sheet)}")
     bank = _bank(args.dir)
     report = bank.check()
     print(report)
@@ -372,22 +379,75 @@ def main(argv: list[str] | None = None) -> int:
     anim.add_argument("--au-bank", metavar="DIR", help="an AU bank folder (default: bundled)")
     anim.set_defaults(run=_cmd_animate)
 
+    parser.add_argument("--debug", action="store_true",
+                        help="show the traceback of an unexpected error (also LIANPU_DEBUG=1)")
     args = parser.parse_args(argv)
+    debug = args.debug or os.environ.get("LIANPU_DEBUG") == "1"
     try:
-        if args.command == "demo":
-            from lianpu.demo import render_demo
-
-            result = render_demo(args.out, tol=args.tol, overwrite=args.force)
-            counts = ", ".join(f"{k} {v} vertices" for k, v in result["vertices"].items())
-            print(f"wrote {result['svg']} and {result['png']} ({counts}), "
-                  f"{result['gallery']}, expressions.png, presets/, {result['makeups']} makeup "
-                  f"SVGs and the comparison report {result['compare']} "
-                  f"({result['compare_rows']} rows)")
-            return 0
-        return args.run(args)
+        status = _run(args)
+        sys.stdout.flush()  # a full disk or closed pipe under stdout fails here, not at exit
+        return status
     except LianpuError as e:
         print(f"lianpu: {e}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        # `lianpu aus | head -1`: the reader has what it wanted; quiet, as cat would be.
+        _drop_stdout()
+        return 141
+    except KeyboardInterrupt:
+        return _fail(debug, "interrupted", 130)
+    except MemoryError:
+        return _fail(debug, "out of memory: ask for less (a smaller --size, fewer frames or "
+                            "cases), or lower the --max-* budgets", 1)
+    except OSError as e:
+        if _is_stdout(e):
+            _drop_stdout()
+            return _fail(debug, f"standard output: cannot be written: {e.strerror or e}", 1)
+        where = f"{e.filename}: " if getattr(e, "filename", None) else ""
+        return _fail(debug, f"{where}{e.strerror or e}", 1)
+
+
+def _fail(debug: bool, message: str, status: int) -> int:
+    """One line on stderr (the traceback too with --debug), and the exit status."""
+    if debug:
+        import traceback
+
+        traceback.print_exc()
+    else:
+        message += " (run with --debug or LIANPU_DEBUG=1 for the traceback)"
+    print(f"lianpu: {message}", file=sys.stderr)
+    return status
+
+
+def _is_stdout(e: OSError) -> bool:
+    # Writes to stdout raise OSError without a file name (ENOSPC of `> /dev/full`).
+    return getattr(e, "filename", None) is None and e.errno in (28, 5, 122)
+
+
+def _drop_stdout() -> None:
+    """Point stdout at /dev/null, so the interpreter's final flush fails no more."""
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, ValueError, OSError):  # not a real file (captured in tests)
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, fd)
+    os.close(devnull)
+
+
+def _run(args) -> int:
+    """Run the command that ``args`` names; returns the exit status."""
+    if args.command == "demo":
+        from lianpu.demo import render_demo
+
+        result = render_demo(args.out, tol=args.tol, overwrite=args.force)
+        counts = ", ".join(f"{k} {v} vertices" for k, v in result["vertices"].items())
+        print(f"wrote {result['svg']} and {result['png']} ({counts}), "
+              f"{result['gallery']}, expressions.png, presets/, {result['makeups']} makeup "
+              f"SVGs and the comparison report {result['compare']} "
+              f"({result['compare_rows']} rows)")
+        return 0
+    return args.run(args)
 
 
 if __name__ == "__main__":

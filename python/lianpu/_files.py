@@ -14,8 +14,8 @@ from pathlib import Path
 
 from lianpu.errors import InputError, WriteError
 
-__all__ = ["bundled_folder", "read_bounded", "staged_file", "staged_folder", "sweep_stale",
-           "write_atomic"]
+__all__ = ["bundled_folder", "excerpt", "read_bounded", "staged_file", "staged_folder",
+           "sweep_stale", "write_atomic"]
 
 
 def bundled_folder(name: str, markers: tuple[str, ...], env: str) -> Path | None:
@@ -33,6 +33,25 @@ def bundled_folder(name: str, markers: tuple[str, ...], env: str) -> Path | None
         if any((candidate / m).is_file() for m in markers):
             return candidate
     return None
+
+
+#: Longest quotation of a user value in a message, characters.
+EXCERPT = 80
+
+
+def excerpt(value, limit: int = EXCERPT) -> str:
+    """``repr(value)``, cut to about ``limit`` characters, for quoting in a message.
+
+    An error message names what came, but a value may be a 990 KB id or a table of 240 000
+    rows: the start is quoted and the length given.
+    """
+    text = value if isinstance(value, str) else None
+    shown = repr(value) if text is None else repr(text[:limit])
+    if text is not None and len(text) > limit:
+        return f"{shown[:-1]}...{shown[-1]} ({len(text)} characters)"
+    if text is None and len(shown) > limit:
+        return f"{shown[:limit]}... ({len(shown)} characters)"
+    return shown
 
 
 def read_bounded(path: str | os.PathLike, max_bytes: int, error: type[Exception]) -> bytes:

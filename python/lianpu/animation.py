@@ -623,7 +623,7 @@ class Animation:
                                   overwrite=overwrite, crf=18 if crf is None else crf)
         if fmt == "svg":
             return self.write_svg(path, size=size, background=background,
-                                  overwrite=overwrite, stride=stride or 1,
+                                  overwrite=overwrite, stride=1 if stride is None else stride,
                                   precision=1 if precision is None else precision)
         return self.write_png_sequence(path, size=size, background=background, ss=ss,
                                        overwrite=overwrite)

@@ -45,6 +45,8 @@ DEFAULT_INTENSITIES = (0.5, 1.0)
 DEFAULT_RESOLUTIONS = (256,)
 DEFAULT_ZOOMS = (1, 4, 8)
 _TIMING = ("seconds", "vector_seconds")
+#: Seconds to wait for a Dask scheduler to answer before the address is refused.
+DASK_CONNECT_TIMEOUT = 5.0
 
 
 @functools.lru_cache(maxsize=4)
@@ -388,7 +390,7 @@ def _run(kwargs: list[dict], jobs: int, dask) -> list[dict]:
                     Client(cluster) as client:
                 return client.gather(client.map(_call, kwargs, pure=False))
         if isinstance(dask, str):
-            with Client(dask) as client:
+            with _connect(Client, dask) as client:
                 return client.gather(client.map(_call, kwargs, pure=False))
         raise InputError(f"dask: expected True, a scheduler address or a Client, got "
                          f"{dask!r}")
@@ -400,6 +402,21 @@ def _run(kwargs: list[dict], jobs: int, dask) -> list[dict]:
     ctx = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
         return list(pool.map(_call, kwargs))
+
+
+def _connect(client_class, address: str):
+    """A client of the scheduler at ``address``, or an error naming it (not a traceback)."""
+    from lianpu._files import excerpt
+
+    try:
+        # A short connect timeout: Dask's own (30 s) keeps a mistyped address silent.
+        return client_class(address, timeout=DASK_CONNECT_TIMEOUT)
+    except ValueError as e:  # no scheme or port
+        raise InputError(f"dask: expected a scheduler address like tcp://host:8786, got "
+                         f"{excerpt(address)} ({e})") from None
+    except OSError as e:  # refused, unreachable, timed out
+        raise InputError(f"dask: cannot connect to the scheduler at {excerpt(address)} within "
+                         f"{DASK_CONNECT_TIMEOUT:g} s: {e}") from None
 
 
 def equal_tables(a: list[dict], b: list[dict]) -> bool:

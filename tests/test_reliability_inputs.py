@@ -1174,6 +1174,36 @@ case("process-dev-full", "python -m lianpu aus > /dev/full", "stdout on a full d
      "lianpu: standard output: cannot be written: No space left on device", _dev_full)
 
 
+def _fifo_run(make_fifo: Callable[[Path], Path], *args: str):
+    # In a child with a timeout: before the fix, opening the FIFO waited for a writer forever.
+    def run(tmp: Path):
+        os.mkfifo(make_fifo(tmp))
+        argv = [str(bank_copy(tmp)) if a == "DIR" else str(au_copy(tmp)) if a == "AU" else a
+                for a in args]
+        r = subprocess.run([sys.executable, "-m", "lianpu", *argv], capture_output=True,
+                           text=True, timeout=60, cwd=tmp)
+        return r.returncode, r.stdout, r.stderr
+    return run
+
+
+def _bank_fifo(tmp: Path) -> Path:
+    return bank_copy(tmp) / "brow" / "brow" / "a.svg"
+
+
+def _au_fifo(tmp: Path) -> Path:
+    path = au_copy(tmp) / "actions" / "AU1R.toml"
+    path.unlink()
+    return path
+
+
+case("process-check-fifo", "python -m lianpu bank check DIR", "a FIFO brow/brow/a.svg", 1,
+     "a.svg: cannot be read: not a regular file",
+     _fifo_run(_bank_fifo, "bank", "check", "DIR", "--sheet", "-"))
+case("process-au-fifo", "python -m lianpu aus --au-bank", "a FIFO actions/AU1R.toml", 2,
+     "AU1R.toml: cannot be read: not a regular file",
+     _fifo_run(_au_fifo, "aus", "--au-bank", "AU"))
+
+
 # -- the tests ------------------------------------------------------------------------------
 
 def _param(c: Case):

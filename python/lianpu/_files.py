@@ -9,6 +9,7 @@ import os
 import re
 import secrets
 import shutil
+import stat
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
@@ -73,7 +74,14 @@ def read_bounded(path: str | os.PathLike, max_bytes: int, error: type[Exception]
     """
     path = Path(path)
     try:
-        with open(path, "rb") as f:
+        # O_NONBLOCK: opening a FIFO for reading would wait for a writer, forever; opened
+        # without waiting, anything but a regular file is refused before a byte is read.
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with open(fd, "rb") as f:
+            if not stat.S_ISREG(os.fstat(fd).st_mode):
+                raise error(f"{path}: cannot be read: not a regular file (a FIFO, device or "
+                            "socket): expected a file")
+            os.set_blocking(fd, True)
             data = f.read(max_bytes + 1)  # never more than the limit, whatever stat says
     except OSError as e:
         raise error(f"{path}: cannot be read: {e.strerror or e}") from None

@@ -646,6 +646,27 @@ for id_, words, fn, fragment in AU_CASES:
     case(f"au-{id_}", "AUBank", words, AUBankError, fragment, _au(fn))
 
 
+def _message_of(run: Callable[[Path], Any], error: type) -> Callable[[Path], str]:
+    def message(tmp: Path) -> str:
+        with pytest.raises(error) as info:
+            run(tmp)
+        return str(info.value)
+    return message
+
+
+def _short_message(fragment: str) -> Callable[[str], None]:
+    def check(message: str) -> None:
+        assert fragment in message and len(message) <= 2100, (len(message), message[:300])
+    return check
+
+
+case("au-dx-huge", "AUBank", "actions/AU1R.toml: a dx of 240 000 rows", None,
+     "an AUBankError quoting an excerpt (at most 2100 characters, not 720 KB)",
+     _message_of(_au(lambda f: edit(f / "actions" / "AU1R.toml", "dx = [\n  [",
+                                    "dx = [" + "[1]," * 240_000 + "\n  [")), AUBankError),
+     check=_short_message(".dx: expected 4 rows (l+1 control columns along x)"))
+
+
 def _presets_of(edit_fn):
     def run(tmp: Path):
         folder = au_copy(tmp)
@@ -809,6 +830,11 @@ case("makeup-huge-int", "PatternBank.makeup", "a 30-digit integer", PatternError
      "expected an integer in TOML's 64-bit range",
      _makeup_of(lambda f: edit(f / MAKEUP, 'credits = "lianpu test fixture"',
                                "credits = " + "9" * 30)))
+case("makeup-id-huge", "PatternBank.makeup", "an id of 990 000 characters", None,
+     "a PatternError quoting an excerpt (at most 2100 characters)",
+     _message_of(_makeup_of(lambda f: edit(f / MAKEUP, 'id = "test_face"',
+                                           'id = "' + "x" * 990_000 + '"')), PatternError),
+     check=_short_message("(990000 characters)"))
 case("palette-hex", "load_palette", "hex '#12345'", PatternError, "hex: expected '#rrggbb'",
      lambda tmp: load_palette(write(tmp, "palette.toml",
                                     'red = { hex = "#12345", zh = "红", en = "red" }\n')))

@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lianpu._files import bundled_folder
+from lianpu._files import bundled_folder, excerpt
 from lianpu._toml import check_fields, read_toml
 from lianpu.aulattice import LatticeSpec, check_lattices, load_lattices
 from lianpu.errors import AUBankError, PatternError
@@ -173,15 +173,15 @@ def _matrix(v, shape: tuple[int, int], where: str) -> np.ndarray:
     rows, cols = shape
     if (not isinstance(v, list) or len(v) != rows
             or not all(isinstance(r, list) and len(r) == cols for r in v)):
-        got = (f"{len(v)} rows of {[len(r) if isinstance(r, list) else r for r in v]}"
-               if isinstance(v, list) else repr(v))
+        got = (f"{len(v)} rows of {excerpt([len(r) if isinstance(r, list) else r for r in v])}"
+               if isinstance(v, list) else excerpt(v))
         raise AUBankError(f"{where}: expected {rows} rows (l+1 control columns along x) of "
                           f"{cols} numbers (m+1 along y), {rows * cols} control points, got "
                           f"{got}")
     for r in v:
         for x in r:
             if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
-                raise AUBankError(f"{where}: expected finite numbers, got {x!r}")
+                raise AUBankError(f"{where}: expected finite numbers, got {excerpt(x)}")
     return np.array(v, dtype=np.float64)
 
 

@@ -10,8 +10,23 @@ __all__ = ["AUBankError", "AUDataError", "InputError", "LianpuError", "PatternEr
            "WriteError"]
 
 
+#: Longest message an error keeps, characters. Values are quoted as excerpts
+#: (:func:`lianpu._files.excerpt`); this bounds any that is not, since a value from a file
+#: can be megabytes long.
+MAX_MESSAGE = 2000
+
+
 class LianpuError(Exception):
     """Base class of every error lianpu raises on purpose."""
+
+    def __init__(self, *args):
+        if len(args) == 1 and isinstance(args[0], str) and len(args[0]) > MAX_MESSAGE:
+            # The start names the file and field, the end what came.
+            m = args[0]
+            head, tail = MAX_MESSAGE * 3 // 4, MAX_MESSAGE // 4
+            args = (f"{m[:head]} ... [{len(m) - head - tail} characters left out] ... "
+                    f"{m[-tail:]}",)
+        super().__init__(*args)
 
 
 class InputError(LianpuError, ValueError):

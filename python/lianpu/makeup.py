@@ -16,6 +16,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from lianpu._files import excerpt
 from lianpu._toml import read_toml
 from lianpu.errors import PatternError
 from lianpu.palette import Colour
@@ -333,13 +334,13 @@ def load_makeup(
         raise fail(sorted(unknown)[0], f"unknown field: expected only {sorted(_TOP_FIELDS)}")
     for field in ("id", "name_zh", "name_en"):
         if not isinstance(doc.get(field), str) or not doc[field].strip():
-            raise fail(field, f"expected a non-empty string, got {doc.get(field)!r}")
+            raise fail(field, f"expected a non-empty string, got {excerpt(doc.get(field))}")
     for field in ("face_type", "credits"):
         if field in doc and not isinstance(doc[field], str):
-            raise fail(field, f"expected a string, got {doc[field]!r}")
+            raise fail(field, f"expected a string, got {excerpt(doc[field])}")
     if not is_snake_case(doc["id"]) or doc["id"] != path.stem:
         raise fail("id", f"expected the file name without .toml, {path.stem!r} (ASCII "
-                         f"snake_case), got {doc['id']!r}")
+                         f"snake_case), got {excerpt(doc['id'])}")
     colours = doc.get("colours")
     if not isinstance(colours, dict) or not colours:
         raise fail("colours", "expected a table role = palette name")

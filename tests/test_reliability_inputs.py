@@ -768,6 +768,36 @@ CSV_CASES = [
 for id_, reader, words, data, fragment in CSV_CASES:
     case(f"csv-{id_}", reader.__name__, words, AUDataError, fragment,
          lambda tmp, reader=reader, data=data: reader(write(tmp, "track.csv", data)))
+def _wide_openface(tmp: Path, rows: int = 300) -> Path:
+    # OpenFace's real layout: some 700 columns (gaze, pose, landmarks), 35 of them AUs.
+    other = [f"x_{k}" for k in range(680)]
+    aus = [f"AU{k:02d}_r" for k in range(1, 18)] + [f"AU{k:02d}_c" for k in range(1, 19)]
+    head = ", ".join(["frame", "face_id", "timestamp", "confidence", "success", *other, *aus])
+    tail = ", ".join(["1.2345"] * len(other) + ["2.5"] * len(aus))
+    body = "".join(f"{k + 1}, 0, {k * 0.04:.2f}, 0.98, 1, {tail}\n" for k in range(rows))
+    return write(tmp, "wide.csv", head + "\n" + body)
+
+
+def _csv_memory(tmp: Path):
+    import tracemalloc
+
+    from lianpu import aureaders
+
+    path = _wide_openface(tmp)
+    with mock.patch.object(aureaders.csv, "reader", wraps=aureaders.csv.reader) as reader:
+        tracemalloc.start()
+        try:
+            track = read_au_file(path)
+            peak = tracemalloc.get_traced_memory()[1]
+        finally:
+            tracemalloc.stop()
+    return path.stat().st_size, peak, reader.call_count, track
+
+
+case("csv-memory", "read_au_file", "a 1.7 MB OpenFace CSV of 715 columns", None,
+     "parsed once (one csv.reader), peak memory at most 3 times the file size (was 18)",
+     _csv_memory, check=lambda r: (r[1] <= 3 * r[0] and r[2] == 1 and len(r[3]) == 300)
+     or pytest.fail(f"file {r[0]} B, peak {r[1]} B, {r[2]} parses"))
 case("csv-fps-bool", "read_pyfeat", "fps=True", AUDataError, "fps: expected a positive number",
      lambda tmp: read_pyfeat(write(tmp, "t.csv", PF), fps=True))
 case("csv-failed", "read_openface", "failed='drop'", AUDataError,

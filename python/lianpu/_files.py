@@ -82,7 +82,13 @@ def read_bounded(path: str | os.PathLike, max_bytes: int, error: type[Exception]
                 raise error(f"{path}: cannot be read: not a regular file (a FIFO, device or "
                             "socket): expected a file")
             os.set_blocking(fd, True)
-            data = f.read(max_bytes + 1)  # never more than the limit, whatever stat says
+            # Never more than the limit, whatever stat says; but no buffer of the limit's
+            # size either (read(n) allocates n bytes first): the size stat gives, then, for a
+            # file that grows meanwhile, the rest up to the limit.
+            size = os.fstat(fd).st_size
+            data = f.read(min(size, max_bytes) + 1)
+            if size < len(data) <= max_bytes:
+                data += f.read(max_bytes + 1 - len(data))
     except OSError as e:
         raise error(f"{path}: cannot be read: {e.strerror or e}") from None
     if len(data) > max_bytes:

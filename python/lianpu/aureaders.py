@@ -24,16 +24,16 @@ and the column.
 from __future__ import annotations
 
 import csv
-import io
 import math
 import os
 import re
+from array import array
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from lianpu._files import read_bounded
+from lianpu._files import excerpt, read_bounded
 from lianpu.errors import AUDataError
 
 __all__ = [
@@ -108,7 +108,7 @@ class AUTrack:
 
 # -- shared CSV handling ----------------------------------------------------------------------
 
-def _rows(path: Path, what: str) -> tuple[list[str], list[list[str]]]:
+def _text(path: Path, what: str) -> str:
     data = read_bounded(path, MAX_BYTES, AUDataError)
     if data.startswith((b"\xff\xfe", b"\xfe\xff")):
         raise AUDataError(f"{path}: expected UTF-8 text ({what} CSV), got UTF-16 (its "
@@ -122,36 +122,63 @@ def _rows(path: Path, what: str) -> tuple[list[str], list[list[str]]]:
     if "\x00" in text:
         raise AUDataError(f"{path}: expected UTF-8 text ({what} CSV), got NUL bytes "
                           "(UTF-16 or a binary file?)")
-    # newline="": the csv module reads line ends itself (also a lone CR, old Mac files).
-    reader = csv.reader(io.StringIO(text, newline=""), skipinitialspace=True)
-    try:
-        rows = list(reader)
-    except csv.Error as e:  # a field over csv.field_size_limit(), a stray quote
-        raise AUDataError(f"{path}: line {reader.line_num}: not a {what} CSV row: "
-                          f"{e}") from None
-    if not rows or not any(c.strip() for c in rows[0]):
-        raise AUDataError(f"{path}: empty file: expected a {what} CSV with a header line")
-    header = [c.strip() for c in rows[0]]
-    seen: dict[str, int] = {}
-    for k, name in enumerate(header, start=1):
-        if name and name in seen:
-            # Channels are looked up by name: a second column of the same name would be
-            # read from the first one.
-            raise AUDataError(f"{path}: line 1: column {name!r} appears twice (columns "
-                              f"{seen[name]} and {k}): expected unique column names")
-        seen[name] = k
-    body = []
-    for n, row in enumerate(rows[1:], start=2):
-        if not row:  # blank line (e.g. a trailing one)
-            continue
-        if len(row) != len(header):
-            raise AUDataError(f"{path}: line {n}: truncated or malformed row: expected "
-                              f"{len(header)} columns (as in the header), got {len(row)}")
-        body.append(row)
-    if not body:
-        raise AUDataError(f"{path}: no data rows: expected at least one frame after the "
-                          "header")
-    return header, body
+    return text
+
+
+# A line and its end (LF, CRLF or a lone CR, as csv's own reading of newline=""), or the
+# last line without one.
+_LINE = re.compile(r"[^\r\n]*(?:\r\n|\r|\n)|[^\r\n]+\Z")
+
+
+class _Csv:
+    """A tracker CSV read once: its header, then its data rows one at a time.
+
+    The rows are parsed as they are iterated and never held, so a reader keeps only the
+    columns it converts: the memory is the text (about the file's size) and those numbers,
+    not a list of every field of every row (18 times the file's size).
+    """
+
+    def __init__(self, path: Path, what: str):
+        self.path, self.what = path, what
+        text = _text(path, what)
+        lines = (m.group() for m in _LINE.finditer(text))
+        self._reader = csv.reader(lines, skipinitialspace=True)
+        first = self._next()
+        if first is None or not any(c.strip() for c in first):
+            raise AUDataError(f"{path}: empty file: expected a {what} CSV with a header line")
+        self.header = [c.strip() for c in first]
+        seen: dict[str, int] = {}
+        for k, name in enumerate(self.header, start=1):
+            if name and name in seen:
+                # Channels are looked up by name: a second column of the same name would be
+                # read from the first one.
+                raise AUDataError(f"{path}: line 1: column {name!r} appears twice (columns "
+                                  f"{seen[name]} and {k}): expected unique column names")
+            seen[name] = k
+
+    def _next(self) -> list[str] | None:
+        try:
+            return next(self._reader, None)
+        except csv.Error as e:  # a field over csv.field_size_limit(), a stray quote
+            raise AUDataError(f"{self.path}: line {self._reader.line_num}: not a {self.what} "
+                              f"CSV row: {e}") from None
+
+    def rows(self):
+        """``(line number, fields)`` of every data row; refuses a file with none."""
+        count = 0
+        while (row := self._next()) is not None:
+            if not row:  # blank line (e.g. a trailing one)
+                continue
+            n = self._reader.line_num
+            if len(row) != len(self.header):
+                raise AUDataError(f"{self.path}: line {n}: truncated or malformed row: "
+                                  f"expected {len(self.header)} columns (as in the header), "
+                                  f"got {len(row)}")
+            count += 1
+            yield n, row
+        if not count:
+            raise AUDataError(f"{self.path}: no data rows: expected at least one frame after "
+                              "the header")
 
 
 def _number(text: str, path: Path, line: int, column: str, *, empty_nan: bool = False) -> float:
@@ -196,6 +223,12 @@ def _check_failed(failed: str) -> None:
         raise AUDataError(f"failed: expected one of {', '.join(_FAILED)}, got {failed!r}")
 
 
+def _check_fps(fps) -> None:
+    if fps is not None and not (isinstance(fps, (int, float)) and not isinstance(fps, bool)
+                                and math.isfinite(fps) and fps > 0):
+        raise AUDataError(f"fps: expected a positive number, got {excerpt(fps)}")
+
+
 # -- OpenFace ----------------------------------------------------------------------------------
 
 def read_openface(path: str | os.PathLike, *, failed: str = "hold",
@@ -228,7 +261,11 @@ def read_openface(path: str | os.PathLike, *, failed: str = "hold",
     """
     _check_failed(failed)
     path = Path(path)
-    header, body = _rows(path, "OpenFace")
+    return _openface(_Csv(path, "OpenFace"), failed, face_id)
+
+
+def _openface(table: _Csv, failed: str, face_id: int | None) -> AUTrack:
+    path, header = table.path, table.header
     it = _column(header, "timestamp", path, "OpenFace")
     isuc = _column(header, "success", path, "OpenFace")
     channels = [h for h in header if _OF_AU.fullmatch(h)]
@@ -237,32 +274,32 @@ def read_openface(path: str | os.PathLike, *, failed: str = "hold",
                           "(run FeatureExtraction with -aus), got none")
     idx = [header.index(c) for c in channels]
     source = "openface2" if "face_id" in header else "openface1"
-    if source == "openface2":
-        ifid = header.index("face_id")
-        ids = {_number(r[ifid], path, n, "face_id") for n, r in enumerate(body, start=2)}
-        if face_id is None and len(ids) > 1:
-            raise AUDataError(f"{path}: several faces (face_id {sorted(int(i) for i in ids)}):"
-                              " pass face_id to choose one")
+    if source == "openface1" and face_id not in (None, 0):
+        raise AUDataError(f"{path}: face_id {face_id}: a 1.x file has one face only")
+    ifid = header.index("face_id") if source == "openface2" else None
+    # One pass, straight into typed arrays (8 bytes a number): only the columns used.
+    ids, times, ok, values = array("d"), array("d"), array("b"), array("d")
+    for n, row in table.rows():
+        if ifid is not None:
+            ids.append(_number(row[ifid], path, n, "face_id"))
+        times.append(_number(row[it], path, n, "timestamp"))
+        ok.append(_number(row[isuc], path, n, "success") != 0)
+        values.extend(_number(row[i], path, n, c) for i, c in zip(idx, channels, strict=True))
+    times, ok = np.frombuffer(times), np.frombuffer(ok, dtype=np.int8).astype(bool)
+    values = np.frombuffer(values).reshape(len(times), len(channels))
+    if ifid is not None:
+        ids = np.frombuffer(ids)
+        faces = sorted({int(i) for i in np.unique(ids)})
+        if face_id is None and len(faces) > 1:
+            raise AUDataError(f"{path}: several faces (face_id {faces}): pass face_id to "
+                              "choose one")
         if face_id is not None:
-            lines = [(n, r) for n, r in enumerate(body, start=2)
-                     if _number(r[ifid], path, n, "face_id") == face_id]
-            if not lines:
+            mine = ids == face_id
+            if not mine.any():
                 raise AUDataError(f"{path}: face_id {face_id}: not in the file (expected one "
-                                  f"of {sorted(int(i) for i in ids)})")
-        else:
-            lines = list(enumerate(body, start=2))
-    else:
-        if face_id not in (None, 0):
-            raise AUDataError(f"{path}: face_id {face_id}: a 1.x file has one face only")
-        lines = list(enumerate(body, start=2))
+                                  f"of {faces})")
+            times, ok, values = times[mine], ok[mine], values[mine]
     scale = np.array([0.2 if c.endswith("_r") else 1.0 for c in channels])
-    values = np.empty((len(lines), len(channels)))
-    times = np.empty(len(lines))
-    ok = np.empty(len(lines), dtype=bool)
-    for k, (n, row) in enumerate(lines):
-        times[k] = _number(row[it], path, n, "timestamp")
-        ok[k] = _number(row[isuc], path, n, "success") != 0
-        values[k] = [_number(row[i], path, n, c) for i, c in zip(idx, channels, strict=True)]
     values = np.clip(values * scale, 0.0, 1.0)
     keep = _apply_failed(values, ok, failed)
     return AUTrack(times[keep], values[keep], tuple(channels), source, ok[keep], path)
@@ -314,11 +351,13 @@ def read_pyfeat(path: str | os.PathLike, *, failed: str = "hold",
         neither a finite number nor empty/NaN (file, line and column named).
     """
     _check_failed(failed)
-    if fps is not None and not (isinstance(fps, (int, float)) and not isinstance(fps, bool)
-                                and math.isfinite(fps) and fps > 0):
-        raise AUDataError(f"fps: expected a positive number, got {fps!r}")
+    _check_fps(fps)
     path = Path(path)
-    header, body = _rows(path, "Py-Feat")
+    return _pyfeat(_Csv(path, "Py-Feat"), failed, fps)
+
+
+def _pyfeat(table: _Csv, failed: str, fps: float | None) -> AUTrack:
+    path, header = table.path, table.header
     channels = [c for c in PYFEAT_AUS if c in header] + [c for c in BLENDSHAPES if c in header]
     if not channels:
         raise AUDataError(f"{path}: missing AU columns: expected Py-Feat AU columns "
@@ -331,8 +370,9 @@ def read_pyfeat(path: str | os.PathLike, *, failed: str = "hold",
         iat = _column(header, "approx_time", path, "Py-Feat (or pass fps)")
     ifr = header.index("frame") if "frame" in header else None
     seen = set()
-    times, rows, ok = [], [], []
-    for n, row in enumerate(body, start=2):
+    # One pass, straight into typed arrays (8 bytes a number): only the columns used.
+    times, values, ok = array("d"), array("d"), array("b")
+    for n, row in table.rows():
         if ifr is not None:
             frame = _number(row[ifr], path, n, "frame")
             if frame in seen:
@@ -341,14 +381,13 @@ def read_pyfeat(path: str | os.PathLike, *, failed: str = "hold",
         times.append(frame / fps if fps is not None else _approx_time(row[iat], path, n))
         v = [_number(row[i], path, n, c, empty_nan=True)
              for i, c in zip(idx, channels, strict=True)]
-        good = all(math.isfinite(x) for x in v)
-        rows.append([x if math.isfinite(x) else 0.0 for x in v])
-        ok.append(good)
-    values = np.clip(np.array(rows, dtype=float), 0.0, 1.0)
-    ok = np.array(ok, dtype=bool)
+        ok.append(all(math.isfinite(x) for x in v))
+        values.extend(x if math.isfinite(x) else 0.0 for x in v)
+    times = np.frombuffer(times)
+    values = np.clip(np.frombuffer(values).reshape(len(times), len(channels)), 0.0, 1.0)
+    ok = np.frombuffer(ok, dtype=np.int8).astype(bool)
     keep = _apply_failed(values, ok, failed)
-    return AUTrack(np.array(times)[keep], values[keep], tuple(channels), "pyfeat", ok[keep],
-                   path)
+    return AUTrack(times[keep], values[keep], tuple(channels), "pyfeat", ok[keep], path)
 
 
 def read_au_file(path: str | os.PathLike, *, failed: str = "hold", **options) -> AUTrack:
@@ -374,10 +413,24 @@ def read_au_file(path: str | os.PathLike, *, failed: str = "hold", **options) ->
         Neither format, or the reader's errors.
     """
     path = Path(path)
-    header, _ = _rows(path, "OpenFace or Py-Feat")
+    _check_failed(failed)
+    unknown = sorted(set(options) - {"face_id", "fps"})
+    if unknown:
+        raise AUDataError(f"{unknown[0]}: unknown option: expected face_id (OpenFace) or fps "
+                          "(Py-Feat)")
+    table = _Csv(path, "OpenFace or Py-Feat")  # read and parsed once, whichever it is
+    header = table.header
     if "success" in header and "timestamp" in header:
-        return read_openface(path, failed=failed, **options)
+        if "fps" in options:
+            raise AUDataError(f"{path}: fps: applies to Py-Feat files, this is OpenFace")
+        table.what = "OpenFace"
+        return _openface(table, failed, options.get("face_id"))
     if any(c in header for c in PYFEAT_AUS + BLENDSHAPES):
-        return read_pyfeat(path, failed=failed, **options)
+        if "face_id" in options:
+            raise AUDataError(f"{path}: face_id: applies to OpenFace files, this is Py-Feat")
+        fps = options.get("fps")
+        _check_fps(fps)
+        table.what = "Py-Feat"
+        return _pyfeat(table, failed, fps)
     raise AUDataError(f"{path}: not an OpenFace CSV (no 'timestamp' and 'success' columns) "
                       "nor a Py-Feat CSV (no AU01 ... or blendshape columns)")

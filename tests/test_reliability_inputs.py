@@ -951,6 +951,52 @@ case("compare-jobs", "compare", "jobs 0", InputError, "jobs: expected a positive
 case("compare-makeup", "compare", "makeup 'nope'", InputError, "makeups: expected one of",
      lambda tmp: lianpu.compare("nope", "angry", 1.0, "nearest", 64))
 
+SWEEP = dict(makeups="guan_yu", expressions="happy", intensities=1.0, methods="nearest",
+             resolutions=32, zooms=(1,))
+case("compare-repeat", "compare", "expressions ['happy', 'happy']", InputError,
+     "expressions: 'happy' given twice",
+     lambda tmp: lianpu.compare(**{**SWEEP, "expressions": ["happy", "happy"]},
+                                out=tmp / "c"))
+
+
+def _failed_then_rerun(tmp: Path):
+    out = tmp / "c"
+    with mock.patch("lianpu.sweep_figures.intensity_figure", side_effect=RuntimeError("x")), \
+            pytest.raises(RuntimeError):
+        lianpu.compare(**SWEEP, out=out)
+    left = sorted(p.name for p in tmp.iterdir())
+    lianpu.compare(**SWEEP, out=out)  # no force needed: nothing was left
+    return left, sorted(p.name for p in tmp.iterdir()), sorted(p.name for p in out.iterdir())
+
+
+case("compare-fail-rerun", "compare", "a failure while the report is written, then a rerun",
+     None, "nothing left by the failure; the rerun writes the whole folder without force",
+     _failed_then_rerun, check=lambda r: (r == ([], ["c"], ["compare.csv", "figures",
+                                                            "regions.csv"]))
+     or pytest.fail(str(r)))
+
+
+def _killed_then_rerun(tmp: Path):
+    out = tmp / "c"
+    code = ("import os, unittest.mock as m, lianpu\n"
+            "with m.patch('lianpu.sweep_figures.intensity_figure', "
+            "side_effect=lambda rows: os._exit(9)):\n"
+            f"    lianpu.compare(**{SWEEP!r}, out={str(out)!r})\n")
+    status = subprocess.run([sys.executable, "-c", code], timeout=300).returncode
+    left = sorted(p.name for p in tmp.iterdir() if not p.name.startswith("."))
+    lianpu.compare(**SWEEP, out=out)
+    return status, left, sorted(p.name for p in tmp.iterdir())
+
+
+case("compare-killed-rerun", "compare", "the process killed while the report is written",
+     None, "no folder under the name; the rerun needs no force and removes the leftover",
+     _killed_then_rerun, check=lambda r: (r == (9, [], ["c"])) or pytest.fail(str(r)))
+case("cli-compare-repeat", "lianpu compare --expression", "happy twice", 2,
+     "expressions: 'happy' given twice",
+     lambda tmp: cli("compare", "--makeup", "guan_yu", "--expression", "happy",
+                     "--expression", "happy", "--method", "nearest", "--resolution", "32",
+                     "--zoom", "1", "--out", str(tmp / "c")))
+
 # -- the command line -----------------------------------------------------------------------
 group("command line")
 

@@ -23,12 +23,14 @@ import csv
 import functools
 import io
 import math
+import os
 import time
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 import numpy as np
 
+from lianpu._files import excerpt
 from lianpu.errors import InputError
 
 __all__ = ["COLUMNS", "CROP", "REGION_COLUMNS", "compare", "equal_tables", "read_csv", "run_job"]
@@ -282,10 +284,13 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
         1 for the whole image, larger for the zoom test.
     out : path-like, optional
         Folder for ``compare.csv``, ``regions.csv`` and ``figures/``; nothing written when
-        None.
+        None. It is written whole: the report goes to a hidden folder beside it that takes
+        its name when complete, so a failed or killed sweep leaves the previous folder (or
+        none), and a rerun needs no ``force``.
     force : bool, default False
-        Replace existing files in ``out`` (otherwise an existing table or figure is an
-        error, raised before anything is computed).
+        Replace an existing report in ``out`` (a folder holding only ``compare.csv``,
+        ``regions.csv`` and ``figures/*.png``); otherwise a non-empty ``out`` is an error,
+        raised before anything is computed.
     jobs : int, default 1
         Local worker processes (``concurrent.futures``); ignored with ``dask``.
     dask : bool, str or distributed.Client, optional
@@ -333,37 +338,82 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
                    figure=bool(out is not None and figures and i == top
                                and r == resolutions[0]))
               for m, e, i, r in cases]
-    targets = []
+    for kind, values in (("makeups", makeups), ("expressions", expressions),
+                         ("methods", methods), ("intensities", intensities),
+                         ("resolutions", resolutions), ("zooms", zooms)):
+        _refuse_repeats(kind, values)
+    crops = [_crops_name(kw) for kw in kwargs if kw["figure"]]
+    _refuse_repeats("expressions (as figure names)", crops)
     if out is not None:
         out = Path(out)
-        targets = [out / "compare.csv", out / "regions.csv"]
-        if figures:
-            targets += [out / "figures" / _crops_name(kw) for kw in kwargs if kw["figure"]]
-            targets.append(out / "figures" / "metrics-vs-intensity.png")
-        # Every file, figures too, before any work: a sweep never stops half-written.
-        for t in targets:
-            if t.exists() and not force:
-                raise InputError(f"{t}: exists; pass force=True (or --force) to replace it")
+        _check_out(out, force)  # before any work: a sweep is refused whole or written whole
     results = _run(kwargs, jobs, dask)
     rows = [row for res in results for row in res["rows"]]
     if out is not None:
-        from lianpu._files import write_atomic
+        _publish(out, kwargs, results, rows, figures)
+    return rows
 
-        regions = [r for res in results for r in res["regions"]]
-        write_atomic(targets[0], _csv(rows, COLUMNS), overwrite=force)
-        write_atomic(targets[1], _csv(regions, REGION_COLUMNS), overwrite=force)
+
+def _refuse_repeats(kind: str, values: Sequence) -> None:
+    seen = set()
+    for v in values:
+        if v in seen:
+            # A case twice is a typo: it would cost a job and, with figures, take one name.
+            raise InputError(f"{kind}: {excerpt(v)} given twice: expected each once")
+        seen.add(v)
+
+
+#: What a comparison folder holds: the tables and the figures folder.
+_OURS = ("compare.csv", "regions.csv", "figures")
+
+
+def _check_out(out: Path, force: bool) -> None:
+    """Refuse an ``out`` that a sweep may not replace as a whole."""
+    if not os.path.lexists(out):
+        return
+    if not out.is_dir():
+        raise InputError(f"{out}: exists and is not a folder: expected a folder for "
+                         "compare.csv, regions.csv and figures/")
+    held = sorted(e.name for e in out.iterdir())
+    if not held:
+        return  # an empty folder: nothing to replace
+    ours = [out / n for n in _OURS if n in held]
+    if not force:
+        shown = ours[0] if ours else out
+        raise InputError(f"{shown}: exists; pass force=True (or --force) to replace it")
+    other = [n for n in held if n not in _OURS]
+    other += [f"figures/{e.name}" for e in ((out / "figures").iterdir()
+                                            if (out / "figures").is_dir() else ())
+              if not e.name.endswith(".png")]
+    if other:
+        # The folder is replaced as a whole: never one holding what a sweep did not make.
+        raise InputError(f"{out}: not replacing a folder that holds more than compare.csv, "
+                         f"regions.csv and figures/*.png (it has {other[0]!r})")
+
+
+def _publish(out: Path, kwargs: list[dict], results: list[dict], rows: list[dict],
+             figures: bool) -> None:
+    """Write the tables and figures into a hidden folder, then give it ``out``'s name.
+
+    A failure or a kill leaves the previous folder (or none) and a hidden temporary that
+    the next sweep to ``out`` removes, never half a report.
+    """
+    from lianpu._files import staged_folder, write_atomic
+
+    regions = [r for res in results for r in res["regions"]]
+    with staged_folder(out, overwrite=True) as tmp:
+        write_atomic(tmp / "compare.csv", _csv(rows, COLUMNS))
+        write_atomic(tmp / "regions.csv", _csv(regions, REGION_COLUMNS))
         if figures:
             from lianpu.sweep_figures import crops_figure, intensity_figure
 
             for kw, res in zip(kwargs, results, strict=True):
                 if "images" in res:
-                    write_atomic(out / "figures" / _crops_name(kw),
+                    write_atomic(tmp / "figures" / _crops_name(kw),
                                  crops_figure(res["images"], title=f"{kw['makeup']}, "
                                               f"{kw['expression']} at {kw['intensity']:g}, "
-                                              f"{kw['resolution']} px"), overwrite=force)
-            write_atomic(out / "figures" / "metrics-vs-intensity.png",
-                         intensity_figure(rows), overwrite=force)
-    return rows
+                                              f"{kw['resolution']} px"))
+            write_atomic(tmp / "figures" / "metrics-vs-intensity.png", intensity_figure(rows))
 
 
 def _slug(s: str) -> str:
@@ -406,8 +456,6 @@ def _run(kwargs: list[dict], jobs: int, dask) -> list[dict]:
 
 def _connect(client_class, address: str):
     """A client of the scheduler at ``address``, or an error naming it (not a traceback)."""
-    from lianpu._files import excerpt
-
     try:
         # A short connect timeout: Dask's own (30 s) keeps a mistyped address silent.
         return client_class(address, timeout=DASK_CONNECT_TIMEOUT)

@@ -34,6 +34,7 @@ import pytest
 import lianpu
 from lianpu import errors
 from lianpu.__main__ import main
+from lianpu.animation import read_keyframes
 from lianpu.aubank import AUBank, au_bank_path
 from lianpu.aulattice import load_lattices
 from lianpu.aumap import load_channel_map, smooth, to_expressions
@@ -1196,6 +1197,133 @@ def _linked_folder(tmp: Path):
 case("export-png-symlink", "Animation.write", "overwrite=True onto a symlink to a folder",
      None, "the link replaced by the folder, no hidden .lianpu-old link left", _linked_folder,
      check=lambda names: (names == ["frames", "real"]) or pytest.fail(str(names)))
+
+
+# Budgets: refused before the work, naming the input, the limit and the keyword to raise it.
+BUDGET = "over the budget of"
+
+
+def _keys(n: int, step: float = 1.0) -> str:
+    return 'makeup = "test_face"\n' + "".join(
+        f'[[keyframe]]\ntime = {k * step}\nexpression = "neutral"\n' for k in range(n))
+
+
+RIG_T = MakeupRig(MAKE)
+case("anim-duration-huge", "Animation.from_keyframes", "duration 1e9 s (25 billion frames)",
+     InputError, "an animation of 1e+09 s at 25 fps: 25,000,000,001 frames, " + BUDGET
+     + " 100,000 frames: ask for less, or raise it with max_frames=",
+     lambda tmp: lianpu.Animation.from_keyframes(RIG_T, [(0, "neutral")], duration=1e9))
+case("anim-time-huge", "Animation.from_keyframes", "a keyframe at time 1e9 s", InputError,
+     "raise it with max_frames= (--max-frames on the command line)",
+     lambda tmp: lianpu.Animation.from_keyframes(RIG_T, [(0, "neutral"), (1e9, "happy")]))
+case("anim-max-frames", "Animation.from_keyframes", "1 s at 25 fps with max_frames=10",
+     InputError, "26 frames, " + BUDGET + " 10 frames",
+     lambda tmp: lianpu.Animation.from_keyframes(RIG_T, [(0, "neutral"), (1, "happy")],
+                                                 max_frames=10))
+case("anim-max-frames-0", "Animation.from_keyframes", "max_frames=0", InputError,
+     "max_frames: expected a positive integer",
+     lambda tmp: lianpu.Animation.from_keyframes(RIG_T, [(0, "neutral")], max_frames=0))
+case("anim-keyframes-many", "read_keyframes", "20 keyframes with max_keyframes=10",
+     InputError, "keyframe: 20 keyframes, " + BUDGET + " 10 keyframes",
+     lambda tmp: read_keyframes(write(tmp, "k.toml", _keys(20, 0.04)), max_keyframes=10))
+case("anim-fps-huge", "Animation.from_keyframes", "fps 1e300", InputError,
+     "fps: expected 0.01 to 1000 frames per second, got 1e+300",
+     lambda tmp: lianpu.Animation.from_keyframes(RIG_T, [(0, "neutral")], fps=1e300))
+case("anim-fps-tiny", "Animation", "fps 0.0001 (MP4 was given -r 0)", InputError,
+     "fps: expected 0.01 to 1000 frames per second",
+     lambda tmp: lianpu.Animation(RIG_T, np.zeros((2, len(RIG_T.names))), 0.0001))
+case("anim-fps-gif", "Animation.from_keyframes", "fps 0.001 to GIF (OverflowError)",
+     InputError, "fps: expected 0.01 to 1000",
+     lambda tmp: lianpu.Animation.from_keyframes(RIG_T, [(0, "neutral"), (2000, "happy")],
+                                                 fps=0.001).write(tmp / "x.gif"))
+case("anim-mp4-fps-1e12", "Animation.from_keyframes", "fps 1e12 to MP4", InputError,
+     "fps: expected 0.01 to 1000",
+     lambda tmp: lianpu.Animation.from_keyframes(RIG_T, [(0, "neutral")], fps=1e12))
+TRACK_JUMP = ("frame, timestamp, confidence, success, AU12_r\n1, 0, 1, 1, 1\n"
+              "2, 1, 1, 1, 2\n3, 1e9, 1, 1, 3\n")
+case("anim-track-jump", "Animation.from_track", "OpenFace timestamps 0, 1, 1e9 s",
+     InputError, "track timestamps over 1e+09 s, resampled at 30 fps: 30,000,000,001 frames",
+     lambda tmp: lianpu.Animation.from_track(RIG_T, to_expressions(read_openface(
+         write(tmp, "t.csv", TRACK_JUMP)))))
+case("anim-gif-budget", "Animation.write", "a GIF of 51 frames of 320 px, max_pixels=320",
+     InputError, "x.gif: 51 frames of 16 x 20 px (a GIF holds them all): 16,320 pixels (32 x "
+     "max_pixels), over the budget of 10,240",
+     lambda tmp: lianpu.Animation.from_keyframes(RIG_T, [(0, "neutral"), (2, "happy")]).write(
+         tmp / "x.gif", size=16, max_pixels=320))
+case("anim-svg-budget", "Animation.write", "an SVG storing more vertices than max_pixels",
+     InputError, "stored frames of",
+     lambda tmp: _anim().write(tmp / "x.svg", max_pixels=100))
+case("anim-frame-budget", "Animation.write", "a PNG sequence of frames over max_pixels",
+     InputError, "size 256 (256 x 320 px): 81,920 pixels, " + BUDGET + " 1,000 pixels",
+     lambda tmp: _anim().write(tmp / "frames", max_pixels=1000))
+
+
+def _streamed(tmp: Path):
+    anim = _anim()
+    anim.write(tmp / "frames", size=16)
+    anim.write(tmp / "x.mp4", size=16)
+    return anim
+
+
+case("anim-streamed", "Animation.write", "a PNG sequence and an MP4", None,
+     "written frame by frame: the geometry of all frames (Animation.points) never made",
+     _streamed, check=lambda a: ("points" not in a.__dict__) or pytest.fail("points made"))
+case("raster-max-layers", "rasterize_makeup", "a makeup of more layers than max_layers",
+     InputError, "makeup test_face: 6 layers, " + BUDGET + " 1 layers: ask for less, or "
+     "raise it with max_layers=", lambda tmp: rasterize_makeup(MAKE, 16, max_layers=1))
+case("render-max-pixels", "write_render", "size 32768 (1.3 billion pixels)", InputError,
+     "size 32768 (32768 x 40960 px): 1,342,177,280 pixels, " + BUDGET,
+     isolated_in("__import__('lianpu.render').render.write_render(lianpu.PatternBank({bank}, "
+                 "bundled=False).makeup('test_face'), {tmp} + '/x.png', size=32768)"))
+case("compare-max-cases", "compare", "2 jobs with max_cases=1", InputError,
+     "2 jobs (makeups x expressions x intensities x resolutions): 2 jobs, " + BUDGET,
+     lambda tmp: lianpu.compare(**{**SWEEP, "intensities": [0.5, 1.0]}, max_cases=1))
+CLI_BUDGETS = [
+    ("render", ("render", "--bank", str(BANK), "--makeup", "test_face", "--size", "32768",
+                "-o", "TMP/x.png"), "size 32768 (32768 x 40960 px)"),
+    ("compare-zoom", ("compare", "--makeup", "guan_yu", "--expression", "happy",
+                      "--zoom", "500", "--out", "TMP/c"),
+     "zooms: 500 at resolution 256 (a crop of 32000 x 32000 px)"),
+    ("compare-resolution", ("compare", "--makeup", "guan_yu", "--expression", "happy",
+                            "--resolution", "32768", "--out", "TMP/c"),
+     "resolutions: 32768 (32768 x 40960 px)"),
+    ("check-cell", ("bank", "check", str(BANK), "--cell", "32768", "--sheet", "TMP/s.png"),
+     "cell 32768 ("),
+    ("animate-size", ("animate", "--bank", str(BANK), "--keyframes", "KEYS", "--size",
+                      "32768", "-o", "TMP/x.mp4"), "size 32768 (32768 x 40960 px)"),
+    ("animate-frames", ("animate", "--bank", str(BANK), "--keyframes", "KEYS",
+                        "--max-frames", "2", "-o", "TMP/x.mp4"),
+     "raise it with max_frames= (--max-frames on the command line)"),
+    ("animate-fps", ("animate", "--bank", str(BANK), "--keyframes", "KEYS", "--fps", "1e300",
+                     "-o", "TMP/x.mp4"), "fps: expected 0.01 to 1000"),
+    ("animate-track", ("animate", "--bank", str(BANK), "--openface", "TRACK", "--makeup",
+                       "test_face", "-o", "TMP/x.mp4"), "30,000,000,001 frames"),
+]
+
+
+def _capped() -> None:
+    import resource
+
+    resource.setrlimit(resource.RLIMIT_AS, (2 << 30, 2 << 30))
+
+
+def _cli_budget(args):
+    # In a child with 2 GB of address space: without its budget, a case exhausts memory.
+    def run(tmp: Path):
+        keys = write(tmp, "k.toml", _keys(2, 0.08))
+        track = write(tmp, "t.csv", TRACK_JUMP)
+        argv = [str(tmp / a[4:]) if a.startswith("TMP/") else str(keys) if a == "KEYS"
+                else str(track) if a == "TRACK" else a for a in args]
+        r = subprocess.run([sys.executable, "-m", "lianpu", *argv], capture_output=True,
+                           text=True, timeout=300, preexec_fn=_capped)
+        return r.returncode, r.stdout, r.stderr
+    return run
+
+
+for id_, args, fragment in CLI_BUDGETS:
+    case(f"cli-budget-{id_}", f"lianpu {args[0]}", " ".join(a for a in args[1:]
+                                                             if not a.startswith("/")),
+         2, fragment, _cli_budget(args))
 
 
 # -- the command line: every failure one line, the conventional status -------------------

@@ -50,7 +50,8 @@ def _cmd_render(args) -> int:
         expression = parse_expression(spec, au_bank,
                                       1.0 if args.intensity is None else args.intensity)
         makeup = express(makeup, expression, au_bank=au_bank)
-    path = write_render(makeup, args.out, size=args.size, overwrite=args.force)
+    path = write_render(makeup, args.out, size=args.size, overwrite=args.force,
+                        max_pixels=args.max_pixels, max_layers=args.max_layers)
     print(f"wrote {path}")
     return 0
 
@@ -143,7 +144,7 @@ def _cmd_bank_check(args) -> int:
             print(f"not writing the contact sheet: {args.sheet} exists "
                   "(pass --force to replace it, or --sheet PATH)")
         else:
-            sheet = contact_sheet(patterns, makeups, cell=args.cell)
+            sheet = contact_sheet(patterns, makeups, cell=args.cell, max_pixels=args.max_pixels)
             path = write_atomic(args.sheet, encode_png(sheet), overwrite=args.force)
             print(f"wrote {path} ({len(patterns)} patterns, {len(makeups)} makeups)")
     return 0 if report.ok else 1
@@ -177,7 +178,8 @@ def _cmd_compare(args) -> int:
                    _listed(args.resolution, int),
                    zooms=_listed(args.zoom, int) or (1, 4, 8), out=args.out,
                    force=args.force, jobs=args.jobs, dask=dask, bank=args.bank,
-                   au_bank=args.au_bank, figures=not args.no_figures)
+                   au_bank=args.au_bank, figures=not args.no_figures,
+                   max_pixels=args.max_pixels, max_cases=args.max_cases)
     extra = "" if args.no_figures else " and figures/"
     print(f"{len(rows)} rows; wrote {args.out}/compare.csv, regions.csv{extra}")
     return 0
@@ -195,13 +197,14 @@ def _cmd_animate(args) -> int:
                             ("--channel-map", args.channel_map)):
             if value:
                 raise LianpuError(f"{flag}: applies to --openface and --pyfeat input only")
-        spec = read_keyframes(args.keyframes, au_bank)
+        spec = read_keyframes(args.keyframes, au_bank, max_keyframes=args.max_keyframes)
         name = args.makeup or spec.makeup
         if name is None:
             raise LianpuError(f"{args.keyframes}: makeup: missing field: expected a makeup "
                               "id in the file, or pass --makeup")
         rig = MakeupRig(_bank(args.bank).makeup(name), au_bank)
-        animation = spec.animation(rig, fps=args.fps, easing=args.easing)
+        animation = spec.animation(rig, fps=args.fps, easing=args.easing,
+                                   max_frames=args.max_frames)
     else:
         from lianpu.aumap import to_expressions
         from lianpu.aureaders import read_openface, read_pyfeat
@@ -230,18 +233,40 @@ def _cmd_animate(args) -> int:
                                      channel_map=args.channel_map, mirror=args.mirror,
                                      smoothing=args.smooth, window=window)
         rig = MakeupRig(_bank(args.bank).makeup(args.makeup), au_bank)
-        animation = Animation.from_track(rig, expressions, fps=args.fps, video_fps=retime)
+        animation = Animation.from_track(rig, expressions, fps=args.fps, video_fps=retime,
+                                         max_frames=args.max_frames)
         if len(animation) != len(expressions):  # so at least 2 increasing timestamps
             ts = expressions.timestamps
             rate = retime or (len(ts) - 1) / (ts[-1] - ts[0])
             print(f"{source}: {len(expressions)} frames at {rate:g} fps resampled to "
                   f"{animation.fps:g} fps (see --fps and --video-fps)")
     path = animation.write(args.out, size=args.size, background=args.background,
-                           overwrite=args.force, stride=args.stride, precision=args.precision)
+                           overwrite=args.force, stride=args.stride, precision=args.precision,
+                           max_pixels=args.max_pixels)
     frames = f"{len(animation)} frame{'s' if len(animation) != 1 else ''}"
     print(f"wrote {path}: {frames} at {animation.fps:g} fps "
           f"({animation.duration:.2f} s), {args.size} px wide")
     return 0
+
+
+_BUDGETS = {  # keyword -> what it bounds
+    "max_pixels": "pixels of one image (GIF: of all frames, over 32; SVG: stored vertices)",
+    "max_layers": "layers of the makeup",
+    "max_frames": "frames of the animation",
+    "max_keyframes": "keyframes of the file",
+    "max_cases": "jobs of the sweep",
+}
+
+
+def _budgets(parser, *names: str) -> None:
+    """The options that raise (or lower) the budgets of :mod:`lianpu._budget`."""
+    from lianpu import _budget
+
+    for name in names:
+        default = getattr(_budget, name.upper())
+        parser.add_argument(f"--{name.replace('_', '-')}", type=int, default=default,
+                            metavar="N", help=f"budget: {_BUDGETS[name]} (default {default:,}"
+                                              ")")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -269,6 +294,7 @@ def main(argv: list[str] | None = None) -> int:
     render.add_argument("--intensity", type=float, metavar="G",
                         help="global intensity 0..1 (default 1)")
     render.add_argument("--au-bank", metavar="DIR", help="an AU bank folder (default: bundled)")
+    _budgets(render, "max_pixels", "max_layers")
     render.set_defaults(run=_cmd_render)
 
     aus = commands.add_parser("aus", help="list the action units: name, side, FACS name, "
@@ -302,6 +328,7 @@ def main(argv: list[str] | None = None) -> int:
                             "bank-sheet.png; '-' for none)")
     check.add_argument("--cell", type=int, default=128, help="sheet tile width, px")
     check.add_argument("--force", action="store_true", help="replace an existing sheet")
+    _budgets(check, "max_pixels")
     check.set_defaults(run=_cmd_bank_check)
 
     cmp = commands.add_parser("compare", help="FFD against bitmap warps: sweep, measure, "
@@ -330,6 +357,7 @@ def main(argv: list[str] | None = None) -> int:
     cmp.add_argument("--no-figures", action="store_true", help="only the tables")
     cmp.add_argument("--bank", metavar="DIR", help="a user folder besides the bundled bank")
     cmp.add_argument("--au-bank", metavar="DIR", help="an AU bank folder (default: bundled)")
+    _budgets(cmp, "max_pixels", "max_cases")
     cmp.set_defaults(run=_cmd_compare)
 
     anim = commands.add_parser(
@@ -377,6 +405,7 @@ def main(argv: list[str] | None = None) -> int:
     anim.add_argument("--force", action="store_true", help="replace an existing output")
     anim.add_argument("--bank", metavar="DIR", help="a user folder besides the bundled bank")
     anim.add_argument("--au-bank", metavar="DIR", help="an AU bank folder (default: bundled)")
+    _budgets(anim, "max_frames", "max_keyframes", "max_pixels")
     anim.set_defaults(run=_cmd_animate)
 
     parser.add_argument("--debug", action="store_true",

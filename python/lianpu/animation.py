@@ -125,7 +125,9 @@ from pathlib import Path
 
 import numpy as np
 
-from lianpu._files import staged_file, staged_folder, write_atomic
+from lianpu import _budget
+from lianpu._budget import MAX_FRAMES, MAX_KEYFRAMES, MAX_PIXELS
+from lianpu._files import excerpt, staged_file, staged_folder, write_atomic
 from lianpu._toml import check_fields, read_toml
 from lianpu.aumap import ExpressionTrack
 from lianpu.errors import AUBankError, InputError, LianpuError, WriteError
@@ -133,7 +135,7 @@ from lianpu.express import MakeupRig
 from lianpu.expression import Expression, parse_expression
 from lianpu.makeup import Makeup
 from lianpu.palette import parse_hex
-from lianpu.raster import composite, encode_png, image_shape, layer_coverages
+from lianpu.raster import composite, encode_png, image_shape, iter_layer_coverages
 from lianpu.schema import CANVAS
 from lianpu.svgout import DEFAULT_SKIN, makeup_groups, makeup_root
 from lianpu.svgpath import number, path_data
@@ -143,7 +145,9 @@ __all__ = [
     "DEFAULT_SS",
     "EASINGS",
     "KEYFRAME_FPS",
+    "MAX_FPS",
     "MAX_GIF_FPS",
+    "MIN_FPS",
     "MAX_TRACK_FPS",
     "TRACK_FPS",
     "Animation",
@@ -159,6 +163,11 @@ DEFAULT_SIZE = 256
 #: Default samples per pixel along each axis of export rasters: 17 coverage levels, enough
 #: for video frames, and about 5 times faster at 512 px than the reference rasteriser's 16.
 DEFAULT_SS = 4
+#: Slowest and fastest frame rates accepted, frames per second: a frame a minute and a half
+#: (a GIF delay has 16 bits of centiseconds; ffmpeg's rate a denominator of 1001) to a
+#: thousand a second.
+MIN_FPS = 0.01
+MAX_FPS = 1000.0
 #: Fastest frame rate of a GIF that browsers play at its stated speed.
 MAX_GIF_FPS = 50.0
 #: Fastest file frame rate that :meth:`Animation.from_track` keeps without resampling.
@@ -196,6 +205,21 @@ def _check_easing(easing, what: str) -> str:
     if easing not in EASINGS:
         raise InputError(f"{what}: expected one of {', '.join(EASINGS)}, got {easing!r}")
     return easing
+
+
+def _fps(v, what: str) -> float:
+    v = _number(v, what, positive=True)
+    if not MIN_FPS <= v <= MAX_FPS:
+        raise InputError(f"{what}: expected {MIN_FPS:g} to {MAX_FPS:g} frames per second, got "
+                         f"{v:g}")
+    return v
+
+
+def _frame_count(span: float, fps: float, what: str, max_frames: int) -> int:
+    """``floor(span * fps) + 1`` frames, refused over the budget before anything is made."""
+    max_frames = _budget.limit(max_frames, "max_frames")
+    _budget.check(what, span * fps + 1, max_frames, "max_frames", "frames")
+    return math.floor(span * fps + 1e-9) + 1
 
 
 def _number(v, what: str, *, minimum: float | None = None, positive: bool = False) -> float:
@@ -301,14 +325,18 @@ def keyframe_intensities(keyframes: Sequence[Keyframe], times, names: Sequence[s
     out = np.empty((len(t), len(names)))
     out[t <= knots[0]] = values[0]
     out[t >= knots[-1]] = values[-1]
-    # Segment j holds knots[j] <= t < knots[j + 1].
-    seg = np.searchsorted(knots, t, side="right") - 1
-    for j in range(len(keyframes) - 1):
-        sel = (seg == j) & (t > knots[0]) & (t < knots[-1])
+    # Segment j holds knots[j] <= t < knots[j + 1]. One pass per easing, not per segment:
+    # the work is frames x log(keyframes), not frames x keyframes.
+    inside = (t > knots[0]) & (t < knots[-1])
+    seg = np.clip(np.searchsorted(knots, t, side="right") - 1, 0, max(len(knots) - 2, 0))
+    eases = np.array([k.easing or easing for k in keyframes])
+    for name in np.unique(eases[:-1]) if len(keyframes) > 1 else ():
+        sel = inside & (eases[seg] == name)
         if not sel.any():
             continue
+        j = seg[sel]
         u = (t[sel] - knots[j]) / (knots[j + 1] - knots[j])
-        s = EASINGS[keyframes[j].easing or easing](u)[:, None]
+        s = EASINGS[name](u)[:, None]
         out[sel] = (1.0 - s) * values[j] + s * values[j + 1]
     # (1 - s) a + s b can round a hair above max(a, b); Expression refuses values above 1.
     return np.clip(out, 0.0, 1.0)
@@ -360,7 +388,7 @@ class Animation:
         if not np.isfinite(a).all() or a.min() < 0.0 or a.max() > 1.0:
             raise InputError("alpha: expected intensities in [0, 1], got values from "
                              f"{np.nanmin(a):g} to {np.nanmax(a):g}")
-        self.fps = _number(fps, "fps", positive=True)
+        self.fps = _fps(fps, "fps")
         if times is None:
             t = np.arange(len(a)) / self.fps
         else:
@@ -377,7 +405,9 @@ class Animation:
     # -- construction -----------------------------------------------------------------------
     @classmethod
     def from_keyframes(cls, rig: MakeupRig, keyframes, *, fps: float = KEYFRAME_FPS,
-                       easing: str = "linear", duration: float | None = None) -> Animation:
+                       easing: str = "linear", duration: float | None = None,
+                       max_frames: int = MAX_FRAMES, max_keyframes: int = MAX_KEYFRAMES
+                       ) -> Animation:
         """Frames at ``k / fps`` through keyframes.
 
         Parameters
@@ -393,6 +423,10 @@ class Animation:
             Easing of segments whose keyframe has none (:data:`EASINGS`).
         duration : float, optional
             Seconds, at least the last keyframe's time; by default that time.
+        max_frames : int, default :data:`lianpu._budget.MAX_FRAMES`
+            Budget: more frames than this are refused before any is made.
+        max_keyframes : int, default :data:`lianpu._budget.MAX_KEYFRAMES`
+            Budget of keyframes.
 
         Returns
         -------
@@ -400,23 +434,33 @@ class Animation:
             ``floor(duration * fps) + 1`` frames at ``t = k / fps`` (one more frame when
             ``duration * fps`` is within 1e-9 below a whole number, so that a keyframe that
             ends the animation on the frame grid is its last frame).
+
+        Raises
+        ------
+        InputError
+            Bad keyframes, ``fps`` outside :data:`MIN_FPS` to :data:`MAX_FPS`, or more frames
+            or keyframes than the budgets.
         """
-        fps = _number(fps, "fps", positive=True)
+        fps = _fps(fps, "fps")
         _check_easing(easing, "easing")
+        if hasattr(keyframes, "__len__"):
+            _budget.check("keyframes", len(keyframes),
+                          _budget.limit(max_keyframes, "max_keyframes"), "max_keyframes",
+                          "keyframes")
         frames = _as_keyframes(keyframes, rig.au_bank)
         last = frames[-1].time
         end = last if duration is None else _number(duration, "duration", minimum=0.0)
         if end < last:
             raise InputError(f"duration: expected at least the last keyframe's time "
                              f"{last:g} s, got {end:g} s")
-        n = math.floor(end * fps + 1e-9) + 1
+        n = _frame_count(end, fps, f"an animation of {end:g} s at {fps:g} fps", max_frames)
         times = np.arange(n) / fps
         return cls(rig, keyframe_intensities(frames, times, rig.names, easing=easing), fps,
                    times)
 
     @classmethod
     def from_track(cls, rig: MakeupRig, track: ExpressionTrack, *, fps: float | None = None,
-                   video_fps: float | None = None) -> Animation:
+                   video_fps: float | None = None, max_frames: int = MAX_FRAMES) -> Animation:
         """Frames from real AU data, timed by the file's timestamps.
 
         Parameters
@@ -432,6 +476,9 @@ class Animation:
         video_fps : float, optional
             The tracker's frame rate, replacing the file's timestamps: row ``k`` at
             ``t_0 + k / video_fps`` (for files whose timestamps are not capture times).
+        max_frames : int, default :data:`lianpu._budget.MAX_FRAMES`
+            Budget: a track, or its resampling, of more frames is refused before any is
+            made (timestamps that jump 0, 1, 1e9 s would resample to 3e10 frames).
 
         Returns
         -------
@@ -441,8 +488,8 @@ class Animation:
         Raises
         ------
         InputError
-            An empty track, timestamps that are not finite, decrease or repeat, or a bad
-            ``fps`` / ``video_fps``.
+            An empty track, timestamps that are not finite, decrease or repeat, a bad
+            ``fps`` / ``video_fps``, or more frames than ``max_frames``.
         AUBankError
             The track drives an AU that is not in the rig's bank.
         """
@@ -453,12 +500,14 @@ class Animation:
         t = np.asarray(track.timestamps, dtype=np.float64)
         if len(t) == 0:
             raise InputError("track: no frames")
+        max_frames = _budget.limit(max_frames, "max_frames")
+        _budget.check("track", len(t), max_frames, "max_frames", "frames")
         if not np.isfinite(t).all():
             raise InputError("track timestamps: expected finite seconds")
         if video_fps is not None:
-            t = t[0] + np.arange(len(t)) / _number(video_fps, "video_fps", positive=True)
+            t = t[0] + np.arange(len(t)) / _fps(video_fps, "video_fps")
         if fps is not None:
-            fps = _number(fps, "fps", positive=True)
+            fps = _fps(fps, "fps")
         steps = np.diff(t)
         if np.any(steps <= 0):
             i = int(np.flatnonzero(steps <= 0)[0])
@@ -483,12 +532,13 @@ class Animation:
             return bool(np.max(np.abs(t - grid)) <= 0.25 / rate)
 
         if fps is None:
-            if own <= MAX_TRACK_FPS and on_grid(own):
+            if MIN_FPS <= own <= MAX_TRACK_FPS and on_grid(own):
                 return cls(rig, alpha, own, t)
             fps = TRACK_FPS
         elif on_grid(fps):
             return cls(rig, alpha, fps, t)
-        n = math.floor(span * fps + 1e-9) + 1
+        n = _frame_count(span, fps, f"track timestamps over {span:g} s, resampled at {fps:g} "
+                         "fps", max_frames)
         out_t = t[0] + np.arange(n) / fps
         resampled = np.stack([np.interp(out_t, t, alpha[:, j]) for j in range(alpha.shape[1])],
                              axis=1)
@@ -524,7 +574,11 @@ class Animation:
 
     def makeup(self, k: int) -> Makeup:
         """Frame ``k`` as a deformed Makeup (for :mod:`lianpu.svgout` and friends)."""
-        return self.rig.from_points(self.points[self._index(k)])
+        k = self._index(k)
+        if "points" in self.__dict__:  # already evaluated, all frames at once
+            return self.rig.from_points(self.points[k])
+        # One frame only: an export never holds the geometry of every frame (38 KB each).
+        return self.rig.from_points(self.rig.rig.evaluate(self.alpha[k:k + 1])[0])
 
     def frame(self, k: int, size: int = DEFAULT_SIZE, *, background: str | None = None,
               ss: int = DEFAULT_SS) -> np.ndarray:
@@ -548,8 +602,8 @@ class Animation:
             background=background, ss=ss)`` (:func:`lianpu.raster.rasterize_makeup`).
         """
         makeup = self.makeup(k)
-        covs = layer_coverages(makeup, size, ss=ss)
-        return composite([(c, cov) for _, c, cov in covs], image_shape(size), background)
+        covs = iter_layer_coverages(makeup, size, ss=ss)
+        return composite(((c, cov) for _, c, cov in covs), image_shape(size), background)
 
     def colours(self, background: str | None = None) -> list[str]:
         """The flat colours of every frame: background, skin, then each layer's.
@@ -579,7 +633,8 @@ class Animation:
     def write(self, path: str | os.PathLike, *, size: int = DEFAULT_SIZE,
               background: str | None = None, ss: int = DEFAULT_SS, overwrite: bool = False,
               format: str | None = None, stride: int | None = None,
-              precision: int | None = None, crf: int | None = None) -> Path:
+              precision: int | None = None, crf: int | None = None,
+              max_pixels: int = MAX_PIXELS) -> Path:
         """Export, the format chosen from the path (see the module notes).
 
         Parameters
@@ -602,6 +657,10 @@ class Animation:
             SVG only: see :meth:`write_svg`.
         crf : int, optional
             MP4 only: see :meth:`write_mp4`.
+        max_pixels : int, default :data:`lianpu._budget.MAX_PIXELS`
+            Budget of the memory an export holds, checked before any frame is made: the
+            pixels of one frame (MP4, PNG, GIF); the pixels of all frames over 32 (GIF keeps
+            every frame, a byte a pixel); the vertices of all stored frames (SVG).
 
         Returns
         -------
@@ -617,16 +676,18 @@ class Animation:
             raise InputError(f"{path}: crf applies to MP4 output only")
         if fmt == "gif":
             return self.write_gif(path, size=size, background=background, ss=ss,
-                                  overwrite=overwrite)
+                                  overwrite=overwrite, max_pixels=max_pixels)
         if fmt == "mp4":
             return self.write_mp4(path, size=size, background=background, ss=ss,
-                                  overwrite=overwrite, crf=18 if crf is None else crf)
+                                  overwrite=overwrite, crf=18 if crf is None else crf,
+                                  max_pixels=max_pixels)
         if fmt == "svg":
             return self.write_svg(path, size=size, background=background,
                                   overwrite=overwrite, stride=1 if stride is None else stride,
-                                  precision=1 if precision is None else precision)
+                                  precision=1 if precision is None else precision,
+                                  max_pixels=max_pixels)
         return self.write_png_sequence(path, size=size, background=background, ss=ss,
-                                       overwrite=overwrite)
+                                       overwrite=overwrite, max_pixels=max_pixels)
 
     def _rgb_frames(self, size: int, background: str, ss: int) -> Iterator[np.ndarray]:
         for k in range(len(self)):
@@ -634,7 +695,7 @@ class Animation:
 
     def write_gif(self, path: str | os.PathLike, *, size: int = DEFAULT_SIZE,
                   background: str | None = None, ss: int = DEFAULT_SS,
-                  overwrite: bool = False) -> Path:
+                  overwrite: bool = False, max_pixels: int = MAX_PIXELS) -> Path:
         """A looping GIF with one shared palette (see the module notes).
 
         Parameters
@@ -649,6 +710,9 @@ class Animation:
             Samples per pixel along each axis.
         overwrite : bool, default False
             Replace an existing file.
+        max_pixels : int, default :data:`lianpu._budget.MAX_PIXELS`
+            Budget: one frame at most this many pixels, all frames (held until the file is
+            written, a byte a pixel) at most 32 times that.
 
         Returns
         -------
@@ -658,13 +722,16 @@ class Animation:
         Raises
         ------
         InputError
-            The file exists (without ``overwrite``), or ``fps`` is above
-            :data:`MAX_GIF_FPS`.
+            The file exists (without ``overwrite``), ``fps`` is above
+            :data:`MAX_GIF_FPS`, or the frames are over the budget.
         """
         from PIL import Image
 
         path = Path(path)
-        _check_raster(size, ss, background)
+        rows, cols = _check_raster(size, ss, background, max_pixels)
+        _budget.check(f"{path}: {len(self)} frames of {cols} x {rows} px (a GIF holds them "
+                      "all)", len(self) * rows * cols, 32 * max_pixels, "max_pixels",
+                      "pixels (32 x max_pixels)")
         _refuse_existing(path, overwrite, folder=False)
         if self.fps > MAX_GIF_FPS:
             raise InputError(f"{path}: GIF delays are whole centiseconds and browsers play "
@@ -689,7 +756,7 @@ class Animation:
 
     def write_mp4(self, path: str | os.PathLike, *, size: int = DEFAULT_SIZE,
                   background: str | None = None, ss: int = DEFAULT_SS, crf: int = 18,
-                  overwrite: bool = False) -> Path:
+                  overwrite: bool = False, max_pixels: int = MAX_PIXELS) -> Path:
         """An H.264 / yuv420p MP4 through imageio-ffmpeg's ffmpeg (see the module notes).
 
         Parameters
@@ -707,6 +774,8 @@ class Animation:
             colours and thin strokes visually lossless.
         overwrite : bool, default False
             Replace an existing file.
+        max_pixels : int, default :data:`lianpu._budget.MAX_PIXELS`
+            Budget of one frame (frames are streamed, one at a time).
 
         Returns
         -------
@@ -716,14 +785,15 @@ class Animation:
         Raises
         ------
         InputError
-            The file exists (without ``overwrite``) or a bad ``crf``.
+            The file exists (without ``overwrite``), a bad ``crf``, or a frame over the
+            budget.
         WriteError
             ffmpeg failed (its messages included): the file cannot be written.
         """
         import imageio_ffmpeg
 
         path = Path(path)
-        _check_raster(size, ss, background)
+        _check_raster(size, ss, background, max_pixels)
         _refuse_existing(path, overwrite, folder=False)
         if isinstance(crf, bool) or not isinstance(crf, int) or not 0 <= crf <= 51:
             raise InputError(f"crf: expected an integer 0..51, got {crf!r}")
@@ -769,7 +839,7 @@ class Animation:
         return path
 
     def svg(self, *, size: int | None = DEFAULT_SIZE, background: str | None = None,
-            stride: int = 1, precision: int = 1) -> str:
+            stride: int = 1, precision: int = 1, max_pixels: int = MAX_PIXELS) -> str:
         """The animation as one SMIL-animated SVG document (see the module notes).
 
         Parameters
@@ -784,6 +854,9 @@ class Animation:
         precision : int, default 1
             Decimal places of coordinates, 0..6 (a tenth of a canvas unit is 0.05 px at
             512 px wide).
+        max_pixels : int, default :data:`lianpu._budget.MAX_PIXELS`
+            Budget of the vertices held: stored frames x vertices per frame (the document
+            holds them all), checked before any frame is made.
 
         Returns
         -------
@@ -803,6 +876,9 @@ class Animation:
         keep = list(range(0, len(self), stride))
         if keep[-1] != len(self) - 1:
             keep.append(len(self) - 1)
+        _budget.check(f"{len(keep)} stored frames of {self.rig.rig.size} vertices (raise "
+                      "stride to store fewer)", len(keep) * self.rig.rig.size,
+                      _budget.limit(max_pixels, "max_pixels"), "max_pixels", "vertices")
         # Per kept frame, the document's groups and their shapes (svgout's own, so the
         # animated document has the same ids, attributes and titles as a still one).
         makeups = [self.makeup(k) for k in keep]
@@ -842,14 +918,14 @@ class Animation:
 
     def write_svg(self, path: str | os.PathLike, *, size: int | None = DEFAULT_SIZE,
                   background: str | None = None, stride: int = 1, precision: int = 1,
-                  overwrite: bool = False) -> Path:
+                  overwrite: bool = False, max_pixels: int = MAX_PIXELS) -> Path:
         """Write :meth:`svg` to a file.
 
         Parameters
         ----------
         path : path-like
             Destination.
-        size, background, stride, precision
+        size, background, stride, precision, max_pixels
             As :meth:`svg`.
         overwrite : bool, default False
             Replace an existing file.
@@ -861,12 +937,13 @@ class Animation:
         """
         path = Path(path)
         _refuse_existing(path, overwrite, folder=False)
-        text = self.svg(size=size, background=background, stride=stride, precision=precision)
+        text = self.svg(size=size, background=background, stride=stride, precision=precision,
+                        max_pixels=max_pixels)
         return write_atomic(path, text, overwrite=overwrite)
 
     def write_png_sequence(self, folder: str | os.PathLike, *, size: int = DEFAULT_SIZE,
                            background: str | None = None, ss: int = DEFAULT_SS,
-                           overwrite: bool = False) -> Path:
+                           overwrite: bool = False, max_pixels: int = MAX_PIXELS) -> Path:
         """A folder of ``frame_00000.png``, ``frame_00001.png``, ... (RGBA).
 
         Parameters
@@ -881,6 +958,8 @@ class Animation:
             Samples per pixel along each axis.
         overwrite : bool, default False
             Replace an existing folder that holds only ``frame_*.png`` files.
+        max_pixels : int, default :data:`lianpu._budget.MAX_PIXELS`
+            Budget of one frame (frames are streamed, one at a time).
 
         Returns
         -------
@@ -888,7 +967,7 @@ class Animation:
             The folder.
         """
         folder = Path(folder)
-        _check_raster(size, ss, background)
+        _check_raster(size, ss, background, max_pixels)
         _refuse_existing(folder, overwrite, folder=True)
         digits = max(5, len(str(len(self) - 1)))
         with staged_folder(folder, overwrite=overwrite,
@@ -951,13 +1030,16 @@ def _nearest(rgb: np.ndarray, palette: np.ndarray) -> np.ndarray:
 
 # -- options and destinations ----------------------------------------------------------------
 
-def _check_raster(size, ss, background) -> None:
-    """Refuse bad raster options before any file is touched."""
-    image_shape(size)
+def _check_raster(size, ss, background, max_pixels: int) -> tuple[int, int]:
+    """Refuse bad raster options, or a frame over the budget, before any file is touched."""
+    rows, cols = image_shape(size)
+    _budget.check(f"size {size} ({cols} x {rows} px)", rows * cols,
+                  _budget.limit(max_pixels, "max_pixels"), "max_pixels", "pixels")
     if isinstance(ss, bool) or not isinstance(ss, int) or not 1 <= ss <= 32:
         raise InputError(f"ss: expected an integer 1..32 (samples per pixel along each axis), "
                          f"got {ss!r}")
     _check_background(background)
+    return rows, cols
 
 
 def _check_background(background) -> None:
@@ -1030,7 +1112,7 @@ class KeyframeFile:
     keyframes: tuple[Keyframe, ...]
 
     def animation(self, rig: MakeupRig, *, fps: float | None = None,
-                  easing: str | None = None) -> Animation:
+                  easing: str | None = None, max_frames: int = MAX_FRAMES) -> Animation:
         """The animation of this file on a rig.
 
         Parameters
@@ -1041,23 +1123,30 @@ class KeyframeFile:
             Replaces the file's frame rate.
         easing : str, optional
             Replaces the file's default easing (keyframes with their own keep theirs).
+        max_frames : int, default :data:`lianpu._budget.MAX_FRAMES`
+            Budget of frames, checked before any is made.
 
         Returns
         -------
         Animation
             As :meth:`Animation.from_keyframes`.
         """
-        return Animation.from_keyframes(rig, self.keyframes,
-                                        fps=self.fps if fps is None else fps,
-                                        easing=self.easing if easing is None else easing,
-                                        duration=self.duration)
+        try:
+            return Animation.from_keyframes(rig, self.keyframes,
+                                            fps=self.fps if fps is None else fps,
+                                            easing=self.easing if easing is None else easing,
+                                            duration=self.duration, max_frames=max_frames,
+                                            max_keyframes=len(self.keyframes))
+        except InputError as e:
+            raise InputError(f"{self.path}: {e}") from None
 
 
 _TOP = ("duration", "easing", "fps", "keyframe", "makeup")
 _KEY = ("easing", "expression", "intensity", "time")
 
 
-def read_keyframes(path: str | os.PathLike, au_bank=None) -> KeyframeFile:
+def read_keyframes(path: str | os.PathLike, au_bank=None, *,
+                   max_keyframes: int = MAX_KEYFRAMES) -> KeyframeFile:
     """Read a keyframe file (TOML; the format is in the module notes).
 
     Parameters
@@ -1066,6 +1155,8 @@ def read_keyframes(path: str | os.PathLike, au_bank=None) -> KeyframeFile:
         The file.
     au_bank : AUBank, optional
         Resolves presets and AU names; the bundled bank by default.
+    max_keyframes : int, default :data:`lianpu._budget.MAX_KEYFRAMES`
+        Budget: a file of more ``[[keyframe]]`` tables is refused before they are read.
 
     Returns
     -------
@@ -1077,9 +1168,12 @@ def read_keyframes(path: str | os.PathLike, au_bank=None) -> KeyframeFile:
     InputError
         Unreadable or invalid TOML, an unknown or missing field, a value of the wrong type
         or range, times that do not strictly increase, an expression that does not parse
-        (unknown preset or AU); the file and field are named.
+        (unknown preset or AU), more keyframes than the budget; the file and field are
+        named.
     """
     from lianpu.aubank import AUBank
+
+    max_keyframes = _budget.limit(max_keyframes, "max_keyframes")
 
     path = Path(path)
     try:
@@ -1104,7 +1198,7 @@ def read_keyframes(path: str | os.PathLike, au_bank=None) -> KeyframeFile:
         return v
 
     makeup = field("makeup", text)
-    fps = field("fps", lambda v: _number(v, "fps", positive=True), KEYFRAME_FPS)
+    fps = field("fps", lambda v: _fps(v, "fps"), KEYFRAME_FPS)
     easing = field("easing", lambda v: _check_easing(v, "easing"), "linear")
     duration = field("duration", lambda v: _number(v, "duration", minimum=0.0))
     tables = doc.get("keyframe")
@@ -1114,7 +1208,9 @@ def read_keyframes(path: str | os.PathLike, au_bank=None) -> KeyframeFile:
     if not isinstance(tables, list) or not tables or \
             not all(isinstance(t, dict) for t in tables):
         raise InputError(f"{path}: keyframe: expected one or more [[keyframe]] tables, got "
-                         f"{tables!r}")
+                         f"{excerpt(tables)}")
+    _budget.check(f"{path}: keyframe", len(tables), max_keyframes, "max_keyframes",
+                  "keyframes")
     bank = au_bank if au_bank is not None else AUBank()
     frames = []
     for i, table in enumerate(tables):

@@ -30,11 +30,12 @@ Pixel ``(r, c)`` covers the canvas square ``[c/s, (c+1)/s) x [r/s, (r+1)/s)``, w
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 
 import cv2
 import numpy as np
 
+from lianpu._budget import MAX_LAYERS, MAX_PIXELS, check, limit
 from lianpu._core import flatten_cubics
 from lianpu.errors import InputError
 from lianpu.makeup import Makeup
@@ -45,9 +46,11 @@ from lianpu.svgout import DEFAULT_SKIN
 
 __all__ = [
     "MAX_SIZE",
+    "check_raster_budget",
     "composite",
     "encode_png",
     "image_shape",
+    "iter_layer_coverages",
     "layer_coverages",
     "rasterize_makeup",
     "rasterize_pattern",
@@ -252,17 +255,33 @@ def layer_coverages(
         ``(layer id, "#rrggbb", coverage (rows, size) float32)`` in painting order; the ids
         are those of the SVG groups.
     """
+    return list(iter_layer_coverages(makeup, size, face=face, tol=tol, ss=ss))
+
+
+def iter_layer_coverages(
+    makeup: Makeup, size: int, *, face: bool = True, tol: float | None = None, ss: int = 16
+) -> Iterator[tuple[str, str, np.ndarray]]:
+    """:func:`layer_coverages` one layer at a time, for a compositor that keeps one image.
+
+    Parameters
+    ----------
+    makeup, size, face, tol, ss
+        As :func:`layer_coverages`.
+
+    Yields
+    ------
+    tuple of (str, str, ndarray)
+        ``(layer id, "#rrggbb", coverage)``, in painting order.
+    """
     t = _tol(size, tol)
-    out = []
     if face and makeup.canvas is not None and makeup.canvas.outline:
         skin = makeup.hex(makeup.colours["skin"]) if "skin" in makeup.colours else DEFAULT_SKIN
         outline = Shape(makeup.canvas.outline, "nonzero")
-        out.append(("face", skin, shape_coverage([(_polylines(outline, t), "nonzero")], size,
-                                                 ss=ss)))
+        yield ("face", skin, shape_coverage([(_polylines(outline, t), "nonzero")], size,
+                                            ss=ss))
     for i, layer in enumerate(makeup.layers):
         cov = shape_coverage(_pattern_fills(layer.painted, t), size, ss=ss)
-        out.append((makeup.layer_id(i), makeup.layer_colour(i), cov))
-    return out
+        yield (makeup.layer_id(i), makeup.layer_colour(i), cov)
 
 
 def composite(
@@ -315,7 +334,8 @@ def composite(
 
 def rasterize_makeup(
     makeup: Makeup, size: int = 512, *, face: bool = True, background: str | None = None,
-    tol: float | None = None, ss: int = 16,
+    tol: float | None = None, ss: int = 16, max_pixels: int = MAX_PIXELS,
+    max_layers: int = MAX_LAYERS,
 ) -> np.ndarray:
     """A makeup as an antialiased RGBA image.
 
@@ -333,14 +353,52 @@ def rasterize_makeup(
         Flattening tolerance, canvas units; a hundredth of a pixel by default.
     ss : int, default 16
         Samples per pixel along each axis.
+    max_pixels : int, default :data:`lianpu._budget.MAX_PIXELS`
+        Budget: a larger image is refused before any work.
+    max_layers : int, default :data:`lianpu._budget.MAX_LAYERS`
+        Budget: a makeup of more layers is refused before any work.
 
     Returns
     -------
     ndarray of shape (rows, size, 4), uint8
         Straight RGBA.
+
+    Raises
+    ------
+    InputError
+        A bad size, or an image or makeup over the budgets.
     """
-    covs = layer_coverages(makeup, size, face=face, tol=tol, ss=ss)
-    return composite([(c, cov) for _, c, cov in covs], image_shape(size), background)
+    check_raster_budget(makeup, size, max_pixels, max_layers)
+    # Composited as the layers come: one coverage at a time in memory, not one per layer.
+    covs = iter_layer_coverages(makeup, size, face=face, tol=tol, ss=ss)
+    return composite(((c, cov) for _, c, cov in covs), image_shape(size), background)
+
+
+def check_raster_budget(makeup: Makeup | None, size: int, max_pixels: int = MAX_PIXELS,
+                        max_layers: int = MAX_LAYERS) -> tuple[int, int]:
+    """Refuse a raster of ``size`` px, or of a makeup, over the budgets; its shape.
+
+    Parameters
+    ----------
+    makeup : Makeup or None
+        The makeup to draw (its layers are counted), or None for pixels only.
+    size : int
+        Width, px.
+    max_pixels, max_layers : int
+        The budgets (:mod:`lianpu._budget`).
+
+    Returns
+    -------
+    tuple of 2 ints
+        ``(rows, columns)``.
+    """
+    rows, cols = image_shape(size)
+    check(f"size {size} ({cols} x {rows} px)", rows * cols, limit(max_pixels, "max_pixels"),
+          "max_pixels", "pixels")
+    if makeup is not None:
+        check(f"makeup {makeup.id}", len(makeup.layers), limit(max_layers, "max_layers"),
+              "max_layers", "layers")
+    return rows, cols
 
 
 def rasterize_pattern(

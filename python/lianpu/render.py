@@ -16,6 +16,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from lianpu._budget import MAX_LAYERS, MAX_PIXELS, check, limit
 from lianpu._files import write_atomic
 from lianpu.errors import InputError
 from lianpu.makeup import Makeup
@@ -68,7 +69,7 @@ def _pattern_tile(p: Pattern, cell: int) -> np.ndarray:
 
 def contact_sheet(
     patterns: Sequence[Pattern], makeups: Sequence[Makeup] = (), *, cell: int = 128,
-    columns: int = 8,
+    columns: int = 8, max_pixels: int = MAX_PIXELS,
 ) -> np.ndarray:
     """One RGB image with every pattern (zoomed to its box) and every makeup, labelled.
 
@@ -82,13 +83,24 @@ def contact_sheet(
         Tile width, px (tiles are 1.25 as tall).
     columns : int, default 8
         Tiles per row.
+    max_pixels : int, default :data:`lianpu._budget.MAX_PIXELS`
+        Budget: a larger sheet is refused before any tile is drawn.
 
     Returns
     -------
     ndarray of shape (rows, columns * cell, 3), uint8
         The sheet.
+
+    Raises
+    ------
+    InputError
+        A bad cell size, or a sheet over the budget.
     """
     rows_px, _ = image_shape(cell)
+    tiles_n = max(1, len(patterns) + len(makeups))
+    sheet_px = -(-tiles_n // columns) * rows_px * columns * cell
+    check(f"cell {cell} ({tiles_n} tiles of {cell} x {rows_px} px)", sheet_px,
+          limit(max_pixels, "max_pixels"), "max_pixels", "pixels")
     tiles = []
     for p in patterns:
         t = _pattern_tile(p, cell)
@@ -110,7 +122,8 @@ def contact_sheet(
 
 
 def write_render(makeup: Makeup, path: str | os.PathLike, *, size: int = 512,
-                 overwrite: bool = False) -> Path:
+                 overwrite: bool = False, max_pixels: int = MAX_PIXELS,
+                 max_layers: int = MAX_LAYERS) -> Path:
     """Write a makeup as ``.svg`` (layered vector) or ``.png`` (reference raster).
 
     Parameters
@@ -124,6 +137,8 @@ def write_render(makeup: Makeup, path: str | os.PathLike, *, size: int = 512,
         ``width`` attribute.
     overwrite : bool, default False
         Replace an existing file; without it an existing file is an error.
+    max_pixels, max_layers : int
+        Budgets of a PNG (:func:`lianpu.raster.rasterize_makeup`), checked before any work.
 
     Returns
     -------
@@ -133,8 +148,8 @@ def write_render(makeup: Makeup, path: str | os.PathLike, *, size: int = 512,
     Raises
     ------
     InputError
-        A suffix other than ``.svg``/``.png``, a bad size, or an existing file without
-        ``overwrite``.
+        A suffix other than ``.svg``/``.png``, a bad size, an existing file without
+        ``overwrite``, or a PNG over the budgets.
     WriteError
         The file cannot be written.
     """
@@ -144,7 +159,8 @@ def write_render(makeup: Makeup, path: str | os.PathLike, *, size: int = 512,
     if suffix == ".svg":
         data: bytes | str = makeup_svg(makeup, width=size)
     elif suffix == ".png":
-        data = encode_png(rasterize_makeup(makeup, size))
+        data = encode_png(rasterize_makeup(makeup, size, max_pixels=max_pixels,
+                                           max_layers=max_layers))
     else:
         raise InputError(f"{path}: expected a .svg or .png file name, got suffix {suffix!r}")
     return write_atomic(path, data, overwrite=overwrite)

@@ -30,6 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
+from lianpu import _budget
+from lianpu._budget import MAX_CASES, MAX_PIXELS
 from lianpu._files import excerpt
 from lianpu.errors import InputError
 
@@ -264,8 +266,8 @@ def read_csv(path) -> list[dict]:
 
 def compare(makeups=None, expressions=None, intensities=None, methods=None,
             resolutions=None, *, zooms=DEFAULT_ZOOMS, out=None, force: bool = False,
-            jobs: int = 1, dask=None, bank=None, au_bank=None, figures: bool = True
-            ) -> list[dict]:
+            jobs: int = 1, dask=None, bank=None, au_bank=None, figures: bool = True,
+            max_pixels: int = MAX_PIXELS, max_cases: int = MAX_CASES) -> list[dict]:
     """Run a sweep of bitmap warps against the vector deformation and tabulate it.
 
     Parameters
@@ -300,6 +302,11 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
         Pattern and AU bank folders; the bundled ones by default.
     figures : bool, default True
         Write the figures (with ``out``).
+    max_pixels : int, default :data:`lianpu._budget.MAX_PIXELS`
+        Budget of one image: a resolution, or a zoom of the crop, that makes a larger one is
+        refused before any work.
+    max_cases : int, default :data:`lianpu._budget.MAX_CASES`
+        Budget of jobs (makeups x expressions x intensities x resolutions).
 
     Returns
     -------
@@ -330,6 +337,8 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
     zooms = _numbers("zooms", zooms, DEFAULT_ZOOMS, int)
     if not isinstance(jobs, int) or isinstance(jobs, bool) or jobs < 1:
         raise InputError(f"jobs: expected a positive integer, got {jobs!r}")
+    _check_budget(len(makeups) * len(expressions) * len(intensities) * len(resolutions),
+                  resolutions, zooms, max_pixels, max_cases)
     top = max(intensities)
     cases = [(m, e, i, r) for m in makeups for e in expressions for i in intensities
              for r in resolutions]
@@ -352,6 +361,25 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
     if out is not None:
         _publish(out, kwargs, results, rows, figures)
     return rows
+
+
+def _check_budget(cases: int, resolutions, zooms, max_pixels: int, max_cases: int) -> None:
+    """Refuse a sweep over its budgets before any job starts."""
+    from lianpu.raster import image_shape
+
+    _budget.check(f"{cases} jobs (makeups x expressions x intensities x resolutions)", cases,
+                  _budget.limit(max_cases, "max_cases"), "max_cases", "jobs")
+    max_pixels = _budget.limit(max_pixels, "max_pixels")
+    for r in resolutions:
+        rows, cols = image_shape(r)
+        _budget.check(f"resolutions: {r} ({cols} x {rows} px)", rows * cols, max_pixels,
+                      "max_pixels", "pixels")
+        r0, r1, c0, c1 = _crop_box(r)
+        for z in zooms:
+            # The zoom test renders the crop z times larger.
+            w, h = (c1 - c0) * z, (r1 - r0) * z
+            _budget.check(f"zooms: {z} at resolution {r} (a crop of {w} x {h} px)", w * h,
+                          max_pixels, "max_pixels", "pixels")
 
 
 def _refuse_repeats(kind: str, values: Sequence) -> None:

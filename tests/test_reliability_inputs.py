@@ -799,6 +799,17 @@ case("csv-memory", "read_au_file", "a 1.7 MB OpenFace CSV of 715 columns", None,
      "parsed once (one csv.reader), peak memory at most 3 times the file size (was 18)",
      _csv_memory, check=lambda r: (r[1] <= 3 * r[0] and r[2] == 1 and len(r[3]) == 300)
      or pytest.fail(f"file {r[0]} B, peak {r[1]} B, {r[2]} parses"))
+case("csv-max-bytes", "read_au_file", "a file over max_bytes=100", AUDataError,
+     "too large: expected at most 100 bytes; raise it with max_bytes= (--max-bytes on the "
+     "command line)", lambda tmp: read_au_file(write(tmp, "t.csv", OF), max_bytes=100))
+case("cli-animate-max-bytes", "lianpu animate --openface --max-bytes", "100, a larger file",
+     2, "too large: expected at most 100 bytes; raise it with max_bytes=",
+     lambda tmp: cli("animate", "--bank", str(BANK), "--openface", str(write(tmp, "t.csv", OF)),
+                     "--makeup", "test_face", "--max-bytes", "100", "-o", str(tmp / "x.mp4")))
+case("cli-render-max-layers", "lianpu render --max-layers", "1, a makeup of 6 layers", 2,
+     "makeup test_face: 6 layers, over the budget of 1 layers",
+     lambda tmp: cli(*RENDER, "-o", str(tmp / "x.png"), "--expression", "happy",
+                     "--max-layers", "1"))
 case("csv-fps-bool", "read_pyfeat", "fps=True", AUDataError, "fps: expected a positive number",
      lambda tmp: read_pyfeat(write(tmp, "t.csv", PF), fps=True))
 case("csv-failed", "read_openface", "failed='drop'", AUDataError,

@@ -38,6 +38,11 @@ def _cmd_render(args) -> int:
 
     bank = _bank(args.bank)
     makeup = bank.makeup(args.makeup)
+    if args.out.lower().endswith(".png"):
+        from lianpu.raster import check_raster_budget
+
+        # Before the expression binds every layer: a makeup over the budget costs nothing.
+        check_raster_budget(makeup, args.size, args.max_pixels, args.max_layers)
     if args.au_bank is not None and args.expression is None and args.intensity is None:
         _au_bank(args.au_bank)  # read and checked, so a broken folder is never ignored
     if args.expression is not None or args.intensity is not None:
@@ -223,11 +228,11 @@ def _cmd_animate(args) -> int:
         if args.smooth == "centred" and window is not None and float(window).is_integer():
             window = int(window)  # a window of frames
         if args.openface:
-            track = read_openface(source)
+            track = read_openface(source, max_bytes=args.max_bytes)
             retime = args.video_fps  # OpenFace rows are consecutive frames (failed ones held)
         else:
             # Py-Feat's frame column numbers the video's frames, so it times them exactly.
-            track = read_pyfeat(source, fps=args.video_fps)
+            track = read_pyfeat(source, fps=args.video_fps, max_bytes=args.max_bytes)
             retime = None
         expressions = to_expressions(track, section="blendshapes" if args.blendshapes else None,
                                      channel_map=args.channel_map, mirror=args.mirror,
@@ -255,15 +260,16 @@ _BUDGETS = {  # keyword -> what it bounds
     "max_frames": "frames of the animation",
     "max_keyframes": "keyframes of the file",
     "max_cases": "jobs of the sweep",
+    "max_bytes": "size of the --openface / --pyfeat file, bytes",
 }
 
 
 def _budgets(parser, *names: str) -> None:
     """The options that raise (or lower) the budgets of :mod:`lianpu._budget`."""
-    from lianpu import _budget
+    from lianpu import _budget, aureaders
 
     for name in names:
-        default = getattr(_budget, name.upper())
+        default = getattr(aureaders if name == "max_bytes" else _budget, name.upper())
         parser.add_argument(f"--{name.replace('_', '-')}", type=int, default=default,
                             metavar="N", help=f"budget: {_BUDGETS[name]} (default {default:,}"
                                               ")")
@@ -405,7 +411,7 @@ def main(argv: list[str] | None = None) -> int:
     anim.add_argument("--force", action="store_true", help="replace an existing output")
     anim.add_argument("--bank", metavar="DIR", help="a user folder besides the bundled bank")
     anim.add_argument("--au-bank", metavar="DIR", help="an AU bank folder (default: bundled)")
-    _budgets(anim, "max_frames", "max_keyframes", "max_pixels")
+    _budgets(anim, "max_frames", "max_keyframes", "max_pixels", "max_bytes")
     anim.set_defaults(run=_cmd_animate)
 
     parser.add_argument("--debug", action="store_true",

@@ -55,7 +55,8 @@ def excerpt(value, limit: int = EXCERPT) -> str:
     return shown
 
 
-def read_bounded(path: str | os.PathLike, max_bytes: int, error: type[Exception]) -> bytes:
+def read_bounded(path: str | os.PathLike, max_bytes: int, error: type[Exception], *,
+                 hint: str = "") -> bytes:
     """The bytes of a file that may come from anyone, refusing one larger than ``max_bytes``.
 
     Parameters
@@ -66,6 +67,8 @@ def read_bounded(path: str | os.PathLike, max_bytes: int, error: type[Exception]
         The largest size accepted.
     error : exception class
         Raised (with the path and the reason) when the file cannot be read or is too large.
+    hint : str, optional
+        Added to the message of a file too large: how to raise the limit.
 
     Returns
     -------
@@ -92,7 +95,8 @@ def read_bounded(path: str | os.PathLike, max_bytes: int, error: type[Exception]
     except OSError as e:
         raise error(f"{path}: cannot be read: {e.strerror or e}") from None
     if len(data) > max_bytes:
-        raise error(f"{path}: too large: expected at most {max_bytes} bytes")
+        raise error(f"{path}: too large: expected at most {max_bytes} bytes"
+                    + (f"; {hint}" if hint else ""))
     return data
 
 

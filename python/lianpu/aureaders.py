@@ -46,6 +46,8 @@ __all__ = [
     "read_pyfeat",
 ]
 
+#: Budget of a CSV's size, bytes (its reading holds about twice that): 200 MB is some two
+#: hours of OpenFace output at 30 fps.
 MAX_BYTES = 200_000_000
 
 #: The 20 AU columns of a Py-Feat Fex (0-1).
@@ -108,8 +110,12 @@ class AUTrack:
 
 # -- shared CSV handling ----------------------------------------------------------------------
 
-def _text(path: Path, what: str) -> str:
-    data = read_bounded(path, MAX_BYTES, AUDataError)
+def _text(path: Path, what: str, max_bytes: int) -> str:
+    if isinstance(max_bytes, bool) or not isinstance(max_bytes, int) or max_bytes < 1:
+        raise AUDataError(f"max_bytes: expected a positive integer (a budget), got "
+                          f"{excerpt(max_bytes)}")
+    data = read_bounded(path, max_bytes, AUDataError,
+                        hint="raise it with max_bytes= (--max-bytes on the command line)")
     if data.startswith((b"\xff\xfe", b"\xfe\xff")):
         raise AUDataError(f"{path}: expected UTF-8 text ({what} CSV), got UTF-16 (its "
                           "byte-order mark): save the file as UTF-8")
@@ -138,9 +144,9 @@ class _Csv:
     not a list of every field of every row (18 times the file's size).
     """
 
-    def __init__(self, path: Path, what: str):
+    def __init__(self, path: Path, what: str, max_bytes: int):
         self.path, self.what = path, what
-        text = _text(path, what)
+        text = _text(path, what, max_bytes)
         lines = (m.group() for m in _LINE.finditer(text))
         self._reader = csv.reader(lines, skipinitialspace=True)
         first = self._next()
@@ -232,7 +238,7 @@ def _check_fps(fps) -> None:
 # -- OpenFace ----------------------------------------------------------------------------------
 
 def read_openface(path: str | os.PathLike, *, failed: str = "hold",
-                  face_id: int | None = None) -> AUTrack:
+                  face_id: int | None = None, max_bytes: int = MAX_BYTES) -> AUTrack:
     """Read an OpenFace FeatureExtraction CSV (1.x or 2.x layout).
 
     Parameters
@@ -244,6 +250,8 @@ def read_openface(path: str | os.PathLike, *, failed: str = "hold",
         the first), drop them, or keep the zeros OpenFace writes.
     face_id : int, optional
         The face to read from a multi-face 2.x file; needed only when it has several.
+    max_bytes : int, default :data:`MAX_BYTES`
+        Budget: a larger file is refused before it is read.
 
     Returns
     -------
@@ -261,7 +269,7 @@ def read_openface(path: str | os.PathLike, *, failed: str = "hold",
     """
     _check_failed(failed)
     path = Path(path)
-    return _openface(_Csv(path, "OpenFace"), failed, face_id)
+    return _openface(_Csv(path, "OpenFace", max_bytes), failed, face_id)
 
 
 def _openface(table: _Csv, failed: str, face_id: int | None) -> AUTrack:
@@ -322,7 +330,7 @@ def _approx_time(text: str, path: Path, line: int) -> float:
 
 
 def read_pyfeat(path: str | os.PathLike, *, failed: str = "hold",
-                fps: float | None = None) -> AUTrack:
+                fps: float | None = None, max_bytes: int = MAX_BYTES) -> AUTrack:
     """Read a Py-Feat Fex CSV (Detector v1 or Detectorv2).
 
     Parameters
@@ -335,6 +343,8 @@ def read_pyfeat(path: str | os.PathLike, *, failed: str = "hold",
     fps : float, optional
         Frames per second of the video: timestamps become ``frame / fps``. Without it they
         come from ``approx_time`` (whole seconds, so several frames share a time).
+    max_bytes : int, default :data:`MAX_BYTES`
+        Budget: a larger file is refused before it is read.
 
     Returns
     -------
@@ -353,7 +363,7 @@ def read_pyfeat(path: str | os.PathLike, *, failed: str = "hold",
     _check_failed(failed)
     _check_fps(fps)
     path = Path(path)
-    return _pyfeat(_Csv(path, "Py-Feat"), failed, fps)
+    return _pyfeat(_Csv(path, "Py-Feat", max_bytes), failed, fps)
 
 
 def _pyfeat(table: _Csv, failed: str, fps: float | None) -> AUTrack:
@@ -390,7 +400,8 @@ def _pyfeat(table: _Csv, failed: str, fps: float | None) -> AUTrack:
     return AUTrack(times[keep], values[keep], tuple(channels), "pyfeat", ok[keep], path)
 
 
-def read_au_file(path: str | os.PathLike, *, failed: str = "hold", **options) -> AUTrack:
+def read_au_file(path: str | os.PathLike, *, failed: str = "hold", max_bytes: int = MAX_BYTES,
+                 **options) -> AUTrack:
     """Read an OpenFace or Py-Feat CSV, recognised by its header.
 
     Parameters
@@ -399,6 +410,8 @@ def read_au_file(path: str | os.PathLike, *, failed: str = "hold", **options) ->
         The CSV.
     failed : {"hold", "skip", "keep"}, default "hold"
         Failed frames, as in :func:`read_openface`.
+    max_bytes : int, default :data:`MAX_BYTES`
+        Budget: a larger file is refused before it is read.
     **options
         ``face_id`` (OpenFace) or ``fps`` (Py-Feat).
 
@@ -418,7 +431,7 @@ def read_au_file(path: str | os.PathLike, *, failed: str = "hold", **options) ->
     if unknown:
         raise AUDataError(f"{unknown[0]}: unknown option: expected face_id (OpenFace) or fps "
                           "(Py-Feat)")
-    table = _Csv(path, "OpenFace or Py-Feat")  # read and parsed once, whichever it is
+    table = _Csv(path, "OpenFace or Py-Feat", max_bytes)  # read and parsed once, whichever it is
     header = table.header
     if "success" in header and "timestamp" in header:
         if "fps" in options:

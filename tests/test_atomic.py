@@ -187,6 +187,7 @@ ALLOWED = {
     ("_files.py", "shutil.rmtree"): "staged_folder and sweep_stale remove hidden temporaries",
     ("_files.py", "unlink"): "staged_file removes its hidden temporary",
     ("animation.py", "open"): "PNG frames, inside the hidden folder of staged_folder",
+    ("__main__.py", "os.open"): "/dev/null, for stdout after writing to it failed",
     ("sweep_figures.py", "savefig"): "into a BytesIO; write_atomic writes the bytes",
 }
 

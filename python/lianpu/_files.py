@@ -298,6 +298,17 @@ def sweep_stale(path: str | os.PathLike) -> None:
 
 
 @contextlib.contextmanager
+def _as_write_error(path: Path) -> Iterator[None]:
+    """An OSError in the block becomes the WriteError naming ``path``."""
+    try:
+        yield
+    except WriteError:
+        raise
+    except OSError as e:
+        raise WriteError(f"{path}: cannot be written: {e.strerror or e}") from None
+
+
+@contextlib.contextmanager
 def staged_file(path: str | os.PathLike, *, overwrite: bool = False) -> Iterator[Path]:
     """A hidden file beside ``path`` to write (by any program), named ``path`` when done.
 
@@ -336,12 +347,8 @@ def staged_file(path: str | os.PathLike, *, overwrite: bool = False) -> Iterator
     except OSError as e:
         raise WriteError(f"{path}: cannot be written: {e.strerror or e}") from None
     try:
-        try:
+        with _as_write_error(path):  # the disk filled up (no space, a quota) while written
             yield tmp
-        except WriteError:
-            raise
-        except OSError as e:  # the folder filled up (no space, a quota) while written
-            raise WriteError(f"{path}: cannot be written: {e.strerror or e}") from None
         try:
             fd = os.open(tmp, os.O_RDONLY)
             try:
@@ -409,12 +416,8 @@ def staged_folder(path: str | os.PathLike, *, overwrite: bool = False,
     except OSError as e:
         raise WriteError(f"{path}: cannot be written: {e.strerror or e}") from None
     try:
-        try:
+        with _as_write_error(path):  # the disk filled up (no space, a quota) while written
             yield tmp
-        except WriteError:
-            raise
-        except OSError as e:  # the folder filled up (no space, a quota) while written
-            raise WriteError(f"{path}: cannot be written: {e.strerror or e}") from None
         try:
             if os.path.lexists(path):
                 if not overwrite:

@@ -405,9 +405,11 @@ def _check_out(out: Path, force: bool) -> None:
     held = sorted(e.name for e in out.iterdir())
     if not held:
         return  # an empty folder: nothing to replace
-    ours = [out / n for n in _OURS if n in held]
     if not force:
-        shown = ours[0] if ours else out
+        figures = out / "figures"
+        ours = [out / n for n in _OURS[:2] if n in held]
+        ours += sorted(figures.iterdir()) if figures.is_dir() else []
+        shown = ours[0] if ours else out  # the file that would be replaced, if any
         raise InputError(f"{shown}: exists; pass force=True (or --force) to replace it")
     other = [n for n in held if n not in _OURS]
     other += [f"figures/{e.name}" for e in ((out / "figures").iterdir()

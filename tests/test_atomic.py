@@ -187,6 +187,7 @@ ALLOWED = {
     ("_files.py", "shutil.rmtree"): "staged_folder and sweep_stale remove hidden temporaries",
     ("_files.py", "unlink"): "staged_file removes its hidden temporary",
     ("animation.py", "open"): "PNG frames, inside the hidden folder of staged_folder",
+    ("__main__.py", "os.open"): "/dev/null, for stdout after writing to it failed",
     ("sweep_figures.py", "savefig"): "into a BytesIO; write_atomic writes the bytes",
 }
 
@@ -260,7 +261,8 @@ def test_compare_refuses_to_overwrite_before_any_work(tmp_path, existing, monkey
     (tmp_path / existing).write_bytes(b"mine")
     monkeypatch.setattr(sweep, "_run", lambda *a: pytest.fail("work started"))
     with pytest.raises(InputError, match=f"{Path(existing).name}: exists"):
-        lianpu.compare("guan_yu", "angry", 1.0, "nearest", 64, zooms=(1, 4), out=tmp_path)
+        lianpu.compare("guan_yu", "angry", 1.0, "nearest", 64, zooms=(1, 4), out=tmp_path,
+                       overwrite=False)
     status, _, err = _cli(["compare", "--makeup", "guan_yu", "--expression", "angry",
                            "--intensity", "1", "--method", "nearest", "--resolution", "64",
                            "--zoom", "1,4", "--out", str(tmp_path), "--jobs", "1"])

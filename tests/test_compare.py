@@ -63,9 +63,9 @@ def test_values(serial):
 
 def test_rerun_is_deterministic_and_refuses_overwrite(serial, tmp_path):
     out, rows = serial
-    with pytest.raises(InputError, match="exists; pass force=True"):
-        compare(*CASE, out=out, **SMALL)
-    again = compare(*CASE, out=out, force=True, figures=False, **SMALL)
+    with pytest.raises(InputError, match="exists; pass overwrite=True"):
+        compare(*CASE, out=out, overwrite=False, **SMALL)
+    again = compare(*CASE, out=out, figures=False, **SMALL)  # the default replaces it
     assert equal_tables(rows, again)
     assert equal_tables(rows, read_csv(out / "compare.csv"))
 

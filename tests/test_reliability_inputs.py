@@ -26,6 +26,7 @@ import textwrap
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
+from unittest import mock
 
 import numpy as np
 import pytest
@@ -33,6 +34,7 @@ import pytest
 import lianpu
 from lianpu import errors
 from lianpu.__main__ import main
+from lianpu.animation import read_keyframes
 from lianpu.aubank import AUBank, au_bank_path
 from lianpu.aulattice import load_lattices
 from lianpu.aumap import load_channel_map, smooth, to_expressions
@@ -645,6 +647,27 @@ for id_, words, fn, fragment in AU_CASES:
     case(f"au-{id_}", "AUBank", words, AUBankError, fragment, _au(fn))
 
 
+def _message_of(run: Callable[[Path], Any], error: type) -> Callable[[Path], str]:
+    def message(tmp: Path) -> str:
+        with pytest.raises(error) as info:
+            run(tmp)
+        return str(info.value)
+    return message
+
+
+def _short_message(fragment: str) -> Callable[[str], None]:
+    def check(message: str) -> None:
+        assert fragment in message and len(message) <= 2100, (len(message), message[:300])
+    return check
+
+
+case("au-dx-huge", "AUBank", "actions/AU1R.toml: a dx of 240 000 rows", None,
+     "an AUBankError quoting an excerpt (at most 2100 characters, not 720 KB)",
+     _message_of(_au(lambda f: edit(f / "actions" / "AU1R.toml", "dx = [\n  [",
+                                    "dx = [" + "[1]," * 240_000 + "\n  [")), AUBankError),
+     check=_short_message(".dx: expected 4 rows (l+1 control columns along x)"))
+
+
 def _presets_of(edit_fn):
     def run(tmp: Path):
         folder = au_copy(tmp)
@@ -746,6 +769,47 @@ CSV_CASES = [
 for id_, reader, words, data, fragment in CSV_CASES:
     case(f"csv-{id_}", reader.__name__, words, AUDataError, fragment,
          lambda tmp, reader=reader, data=data: reader(write(tmp, "track.csv", data)))
+def _wide_openface(tmp: Path, rows: int = 300) -> Path:
+    # OpenFace's real layout: some 700 columns (gaze, pose, landmarks), 35 of them AUs.
+    other = [f"x_{k}" for k in range(680)]
+    aus = [f"AU{k:02d}_r" for k in range(1, 18)] + [f"AU{k:02d}_c" for k in range(1, 19)]
+    head = ", ".join(["frame", "face_id", "timestamp", "confidence", "success", *other, *aus])
+    tail = ", ".join(["1.2345"] * len(other) + ["2.5"] * len(aus))
+    body = "".join(f"{k + 1}, 0, {k * 0.04:.2f}, 0.98, 1, {tail}\n" for k in range(rows))
+    return write(tmp, "wide.csv", head + "\n" + body)
+
+
+def _csv_memory(tmp: Path):
+    import tracemalloc
+
+    from lianpu import aureaders
+
+    path = _wide_openface(tmp)
+    with mock.patch.object(aureaders.csv, "reader", wraps=aureaders.csv.reader) as reader:
+        tracemalloc.start()
+        try:
+            track = read_au_file(path)
+            peak = tracemalloc.get_traced_memory()[1]
+        finally:
+            tracemalloc.stop()
+    return path.stat().st_size, peak, reader.call_count, track
+
+
+case("csv-memory", "read_au_file", "a 1.7 MB OpenFace CSV of 715 columns", None,
+     "parsed once (one csv.reader), peak memory at most 3 times the file size (was 18)",
+     _csv_memory, check=lambda r: (r[1] <= 3 * r[0] and r[2] == 1 and len(r[3]) == 300)
+     or pytest.fail(f"file {r[0]} B, peak {r[1]} B, {r[2]} parses"))
+case("csv-max-bytes", "read_au_file", "a file over max_bytes=100", AUDataError,
+     "too large: expected at most 100 bytes; raise it with max_bytes= (--max-bytes on the "
+     "command line)", lambda tmp: read_au_file(write(tmp, "t.csv", OF), max_bytes=100))
+case("cli-animate-max-bytes", "lianpu animate --openface --max-bytes", "100, a larger file",
+     2, "too large: expected at most 100 bytes; raise it with max_bytes=",
+     lambda tmp: cli("animate", "--bank", str(BANK), "--openface", str(write(tmp, "t.csv", OF)),
+                     "--makeup", "test_face", "--max-bytes", "100", "-o", str(tmp / "x.mp4")))
+case("cli-render-max-layers", "lianpu render --max-layers", "1, a makeup of 6 layers", 2,
+     "makeup test_face: 6 layers, over the budget of 1 layers",
+     lambda tmp: cli(*RENDER, "-o", str(tmp / "x.png"), "--expression", "happy",
+                     "--max-layers", "1"))
 case("csv-fps-bool", "read_pyfeat", "fps=True", AUDataError, "fps: expected a positive number",
      lambda tmp: read_pyfeat(write(tmp, "t.csv", PF), fps=True))
 case("csv-failed", "read_openface", "failed='drop'", AUDataError,
@@ -808,6 +872,11 @@ case("makeup-huge-int", "PatternBank.makeup", "a 30-digit integer", PatternError
      "expected an integer in TOML's 64-bit range",
      _makeup_of(lambda f: edit(f / MAKEUP, 'credits = "lianpu test fixture"',
                                "credits = " + "9" * 30)))
+case("makeup-id-huge", "PatternBank.makeup", "an id of 990 000 characters", None,
+     "a PatternError quoting an excerpt (at most 2100 characters)",
+     _message_of(_makeup_of(lambda f: edit(f / MAKEUP, 'id = "test_face"',
+                                           'id = "' + "x" * 990_000 + '"')), PatternError),
+     check=_short_message("(990000 characters)"))
 case("palette-hex", "load_palette", "hex '#12345'", PatternError, "hex: expected '#rrggbb'",
      lambda tmp: load_palette(write(tmp, "palette.toml",
                                     'red = { hex = "#12345", zh = "红", en = "red" }\n')))
@@ -893,6 +962,52 @@ case("compare-jobs", "compare", "jobs 0", InputError, "jobs: expected a positive
      lambda tmp: lianpu.compare("guan_yu", "angry", 1.0, "nearest", 64, jobs=0))
 case("compare-makeup", "compare", "makeup 'nope'", InputError, "makeups: expected one of",
      lambda tmp: lianpu.compare("nope", "angry", 1.0, "nearest", 64))
+
+SWEEP = dict(makeups="guan_yu", expressions="happy", intensities=1.0, methods="nearest",
+             resolutions=32, zooms=(1,))
+case("compare-repeat", "compare", "expressions ['happy', 'happy']", InputError,
+     "expressions: 'happy' given twice",
+     lambda tmp: lianpu.compare(**{**SWEEP, "expressions": ["happy", "happy"]},
+                                out=tmp / "c"))
+
+
+def _failed_then_rerun(tmp: Path):
+    out = tmp / "c"
+    with mock.patch("lianpu.sweep_figures.intensity_figure", side_effect=RuntimeError("x")), \
+            pytest.raises(RuntimeError):
+        lianpu.compare(**SWEEP, out=out)
+    left = sorted(p.name for p in tmp.iterdir())
+    lianpu.compare(**SWEEP, out=out)  # no force needed: nothing was left
+    return left, sorted(p.name for p in tmp.iterdir()), sorted(p.name for p in out.iterdir())
+
+
+case("compare-fail-rerun", "compare", "a failure while the report is written, then a rerun",
+     None, "nothing left by the failure; the rerun writes the whole folder without force",
+     _failed_then_rerun, check=lambda r: (r == ([], ["c"], ["compare.csv", "figures",
+                                                            "regions.csv"]))
+     or pytest.fail(str(r)))
+
+
+def _killed_then_rerun(tmp: Path):
+    out = tmp / "c"
+    code = ("import os, unittest.mock as m, lianpu\n"
+            "with m.patch('lianpu.sweep_figures.intensity_figure', "
+            "side_effect=lambda rows: os._exit(9)):\n"
+            f"    lianpu.compare(**{SWEEP!r}, out={str(out)!r})\n")
+    status = subprocess.run([sys.executable, "-c", code], timeout=300).returncode
+    left = sorted(p.name for p in tmp.iterdir() if not p.name.startswith("."))
+    lianpu.compare(**SWEEP, out=out)
+    return status, left, sorted(p.name for p in tmp.iterdir())
+
+
+case("compare-killed-rerun", "compare", "the process killed while the report is written",
+     None, "no folder under the name; the rerun needs no force and removes the leftover",
+     _killed_then_rerun, check=lambda r: (r == (9, [], ["c"])) or pytest.fail(str(r)))
+case("cli-compare-repeat", "lianpu compare --expression", "happy twice", 2,
+     "expressions: 'happy' given twice",
+     lambda tmp: cli("compare", "--makeup", "guan_yu", "--expression", "happy",
+                     "--expression", "happy", "--method", "nearest", "--resolution", "32",
+                     "--zoom", "1", "--out", str(tmp / "c")))
 
 # -- the command line -----------------------------------------------------------------------
 group("command line")
@@ -1026,6 +1141,310 @@ case("process-folder", "python -m lianpu render -o DIR --force", "a folder x.png
      "DIR.png: cannot be written", _subprocess(*RENDER, "-o", "DIR.png", "--force"))
 
 
+# -- exports: streamed files, temporaries, limits ----------------------------------------
+group("exports and limits")
+
+
+def _anim(tmp: Path | None = None, **kwargs) -> lianpu.Animation:
+    return lianpu.Animation.from_keyframes(MakeupRig(MAKE), [(0, "neutral"), (0.08, "happy")],
+                                           **kwargs)
+
+
+def isolated_in(template: str) -> Callable[[Path], Any]:
+    """As :func:`isolated`, with ``{tmp}`` in the expression the case's folder (a str)."""
+    return lambda tmp: isolated(template.format(tmp=repr(str(tmp)), bank=repr(str(BANK))))(tmp)
+
+
+# A child whose files may not grow past 100 bytes (SIGXFSZ ignored: writes fail with EFBIG),
+# as a full disk would stop them.
+_FULL = ("(__import__('signal').signal(__import__('signal').SIGXFSZ, "
+         "__import__('signal').SIG_IGN), resource.setrlimit(resource.RLIMIT_FSIZE, (100, 100)),"
+         " lianpu.Animation.from_keyframes(lianpu.MakeupRig(lianpu.PatternBank({bank}, "
+         "bundled=False).makeup('test_face')), [(0, 'neutral'), (0.08, 'happy')])"
+         ".write({tmp} + '/{name}', size=32))")
+case("export-full-png", "Animation.write", "a PNG sequence onto a full disk", WriteError,
+     "frames: cannot be written: File too large",
+     isolated_in(_FULL.replace("{name}", "frames")))
+case("export-full-mp4", "Animation.write", "an MP4 onto a full disk", WriteError,
+     "x.mp4: cannot be written: ffmpeg",
+     isolated_in(_FULL.replace("{name}", "x.mp4")))
+
+
+def _stale_pid(tmp: Path):
+    stale = write(tmp, ".x.mp4.99999999999999999999-ab.lianpu-tmp", b"left over")
+    path = _anim().write(tmp / "x.mp4", size=16)
+    return path, stale
+
+
+case("export-stale-huge-pid", "Animation.write",
+     "a stale .x.mp4.99999999999999999999-ab.lianpu-tmp beside x.mp4", None,
+     "written; the temporary (no such process) removed", _stale_pid,
+     check=lambda r: (r[0].is_file() and not r[1].exists()) or pytest.fail(str(r)))
+LONG = "n" * 241  # with a 4-character suffix: 245 bytes, a valid name
+
+
+def _long_names(tmp: Path):
+    write(tmp, LONG + ".png", b"old")
+    return [cli(*RENDER, "-o", str(tmp / (LONG + ".png")), "--force"),
+            _anim().write(tmp / (LONG + ".mp4"), size=16),
+            _anim().write(tmp / LONG, size=16), _anim().write(tmp / LONG, size=16,
+                                                              overwrite=True)]
+
+
+case("export-long-name", "lianpu render --force, Animation.write",
+     "a 245-byte output name (render --force, MP4, PNG folder new and replaced)", None,
+     "all written", _long_names,
+     check=lambda r: (r[0][0] == 0 and r[1].is_file() and r[2].is_dir()
+                      and len(list(r[3].iterdir())) == 3) or pytest.fail(str(r)))
+
+
+def _linked_folder(tmp: Path):
+    real = folder_at(tmp / "real")
+    (tmp / "frames").symlink_to(real)
+    _anim().write(tmp / "frames", size=16, overwrite=True)
+    return sorted(p.name for p in tmp.iterdir())
+
+
+case("export-png-symlink", "Animation.write", "overwrite=True onto a symlink to a folder",
+     None, "the link replaced by the folder, no hidden .lianpu-old link left", _linked_folder,
+     check=lambda names: (names == ["frames", "real"]) or pytest.fail(str(names)))
+
+
+# Budgets: refused before the work, naming the input, the limit and the keyword to raise it.
+BUDGET = "over the budget of"
+
+
+def _keys(n: int, step: float = 1.0) -> str:
+    return 'makeup = "test_face"\n' + "".join(
+        f'[[keyframe]]\ntime = {k * step}\nexpression = "neutral"\n' for k in range(n))
+
+
+RIG_T = MakeupRig(MAKE)
+case("anim-duration-huge", "Animation.from_keyframes", "duration 1e9 s (25 billion frames)",
+     InputError, "an animation of 1e+09 s at 25 fps: 25,000,000,001 frames, " + BUDGET
+     + " 100,000 frames: ask for less, or raise it with max_frames=",
+     lambda tmp: lianpu.Animation.from_keyframes(RIG_T, [(0, "neutral")], duration=1e9))
+case("anim-time-huge", "Animation.from_keyframes", "a keyframe at time 1e9 s", InputError,
+     "raise it with max_frames= (--max-frames on the command line)",
+     lambda tmp: lianpu.Animation.from_keyframes(RIG_T, [(0, "neutral"), (1e9, "happy")]))
+case("anim-max-frames", "Animation.from_keyframes", "1 s at 25 fps with max_frames=10",
+     InputError, "26 frames, " + BUDGET + " 10 frames",
+     lambda tmp: lianpu.Animation.from_keyframes(RIG_T, [(0, "neutral"), (1, "happy")],
+                                                 max_frames=10))
+case("anim-max-frames-0", "Animation.from_keyframes", "max_frames=0", InputError,
+     "max_frames: expected a positive integer",
+     lambda tmp: lianpu.Animation.from_keyframes(RIG_T, [(0, "neutral")], max_frames=0))
+case("anim-keyframes-many", "read_keyframes", "20 keyframes with max_keyframes=10",
+     InputError, "keyframe: 20 keyframes, " + BUDGET + " 10 keyframes",
+     lambda tmp: read_keyframes(write(tmp, "k.toml", _keys(20, 0.04)), max_keyframes=10))
+case("anim-fps-huge", "Animation.from_keyframes", "fps 1e300", InputError,
+     "fps: expected 0.01 to 1000 frames per second, got 1e+300",
+     lambda tmp: lianpu.Animation.from_keyframes(RIG_T, [(0, "neutral")], fps=1e300))
+case("anim-fps-tiny", "Animation", "fps 0.0001 (MP4 was given -r 0)", InputError,
+     "fps: expected 0.01 to 1000 frames per second",
+     lambda tmp: lianpu.Animation(RIG_T, np.zeros((2, len(RIG_T.names))), 0.0001))
+case("anim-fps-gif", "Animation.from_keyframes", "fps 0.001 to GIF (OverflowError)",
+     InputError, "fps: expected 0.01 to 1000",
+     lambda tmp: lianpu.Animation.from_keyframes(RIG_T, [(0, "neutral"), (2000, "happy")],
+                                                 fps=0.001).write(tmp / "x.gif"))
+case("anim-mp4-fps-1e12", "Animation.from_keyframes", "fps 1e12 to MP4", InputError,
+     "fps: expected 0.01 to 1000",
+     lambda tmp: lianpu.Animation.from_keyframes(RIG_T, [(0, "neutral")], fps=1e12))
+TRACK_JUMP = ("frame, timestamp, confidence, success, AU12_r\n1, 0, 1, 1, 1\n"
+              "2, 1, 1, 1, 2\n3, 1e9, 1, 1, 3\n")
+case("anim-track-jump", "Animation.from_track", "OpenFace timestamps 0, 1, 1e9 s",
+     InputError, "track timestamps over 1e+09 s, resampled at 30 fps: 30,000,000,001 frames",
+     lambda tmp: lianpu.Animation.from_track(RIG_T, to_expressions(read_openface(
+         write(tmp, "t.csv", TRACK_JUMP)))))
+case("anim-gif-budget", "Animation.write", "a GIF of 51 frames of 320 px, max_pixels=320",
+     InputError, "x.gif: 51 frames of 16 x 20 px (a GIF holds them all): 16,320 pixels (32 x "
+     "max_pixels), over the budget of 10,240",
+     lambda tmp: lianpu.Animation.from_keyframes(RIG_T, [(0, "neutral"), (2, "happy")]).write(
+         tmp / "x.gif", size=16, max_pixels=320))
+case("anim-svg-budget", "Animation.write", "an SVG storing more vertices than max_pixels",
+     InputError, "stored frames of",
+     lambda tmp: _anim().write(tmp / "x.svg", max_pixels=100))
+case("anim-frame-budget", "Animation.write", "a PNG sequence of frames over max_pixels",
+     InputError, "size 256 (256 x 320 px): 81,920 pixels, " + BUDGET + " 1,000 pixels",
+     lambda tmp: _anim().write(tmp / "frames", max_pixels=1000))
+
+
+def _streamed(tmp: Path):
+    anim = _anim()
+    anim.write(tmp / "frames", size=16)
+    anim.write(tmp / "x.mp4", size=16)
+    return anim
+
+
+case("anim-streamed", "Animation.write", "a PNG sequence and an MP4", None,
+     "written frame by frame: the geometry of all frames (Animation.points) never made",
+     _streamed, check=lambda a: ("points" not in a.__dict__) or pytest.fail("points made"))
+case("raster-max-layers", "rasterize_makeup", "a makeup of more layers than max_layers",
+     InputError, "makeup test_face: 6 layers, " + BUDGET + " 1 layers: ask for less, or "
+     "raise it with max_layers=", lambda tmp: rasterize_makeup(MAKE, 16, max_layers=1))
+case("render-max-pixels", "write_render", "size 32768 (1.3 billion pixels)", InputError,
+     "size 32768 (32768 x 40960 px): 1,342,177,280 pixels, " + BUDGET,
+     isolated_in("__import__('lianpu.render').render.write_render(lianpu.PatternBank({bank}, "
+                 "bundled=False).makeup('test_face'), {tmp} + '/x.png', size=32768)"))
+case("compare-max-cases", "compare", "2 jobs with max_cases=1", InputError,
+     "2 jobs (makeups x expressions x intensities x resolutions): 2 jobs, " + BUDGET,
+     lambda tmp: lianpu.compare(**{**SWEEP, "intensities": [0.5, 1.0]}, max_cases=1))
+CLI_BUDGETS = [
+    ("render", ("render", "--bank", str(BANK), "--makeup", "test_face", "--size", "32768",
+                "-o", "TMP/x.png"), "size 32768 (32768 x 40960 px)"),
+    ("compare-zoom", ("compare", "--makeup", "guan_yu", "--expression", "happy",
+                      "--zoom", "500", "--out", "TMP/c"),
+     "zooms: 500 at resolution 256 (a crop of 32000 x 32000 px)"),
+    ("compare-resolution", ("compare", "--makeup", "guan_yu", "--expression", "happy",
+                            "--resolution", "32768", "--out", "TMP/c"),
+     "resolutions: 32768 (32768 x 40960 px)"),
+    ("check-cell", ("bank", "check", str(BANK), "--cell", "32768", "--sheet", "TMP/s.png"),
+     "cell 32768 ("),
+    ("animate-size", ("animate", "--bank", str(BANK), "--keyframes", "KEYS", "--size",
+                      "32768", "-o", "TMP/x.mp4"), "size 32768 (32768 x 40960 px)"),
+    ("animate-frames", ("animate", "--bank", str(BANK), "--keyframes", "KEYS",
+                        "--max-frames", "2", "-o", "TMP/x.mp4"),
+     "raise it with max_frames= (--max-frames on the command line)"),
+    ("animate-fps", ("animate", "--bank", str(BANK), "--keyframes", "KEYS", "--fps", "1e300",
+                     "-o", "TMP/x.mp4"), "fps: expected 0.01 to 1000"),
+    ("animate-track", ("animate", "--bank", str(BANK), "--openface", "TRACK", "--makeup",
+                       "test_face", "-o", "TMP/x.mp4"), "30,000,000,001 frames"),
+]
+
+
+def _capped() -> None:
+    import resource
+
+    resource.setrlimit(resource.RLIMIT_AS, (2 << 30, 2 << 30))
+
+
+def _cli_budget(args):
+    # In a child with 2 GB of address space: without its budget, a case exhausts memory.
+    def run(tmp: Path):
+        keys = write(tmp, "k.toml", _keys(2, 0.08))
+        track = write(tmp, "t.csv", TRACK_JUMP)
+        argv = [str(tmp / a[4:]) if a.startswith("TMP/") else str(keys) if a == "KEYS"
+                else str(track) if a == "TRACK" else a for a in args]
+        r = subprocess.run([sys.executable, "-m", "lianpu", *argv], capture_output=True,
+                           text=True, timeout=300, preexec_fn=_capped)
+        return r.returncode, r.stdout, r.stderr
+    return run
+
+
+for id_, args, fragment in CLI_BUDGETS:
+    case(f"cli-budget-{id_}", f"lianpu {args[0]}", " ".join(a for a in args[1:]
+                                                             if not a.startswith("/")),
+         2, fragment, _cli_budget(args))
+
+
+# -- the command line: every failure one line, the conventional status -------------------
+group("command line: failures")
+
+KEYS = ('makeup = "test_face"\nfps = 25\n[[keyframe]]\ntime = 0.0\nexpression = "neutral"\n'
+        '[[keyframe]]\ntime = 0.08\nexpression = "happy"\n')
+
+
+def _animate(*args: str, keys: str = KEYS) -> Callable[[Path], tuple[int, str, str]]:
+    return lambda tmp: cli("animate", "--bank", str(BANK), "--keyframes",
+                           str(write(tmp, "k.toml", keys)), "--size", "16",
+                           *[str(tmp / a[4:]) if a.startswith("TMP/") else a for a in args])
+
+
+case("cli-stride-0", "lianpu animate --stride", "0", 2, "stride: expected an integer >= 1",
+     _animate("-o", "TMP/x.svg", "--stride", "0"))
+case("cli-expression-empty", "lianpu render --expression", "'' (not neutral)", 2,
+     "expression: expected a preset",
+     lambda tmp: cli(*RENDER, "-o", str(tmp / "x.png"), "--expression", ""))
+case("cli-sheet-suffix", "lianpu bank check --sheet", "x.jpg", 2,
+     "--sheet: expected a .png file name",
+     lambda tmp: cli("bank", "check", str(BANK), "--sheet", str(tmp / "x.jpg")))
+COMPARE_SMALL = ("compare", "--makeup", "guan_yu", "--expression", "happy", "--method",
+                 "nearest", "--resolution", "32", "--zoom", "1", "--no-figures", "--jobs", "1")
+case("cli-dask-refused", "lianpu compare --dask", "tcp://127.0.0.1:1 (nothing listens)", 2,
+     "dask: cannot connect to the scheduler at 'tcp://127.0.0.1:1' within 5 s",
+     lambda tmp: cli(*COMPARE_SMALL, "--out", str(tmp / "c"), "--dask", "tcp://127.0.0.1:1"))
+case("cli-dask-not-address", "lianpu compare --dask", "'not a url'", 2,
+     "dask: expected a scheduler address like tcp://host:8786, got 'not a url'",
+     lambda tmp: cli(*COMPARE_SMALL, "--out", str(tmp / "c"), "--dask", "not a url"))
+
+
+def _raising(error: BaseException, *extra: str):
+    def run(tmp: Path):
+        with mock.patch("lianpu.__main__._cmd_aus", side_effect=error):
+            return cli(*extra, "aus")
+    return run
+
+
+case("cli-interrupt", "lianpu aus", "Ctrl-C (KeyboardInterrupt)", 130, "lianpu: interrupted",
+     _raising(KeyboardInterrupt()))
+case("cli-memory", "lianpu aus", "a MemoryError", 1, "lianpu: out of memory",
+     _raising(MemoryError()))
+case("cli-oserror", "lianpu aus", "an OSError (a file vanished)", 1,
+     "lianpu: /x/y: No such file or directory",
+     _raising(FileNotFoundError(2, "No such file or directory", "/x/y")))
+case("cli-debug", "lianpu --debug aus", "an OSError, with --debug", None,
+     "the one line and, before it, the traceback",
+     _raising(FileNotFoundError(2, "No such file or directory", "/x/y"), "--debug"),
+     check=lambda r: (r[0] == 1 and "Traceback" in r[2] and r[2].rstrip().endswith(
+         "lianpu: /x/y: No such file or directory")) or pytest.fail(str(r)))
+
+
+def _process(stdout, *args: str) -> tuple[int, str, str]:
+    r = subprocess.run([sys.executable, "-m", "lianpu", *args], stdout=stdout,
+                       stderr=subprocess.PIPE, text=True, timeout=120)
+    return r.returncode, "", r.stderr
+
+
+def _closed_pipe(tmp: Path):
+    read, written = os.pipe()
+    os.close(read)  # the reader is gone before the first line: `lianpu aus | head -0`
+    try:
+        return _process(written, "aus")
+    finally:
+        os.close(written)
+
+
+case("process-broken-pipe", "python -m lianpu aus | head", "stdout a pipe nobody reads", 141,
+     "", _closed_pipe)
+def _dev_full(tmp: Path):
+    with open("/dev/full", "wb") as full:
+        return _process(full, "aus")
+
+
+case("process-dev-full", "python -m lianpu aus > /dev/full", "stdout on a full device", 1,
+     "lianpu: standard output: cannot be written: No space left on device", _dev_full)
+
+
+def _fifo_run(make_fifo: Callable[[Path], Path], *args: str):
+    # In a child with a timeout: before the fix, opening the FIFO waited for a writer forever.
+    def run(tmp: Path):
+        os.mkfifo(make_fifo(tmp))
+        argv = [str(bank_copy(tmp)) if a == "DIR" else str(au_copy(tmp)) if a == "AU" else a
+                for a in args]
+        r = subprocess.run([sys.executable, "-m", "lianpu", *argv], capture_output=True,
+                           text=True, timeout=60, cwd=tmp)
+        return r.returncode, r.stdout, r.stderr
+    return run
+
+
+def _bank_fifo(tmp: Path) -> Path:
+    return bank_copy(tmp) / "brow" / "brow" / "a.svg"
+
+
+def _au_fifo(tmp: Path) -> Path:
+    path = au_copy(tmp) / "actions" / "AU1R.toml"
+    path.unlink()
+    return path
+
+
+case("process-check-fifo", "python -m lianpu bank check DIR", "a FIFO brow/brow/a.svg", 1,
+     "a.svg: cannot be read: not a regular file",
+     _fifo_run(_bank_fifo, "bank", "check", "DIR", "--sheet", "-"))
+case("process-au-fifo", "python -m lianpu aus --au-bank", "a FIFO actions/AU1R.toml", 2,
+     "AU1R.toml: cannot be read: not a regular file",
+     _fifo_run(_au_fifo, "aus", "--au-bank", "AU"))
+
+
 # -- the tests ------------------------------------------------------------------------------
 
 def _param(c: Case):
@@ -1045,7 +1464,7 @@ def test_bad_input(c: Case, tmp_path):
         status, out, err = c.run(tmp_path)
         assert "Traceback" not in err, err
         assert status == c.expect, (status, out, err)
-        assert c.fragment in (err if status == 2 else out), (out, err)
+        assert c.fragment in (err if status == 2 else out + err), (out, err)
     else:
         c.check(c.run(tmp_path))
 
@@ -1072,8 +1491,9 @@ def table() -> str:
         "`python tests/test_reliability_inputs.py`). Every row is a test. *Expected* is the",
         "error type raised (all are `lianpu.errors.LianpuError`, and `ValueError` or",
         "`OSError`), the exit status of a command (2: bad input, 1: the check found",
-        "problems; never a traceback), or a correct answer; *message* is a fragment the",
-        "message (for commands: stderr, or stdout for exit 1) must contain. Rows marked",
+        "problems, 1 or 130 or 141: the run failed; never a traceback), or a correct",
+        "answer; *message* is a fragment the message (for commands: stderr for exit 2,",
+        "stdout or stderr otherwise) must contain. Rows marked",
         "**known** are bugs reported to the owners of the files involved; they are strict",
         "expected failures until fixed. The compiled core's own bad-input tests are in",
         "`tests/test_bad_input.py`; fuzzing is in `tests/test_fuzz.py` and `fuzz/`.",

@@ -7,6 +7,7 @@ import os
 import sys
 import warnings
 
+from lianpu._files import excerpt
 from lianpu._version import __version__
 from lianpu.errors import LianpuError, LianpuWarning
 
@@ -52,6 +53,11 @@ def _cmd_render(args) -> int:
 
     bank = _bank(args.bank)
     makeup = bank.makeup(args.makeup)
+    if args.out.lower().endswith(".png"):
+        from lianpu.raster import check_raster_budget
+
+        # Before the expression binds every layer: a makeup over the budget costs nothing.
+        check_raster_budget(makeup, args.size, args.max_pixels, args.max_layers)
     if args.au_bank is not None and args.expression is None and args.intensity is None:
         _au_bank(args.au_bank)  # read and checked, so a broken folder is never ignored
     if args.expression is not None or args.intensity is not None:
@@ -59,10 +65,13 @@ def _cmd_render(args) -> int:
         from lianpu.expression import parse_expression
 
         au_bank = _au_bank(args.au_bank)
-        expression = parse_expression(args.expression or "neutral", au_bank,
+        # Only an absent --expression means neutral: '' is refused as the typo it is.
+        spec = "neutral" if args.expression is None else args.expression
+        expression = parse_expression(spec, au_bank,
                                       1.0 if args.intensity is None else args.intensity)
         makeup = express(makeup, expression, au_bank=au_bank)
-    path = write_render(makeup, args.out, size=args.size, overwrite=args.force)
+    path = write_render(makeup, args.out, size=args.size, overwrite=args.force,
+                        max_pixels=args.max_pixels, max_layers=args.max_layers)
     print(f"wrote {path}")
     return 0
 
@@ -126,6 +135,10 @@ def _cmd_au_lattices(args) -> int:
 
 
 def _cmd_bank_check(args) -> int:
+    if args.sheet != "-" and not args.sheet.lower().endswith(".png"):
+        # The sheet is always PNG: PNG bytes under another suffix would mislead every viewer.
+        raise LianpuError(f"--sheet: expected a .png file name (or '-' for none), got "
+                          f"{excerpt(args.sheet)}")
     bank = _bank(args.dir)
     report = bank.check()
     print(report)
@@ -151,7 +164,7 @@ def _cmd_bank_check(args) -> int:
             print(f"not writing the contact sheet: {args.sheet} exists "
                   "(pass --force to replace it, or --sheet PATH)")
         else:
-            sheet = contact_sheet(patterns, makeups, cell=args.cell)
+            sheet = contact_sheet(patterns, makeups, cell=args.cell, max_pixels=args.max_pixels)
             path = write_atomic(args.sheet, encode_png(sheet), overwrite=args.force)
             print(f"wrote {path} ({len(patterns)} patterns, {len(makeups)} makeups)")
     return 0 if report.ok else 1
@@ -184,9 +197,10 @@ def _cmd_compare(args) -> int:
                    _listed(args.intensity, float), _listed(args.method),
                    _listed(args.resolution, int),
                    zooms=_listed(args.zoom, int) or (1, 4, 8), out=args.out,
-                   force=args.force, jobs=args.jobs, dask=dask, bank=args.bank,
-                   au_bank=args.au_bank, figures=not args.no_figures)
-    extra = "" if args.no_figures else " and figures/"
+                   overwrite=args.force, jobs=args.jobs, dask=dask, bank=args.bank,
+                   au_bank=args.au_bank, figures=False if args.no_figures else None,
+                   max_pixels=args.max_pixels, max_cases=args.max_cases)
+    extra = " and figures/" if os.path.isdir(os.path.join(args.out, "figures")) else ""
     print(f"{len(rows)} rows; wrote {args.out}/compare.csv, regions.csv{extra}")
     return 0
 
@@ -203,13 +217,14 @@ def _cmd_animate(args) -> int:
                             ("--channel-map", args.channel_map)):
             if value:
                 raise LianpuError(f"{flag}: applies to --openface and --pyfeat input only")
-        spec = read_keyframes(args.keyframes, au_bank)
+        spec = read_keyframes(args.keyframes, au_bank, max_keyframes=args.max_keyframes)
         name = args.makeup or spec.makeup
         if name is None:
             raise LianpuError(f"{args.keyframes}: makeup: missing field: expected a makeup "
                               "id in the file, or pass --makeup")
         rig = MakeupRig(_bank(args.bank).makeup(name), au_bank)
-        animation = spec.animation(rig, fps=args.fps, easing=args.easing)
+        animation = spec.animation(rig, fps=args.fps, easing=args.easing,
+                                   max_frames=args.max_frames)
     else:
         from lianpu.aumap import to_expressions
         from lianpu.aureaders import read_openface, read_pyfeat
@@ -228,11 +243,11 @@ def _cmd_animate(args) -> int:
         if args.smooth == "centred" and window is not None and float(window).is_integer():
             window = int(window)  # a window of frames
         if args.openface:
-            track = read_openface(source)
+            track = read_openface(source, max_bytes=args.max_bytes)
             retime = args.video_fps  # OpenFace rows are consecutive frames (failed ones held)
         else:
             # Py-Feat's frame column numbers the video's frames, so it times them exactly.
-            track = read_pyfeat(source, fps=args.video_fps)
+            track = read_pyfeat(source, fps=args.video_fps, max_bytes=args.max_bytes)
             retime = None
         expressions = to_expressions(track, section="blendshapes" if args.blendshapes else None,
                                      channel_map=args.channel_map, mirror=args.mirror,
@@ -240,18 +255,41 @@ def _cmd_animate(args) -> int:
         rig = MakeupRig(_bank(args.bank).makeup(args.makeup), au_bank)
         with warnings.catch_warnings():  # the resampling is reported just below
             warnings.simplefilter("ignore", LianpuWarning)
-            animation = Animation.from_track(rig, expressions, fps=args.fps, video_fps=retime)
+            animation = Animation.from_track(rig, expressions, fps=args.fps, video_fps=retime,
+                                             max_frames=args.max_frames)
         if len(animation) != len(expressions):  # so at least 2 increasing timestamps
             ts = expressions.timestamps
             rate = retime or (len(ts) - 1) / (ts[-1] - ts[0])
             print(f"{source}: {len(expressions)} frames at {rate:g} fps resampled to "
                   f"{animation.fps:g} fps (see --fps and --video-fps)")
     path = animation.write(args.out, size=args.size, background=args.background,
-                           overwrite=args.force, stride=args.stride, precision=args.precision)
+                           overwrite=args.force, stride=args.stride, precision=args.precision,
+                           max_pixels=args.max_pixels)
     frames = f"{len(animation)} frame{'s' if len(animation) != 1 else ''}"
     print(f"wrote {path}: {frames} at {animation.fps:g} fps "
           f"({animation.duration:.2f} s), {args.size} px wide")
     return 0
+
+
+_BUDGETS = {  # keyword -> what it bounds
+    "max_pixels": "pixels of one image (GIF: of all frames, over 32; SVG: stored vertices)",
+    "max_layers": "layers of the makeup",
+    "max_frames": "frames of the animation",
+    "max_keyframes": "keyframes of the file",
+    "max_cases": "jobs of the sweep",
+    "max_bytes": "size of the --openface / --pyfeat file, bytes",
+}
+
+
+def _budgets(parser, *names: str) -> None:
+    """The options that raise (or lower) the budgets of :mod:`lianpu._budget`."""
+    from lianpu import _budget, aureaders
+
+    for name in names:
+        default = getattr(aureaders if name == "max_bytes" else _budget, name.upper())
+        parser.add_argument(f"--{name.replace('_', '-')}", type=int, default=default,
+                            metavar="N", help=f"budget: {_BUDGETS[name]} (default {default:,}"
+                                              ")")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -292,6 +330,7 @@ def main(argv: list[str] | None = None) -> int:
     render.add_argument("--intensity", type=float, metavar="G",
                         help="global intensity 0..1 (default 1)")
     render.add_argument("--au-bank", metavar="DIR", help="an AU bank folder (default: bundled)")
+    _budgets(render, "max_pixels", "max_layers")
     render.set_defaults(run=_cmd_render)
 
     aus = commands.add_parser("aus", help="list the action units: name, side, FACS name, "
@@ -325,6 +364,7 @@ def main(argv: list[str] | None = None) -> int:
                             "bank-sheet.png; '-' for none)")
     check.add_argument("--cell", type=int, default=128, help="sheet tile width, px")
     check.add_argument("--force", action="store_true", help="replace an existing sheet")
+    _budgets(check, "max_pixels")
     check.set_defaults(run=_cmd_bank_check)
 
     cmp = commands.add_parser("compare", help="FFD against bitmap warps: sweep, measure, "
@@ -354,6 +394,7 @@ def main(argv: list[str] | None = None) -> int:
     cmp.add_argument("--no-figures", action="store_true", help="only the tables")
     cmp.add_argument("--bank", metavar="DIR", help="a user folder besides the bundled bank")
     cmp.add_argument("--au-bank", metavar="DIR", help="an AU bank folder (default: bundled)")
+    _budgets(cmp, "max_pixels", "max_cases")
     cmp.set_defaults(run=_cmd_compare)
 
     anim = commands.add_parser(
@@ -401,24 +442,78 @@ def main(argv: list[str] | None = None) -> int:
     anim.add_argument("--force", action="store_true", help="replace an existing output")
     anim.add_argument("--bank", metavar="DIR", help="a user folder besides the bundled bank")
     anim.add_argument("--au-bank", metavar="DIR", help="an AU bank folder (default: bundled)")
+    _budgets(anim, "max_frames", "max_keyframes", "max_pixels", "max_bytes")
     anim.set_defaults(run=_cmd_animate)
 
+    parser.add_argument("--debug", action="store_true",
+                        help="show the traceback of an unexpected error (also LIANPU_DEBUG=1)")
     args = parser.parse_args(argv)
+    debug = args.debug or os.environ.get("LIANPU_DEBUG") == "1"
     try:
-        if args.command == "demo":
-            from lianpu.demo import render_demo
-
-            result = render_demo(args.out, tol=args.tol, overwrite=args.force)
-            counts = ", ".join(f"{k} {v} vertices" for k, v in result["vertices"].items())
-            print(f"wrote {result['svg']} and {result['png']} ({counts}), "
-                  f"{result['gallery']}, expressions.png, presets/, {result['makeups']} makeup "
-                  f"SVGs and the comparison report {result['compare']} "
-                  f"({result['compare_rows']} rows)")
-            return 0
-        return args.run(args)
+        status = _run(args)
+        sys.stdout.flush()  # a full disk or closed pipe under stdout fails here, not at exit
+        return status
     except LianpuError as e:
         print(f"lianpu: {e}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        # `lianpu aus | head -1`: the reader has what it wanted; quiet, as cat would be.
+        _drop_stdout()
+        return 141
+    except KeyboardInterrupt:
+        return _fail(debug, "interrupted", 130)
+    except MemoryError:
+        return _fail(debug, "out of memory: ask for less (a smaller --size, fewer frames or "
+                            "cases), or lower the --max-* budgets", 1)
+    except OSError as e:
+        if _is_stdout(e):
+            _drop_stdout()
+            return _fail(debug, f"standard output: cannot be written: {e.strerror or e}", 1)
+        where = f"{e.filename}: " if getattr(e, "filename", None) else ""
+        return _fail(debug, f"{where}{e.strerror or e}", 1)
+
+
+def _fail(debug: bool, message: str, status: int) -> int:
+    """One line on stderr (the traceback too with --debug), and the exit status."""
+    if debug:
+        import traceback
+
+        traceback.print_exc()
+    else:
+        message += " (run with --debug or LIANPU_DEBUG=1 for the traceback)"
+    print(f"lianpu: {message}", file=sys.stderr)
+    return status
+
+
+def _is_stdout(e: OSError) -> bool:
+    # Writes to stdout raise OSError without a file name (ENOSPC of `> /dev/full`).
+    return getattr(e, "filename", None) is None and e.errno in (28, 5, 122)
+
+
+def _drop_stdout() -> None:
+    """Point stdout at /dev/null, so the interpreter's final flush fails no more."""
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, ValueError, OSError):  # not a real file (captured in tests)
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, fd)
+    os.close(devnull)
+
+
+def _run(args) -> int:
+    """Run the command that ``args`` names; returns the exit status."""
+    if args.command == "demo":
+        from lianpu.demo import render_demo
+
+        result = render_demo(args.out, tol=args.tol, overwrite=args.force)
+        counts = ", ".join(f"{k} {v} vertices" for k, v in result["vertices"].items())
+        print(f"wrote {result['svg']} and {result['png']} ({counts}), "
+              f"{result['gallery']}, expressions.png, presets/, {result['makeups']} makeup "
+              f"SVGs and the comparison report {result['compare']} "
+              f"({result['compare_rows']} rows)")
+        return 0
+    return args.run(args)
 
 
 if __name__ == "__main__":

@@ -4,17 +4,19 @@ from __future__ import annotations
 
 import contextlib
 import errno
+import hashlib
 import os
 import re
 import secrets
 import shutil
+import stat
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
 from lianpu.errors import InputError, WriteError, missing_file_error
 
-__all__ = ["bundled_folder", "read_bounded", "staged_file", "staged_folder", "sweep_stale",
-           "write_atomic"]
+__all__ = ["bundled_folder", "excerpt", "read_bounded", "staged_file", "staged_folder",
+           "sweep_stale", "write_atomic"]
 
 
 def bundled_folder(name: str, markers: tuple[str, ...], env: str) -> Path | None:
@@ -34,7 +36,27 @@ def bundled_folder(name: str, markers: tuple[str, ...], env: str) -> Path | None
     return None
 
 
-def read_bounded(path: str | os.PathLike, max_bytes: int, error: type[Exception]) -> bytes:
+#: Longest quotation of a user value in a message, characters.
+EXCERPT = 80
+
+
+def excerpt(value, limit: int = EXCERPT) -> str:
+    """``repr(value)``, cut to about ``limit`` characters, for quoting in a message.
+
+    An error message names what came, but a value may be a 990 KB id or a table of 240 000
+    rows: the start is quoted and the length given.
+    """
+    text = value if isinstance(value, str) else None
+    shown = repr(value) if text is None else repr(text[:limit])
+    if text is not None and len(text) > limit:
+        return f"{shown[:-1]}...{shown[-1]} ({len(text)} characters)"
+    if text is None and len(shown) > limit:
+        return f"{shown[:limit]}... ({len(shown)} characters)"
+    return shown
+
+
+def read_bounded(path: str | os.PathLike, max_bytes: int, error: type[Exception], *,
+                 hint: str = "") -> bytes:
     """The bytes of a file that may come from anyone, refusing one larger than ``max_bytes``.
 
     Parameters
@@ -45,6 +67,8 @@ def read_bounded(path: str | os.PathLike, max_bytes: int, error: type[Exception]
         The largest size accepted.
     error : exception class
         Raised (with the path and the reason) when the file cannot be read or is too large.
+    hint : str, optional
+        Added to the message of a file too large: how to raise the limit.
 
     Returns
     -------
@@ -53,14 +77,28 @@ def read_bounded(path: str | os.PathLike, max_bytes: int, error: type[Exception]
     """
     path = Path(path)
     try:
-        with open(path, "rb") as f:
-            data = f.read(max_bytes + 1)  # never more than the limit, whatever stat says
+        # O_NONBLOCK: opening a FIFO for reading would wait for a writer, forever; opened
+        # without waiting, anything but a regular file is refused before a byte is read.
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with open(fd, "rb") as f:
+            if not stat.S_ISREG(os.fstat(fd).st_mode):
+                raise error(f"{path}: cannot be read: not a regular file (a FIFO, device or "
+                            "socket): expected a file")
+            os.set_blocking(fd, True)
+            # Never more than the limit, whatever stat says; but no buffer of the limit's
+            # size either (read(n) allocates n bytes first): the size stat gives, then, for a
+            # file that grows meanwhile, the rest up to the limit.
+            size = os.fstat(fd).st_size
+            data = f.read(min(size, max_bytes) + 1)
+            if size < len(data) <= max_bytes:
+                data += f.read(max_bytes + 1 - len(data))
     except FileNotFoundError:
         raise missing_file_error(error)(f"{path}: no such file") from None
     except OSError as e:
         raise error(f"{path}: cannot be read: {e.strerror or e}") from None
     if len(data) > max_bytes:
-        raise error(f"{path}: too large: expected at most {max_bytes} bytes")
+        raise error(f"{path}: too large: expected at most {max_bytes} bytes"
+                    + (f"; {hint}" if hint else ""))
     return data
 
 
@@ -156,7 +194,24 @@ def _exists(path: Path) -> InputError:
 
 
 def _temporary_name(name: str) -> str:
-    return f".{name}.{secrets.token_hex(6)}.tmp"
+    return f".{_short(name)}.{secrets.token_hex(6)}.tmp"
+
+
+# A file name has at most 255 bytes; the hidden names add up to about 45 to the target's.
+_MAX_STEM = 160
+
+
+def _short(name: str) -> str:
+    """``name``, or for a long one a prefix and a hash of it.
+
+    So that any valid target name leaves room for the hidden suffixes; the hash keeps two
+    long names apart.
+    """
+    encoded = name.encode("utf-8", "surrogateescape")
+    if len(encoded) <= _MAX_STEM:
+        return name
+    digest = hashlib.sha256(encoded).hexdigest()[:16]
+    return encoded[:_MAX_STEM - 17].decode("utf-8", "ignore") + "~" + digest
 
 
 def _unnamed_file(folder: int, name: str) -> tuple[int, str | None]:
@@ -194,15 +249,19 @@ _ASIDE = ".lianpu-old"  # a replaced folder, moved aside for the moment of the s
 
 
 def _staged_name(path: Path, suffix: str) -> Path:
-    return path.parent / f".{path.name}.{os.getpid()}-{secrets.token_hex(4)}{suffix}"
+    return path.parent / f".{_short(path.name)}.{os.getpid()}-{secrets.token_hex(4)}{suffix}"
 
 
 def _alive(pid: int) -> bool:
     if pid == os.getpid():
         return True
+    if pid <= 0:  # os.kill would probe a process group, not a process
+        return False
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
+        return False
+    except (OverflowError, ValueError):  # not a pid any process can have: never ours
         return False
     except PermissionError:  # another user's process
         return True
@@ -219,7 +278,7 @@ def sweep_stale(path: str | os.PathLike) -> None:
     path = Path(path)
     if os.name != "posix":  # os.kill(pid, 0) would not be a harmless probe elsewhere
         return
-    pattern = re.compile(rf"\.{re.escape(path.name)}\.(\d+)-[0-9a-f]+"
+    pattern = re.compile(rf"\.{re.escape(_short(path.name))}\.(\d+)-[0-9a-f]+"
                          rf"({re.escape(_STAGED)}|{re.escape(_ASIDE)})")
     try:
         entries = list(os.scandir(path.parent))
@@ -238,6 +297,17 @@ def sweep_stale(path: str | os.PathLike) -> None:
         else:
             with contextlib.suppress(FileNotFoundError):
                 os.unlink(entry.path)
+
+
+@contextlib.contextmanager
+def _as_write_error(path: Path) -> Iterator[None]:
+    """An OSError in the block becomes the WriteError naming ``path``."""
+    try:
+        yield
+    except WriteError:
+        raise
+    except OSError as e:
+        raise WriteError(f"{path}: cannot be written: {e.strerror or e}") from None
 
 
 @contextlib.contextmanager
@@ -279,7 +349,8 @@ def staged_file(path: str | os.PathLike, *, overwrite: bool = False) -> Iterator
     except OSError as e:
         raise WriteError(f"{path}: cannot be written: {e.strerror or e}") from None
     try:
-        yield tmp
+        with _as_write_error(path):  # the disk filled up (no space, a quota) while written
+            yield tmp
         try:
             fd = os.open(tmp, os.O_RDONLY)
             try:
@@ -347,7 +418,8 @@ def staged_folder(path: str | os.PathLike, *, overwrite: bool = False,
     except OSError as e:
         raise WriteError(f"{path}: cannot be written: {e.strerror or e}") from None
     try:
-        yield tmp
+        with _as_write_error(path):  # the disk filled up (no space, a quota) while written
+            yield tmp
         try:
             if os.path.lexists(path):
                 if not overwrite:
@@ -357,11 +429,24 @@ def staged_folder(path: str | os.PathLike, *, overwrite: bool = False,
                 aside = _staged_name(path, _ASIDE)
                 os.rename(path, aside)
                 os.rename(tmp, path)
-                shutil.rmtree(aside, ignore_errors=True)
+                _remove(aside)
             else:
                 os.rename(tmp, path)
         except OSError as e:
             raise WriteError(f"{path}: cannot be written: {e.strerror or e}") from None
     finally:
-        if tmp.exists():
-            shutil.rmtree(tmp, ignore_errors=True)
+        if os.path.lexists(tmp):
+            _remove(tmp)
+
+
+def _remove(path: Path) -> None:
+    """Delete a staged or replaced folder.
+
+    A symbolic link (to a folder) is unlinked, not followed: a replaced link leaves no
+    hidden link behind, and its target is kept.
+    """
+    if os.path.islink(path):
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(path)
+    else:
+        shutil.rmtree(path, ignore_errors=True)

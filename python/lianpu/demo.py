@@ -168,7 +168,7 @@ def render_demo(out_dir: str | Path, *, tol: float = 0.25, overwrite: bool = Tru
         sheet = contact_sheet((), [express(m, name) for m in makeups], cell=160, columns=5)
         write_atomic(out_dir / "presets" / f"{name}.png", encode_png(sheet), overwrite=overwrite)
     table = compare(COMPARE_MAKEUP, COMPARE_EXPRESSION, COMPARE_INTENSITIES,
-                    resolutions=(256,), zooms=(1, 4), out=out_dir / "compare", force=overwrite)
+                    resolutions=(256,), zooms=(1, 4), out=out_dir / "compare", overwrite=overwrite)
     for m in makeups:
         write_atomic(out_dir / "makeups" / f"{m.id}.svg", makeup_svg(m), overwrite=overwrite)
     return {

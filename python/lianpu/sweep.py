@@ -23,13 +23,17 @@ import csv
 import functools
 import io
 import math
+import os
 import time
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 import numpy as np
 
-from lianpu._optional import require
+from lianpu import _budget
+from lianpu._budget import MAX_CASES, MAX_PIXELS
+from lianpu._files import excerpt
+from lianpu._optional import available, require
 from lianpu.errors import InputError
 
 __all__ = ["COLUMNS", "CROP", "REGION_COLUMNS", "compare", "equal_tables", "read_csv", "run_job"]
@@ -46,6 +50,8 @@ DEFAULT_INTENSITIES = (0.5, 1.0)
 DEFAULT_RESOLUTIONS = (256,)
 DEFAULT_ZOOMS = (1, 4, 8)
 _TIMING = ("seconds", "vector_seconds")
+#: Seconds to wait for a Dask scheduler to answer before the address is refused.
+DASK_CONNECT_TIMEOUT = 5.0
 
 
 @functools.lru_cache(maxsize=4)
@@ -260,9 +266,9 @@ def read_csv(path) -> list[dict]:
 
 
 def compare(makeups=None, expressions=None, intensities=None, methods=None,
-            resolutions=None, *, zooms=DEFAULT_ZOOMS, out=None, force: bool = False,
-            jobs: int = 1, dask=None, bank=None, au_bank=None, figures: bool = True
-            ) -> list[dict]:
+            resolutions=None, *, zooms=DEFAULT_ZOOMS, out=None, overwrite: bool = True,
+            jobs: int = 1, dask=None, bank=None, au_bank=None, figures: bool | None = None,
+            max_pixels: int = MAX_PIXELS, max_cases: int = MAX_CASES) -> list[dict]:
     """Run a sweep of bitmap warps against the vector deformation and tabulate it.
 
     Parameters
@@ -281,10 +287,13 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
         1 for the whole image, larger for the zoom test.
     out : path-like, optional
         Folder for ``compare.csv``, ``regions.csv`` and ``figures/``; nothing written when
-        None.
-    force : bool, default False
-        Replace existing files in ``out`` (otherwise an existing table or figure is an
-        error, raised before anything is computed).
+        None. It is written whole: the report goes to a hidden folder beside it that takes
+        its name when complete, so a failed or killed sweep leaves the previous folder (or
+        none).
+    overwrite : bool, default True
+        Replace an existing report in ``out`` (a folder holding only ``compare.csv``,
+        ``regions.csv`` and ``figures/*.png``) as a whole; False refuses a non-empty
+        ``out``, before anything is computed.
     jobs : int, default 1
         Local worker processes (``concurrent.futures``); ignored with ``dask``.
     dask : bool, str or distributed.Client, optional
@@ -292,8 +301,15 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
         (``"tcp://host:8786"``) for a real cluster, or a ``Client``.
     bank, au_bank : str, optional
         Pattern and AU bank folders; the bundled ones by default.
-    figures : bool, default True
-        Write the figures (with ``out``).
+    figures : bool, optional
+        Write the figures (with ``out``); by default when matplotlib (``lianpu[plot]``) is
+        installed. True without it raises :class:`~lianpu.errors.MissingExtraError` before
+        any work; the tables never need it.
+    max_pixels : int, default :data:`lianpu._budget.MAX_PIXELS`
+        Budget of one image: a resolution, or a zoom of the crop, that makes a larger one is
+        refused before any work.
+    max_cases : int, default :data:`lianpu._budget.MAX_CASES`
+        Budget of jobs (makeups x expressions x intensities x resolutions).
 
     Returns
     -------
@@ -324,6 +340,12 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
     zooms = _numbers("zooms", zooms, DEFAULT_ZOOMS, int)
     if not isinstance(jobs, int) or isinstance(jobs, bool) or jobs < 1:
         raise InputError(f"jobs: expected a positive integer, got {jobs!r}")
+    _check_budget(len(makeups) * len(expressions) * len(intensities) * len(resolutions),
+                  resolutions, zooms, max_pixels, max_cases)
+    if figures is None:
+        figures = available("matplotlib")
+    elif figures:
+        require("matplotlib", "comparison figures")
     top = max(intensities)
     cases = [(m, e, i, r) for m in makeups for e in expressions for i in intensities
              for r in resolutions]
@@ -332,37 +354,103 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
                    figure=bool(out is not None and figures and i == top
                                and r == resolutions[0]))
               for m, e, i, r in cases]
-    targets = []
+    for kind, values in (("makeups", makeups), ("expressions", expressions),
+                         ("methods", methods), ("intensities", intensities),
+                         ("resolutions", resolutions), ("zooms", zooms)):
+        _refuse_repeats(kind, values)
+    crops = [_crops_name(kw) for kw in kwargs if kw["figure"]]
+    _refuse_repeats("expressions (as figure names)", crops)
     if out is not None:
         out = Path(out)
-        targets = [out / "compare.csv", out / "regions.csv"]
-        if figures:
-            targets += [out / "figures" / _crops_name(kw) for kw in kwargs if kw["figure"]]
-            targets.append(out / "figures" / "metrics-vs-intensity.png")
-        # Every file, figures too, before any work: a sweep never stops half-written.
-        for t in targets:
-            if t.exists() and not force:
-                raise InputError(f"{t}: exists; pass force=True (or --force) to replace it")
+        _check_out(out, overwrite)  # before any work: a sweep is refused whole or written whole
     results = _run(kwargs, jobs, dask)
     rows = [row for res in results for row in res["rows"]]
     if out is not None:
-        from lianpu._files import write_atomic
+        _publish(out, kwargs, results, rows, figures)
+    return rows
 
-        regions = [r for res in results for r in res["regions"]]
-        write_atomic(targets[0], _csv(rows, COLUMNS), overwrite=force)
-        write_atomic(targets[1], _csv(regions, REGION_COLUMNS), overwrite=force)
+
+def _check_budget(cases: int, resolutions, zooms, max_pixels: int, max_cases: int) -> None:
+    """Refuse a sweep over its budgets before any job starts."""
+    from lianpu.raster import image_shape
+
+    _budget.check(f"{cases} jobs (makeups x expressions x intensities x resolutions)", cases,
+                  _budget.limit(max_cases, "max_cases"), "max_cases", "jobs")
+    max_pixels = _budget.limit(max_pixels, "max_pixels")
+    for r in resolutions:
+        rows, cols = image_shape(r)
+        _budget.check(f"resolutions: {r} ({cols} x {rows} px)", rows * cols, max_pixels,
+                      "max_pixels", "pixels")
+        r0, r1, c0, c1 = _crop_box(r)
+        for z in zooms:
+            # The zoom test renders the crop z times larger.
+            w, h = (c1 - c0) * z, (r1 - r0) * z
+            _budget.check(f"zooms: {z} at resolution {r} (a crop of {w} x {h} px)", w * h,
+                          max_pixels, "max_pixels", "pixels")
+
+
+def _refuse_repeats(kind: str, values: Sequence) -> None:
+    seen = set()
+    for v in values:
+        if v in seen:
+            # A case twice is a typo: it would cost a job and, with figures, take one name.
+            raise InputError(f"{kind}: {excerpt(v)} given twice: expected each once")
+        seen.add(v)
+
+
+#: What a comparison folder holds: the tables and the figures folder.
+_OURS = ("compare.csv", "regions.csv", "figures")
+
+
+def _check_out(out: Path, overwrite: bool) -> None:
+    """Refuse an ``out`` that a sweep may not replace as a whole."""
+    if not os.path.lexists(out):
+        return
+    if not out.is_dir():
+        raise InputError(f"{out}: exists and is not a folder: expected a folder for "
+                         "compare.csv, regions.csv and figures/")
+    held = sorted(e.name for e in out.iterdir())
+    if not held:
+        return  # an empty folder: nothing to replace
+    if not overwrite:
+        figures = out / "figures"
+        ours = [out / n for n in _OURS[:2] if n in held]
+        ours += sorted(figures.iterdir()) if figures.is_dir() else []
+        shown = ours[0] if ours else out  # the file that would be replaced, if any
+        raise InputError(f"{shown}: exists; pass overwrite=True (or --force) to replace it")
+    other = [n for n in held if n not in _OURS]
+    other += [f"figures/{e.name}" for e in ((out / "figures").iterdir()
+                                            if (out / "figures").is_dir() else ())
+              if not e.name.endswith(".png")]
+    if other:
+        # The folder is replaced as a whole: never one holding what a sweep did not make.
+        raise InputError(f"{out}: not replacing a folder that holds more than compare.csv, "
+                         f"regions.csv and figures/*.png (it has {other[0]!r})")
+
+
+def _publish(out: Path, kwargs: list[dict], results: list[dict], rows: list[dict],
+             figures: bool) -> None:
+    """Write the tables and figures into a hidden folder, then give it ``out``'s name.
+
+    A failure or a kill leaves the previous folder (or none) and a hidden temporary that
+    the next sweep to ``out`` removes, never half a report.
+    """
+    from lianpu._files import staged_folder, write_atomic
+
+    regions = [r for res in results for r in res["regions"]]
+    with staged_folder(out, overwrite=True) as tmp:
+        write_atomic(tmp / "compare.csv", _csv(rows, COLUMNS))
+        write_atomic(tmp / "regions.csv", _csv(regions, REGION_COLUMNS))
         if figures:
             from lianpu.sweep_figures import crops_figure, intensity_figure
 
             for kw, res in zip(kwargs, results, strict=True):
                 if "images" in res:
-                    write_atomic(out / "figures" / _crops_name(kw),
+                    write_atomic(tmp / "figures" / _crops_name(kw),
                                  crops_figure(res["images"], title=f"{kw['makeup']}, "
                                               f"{kw['expression']} at {kw['intensity']:g}, "
-                                              f"{kw['resolution']} px"), overwrite=force)
-            write_atomic(out / "figures" / "metrics-vs-intensity.png",
-                         intensity_figure(rows), overwrite=force)
-    return rows
+                                              f"{kw['resolution']} px"))
+            write_atomic(tmp / "figures" / "metrics-vs-intensity.png", intensity_figure(rows))
 
 
 def _slug(s: str) -> str:
@@ -390,7 +478,7 @@ def _run(kwargs: list[dict], jobs: int, dask) -> list[dict]:
                     Client(cluster) as client:
                 return client.gather(client.map(_call, kwargs, pure=False))
         if isinstance(dask, str):
-            with Client(dask) as client:
+            with _connect(Client, dask) as client:
                 return client.gather(client.map(_call, kwargs, pure=False))
         raise InputError(f"dask: expected True, a scheduler address or a Client, got "
                          f"{dask!r}")
@@ -402,6 +490,19 @@ def _run(kwargs: list[dict], jobs: int, dask) -> list[dict]:
     ctx = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
         return list(pool.map(_call, kwargs))
+
+
+def _connect(client_class, address: str):
+    """A client of the scheduler at ``address``, or an error naming it (not a traceback)."""
+    try:
+        # A short connect timeout: Dask's own (30 s) keeps a mistyped address silent.
+        return client_class(address, timeout=DASK_CONNECT_TIMEOUT)
+    except ValueError as e:  # no scheme or port
+        raise InputError(f"dask: expected a scheduler address like tcp://host:8786, got "
+                         f"{excerpt(address)} ({e})") from None
+    except OSError as e:  # refused, unreachable, timed out
+        raise InputError(f"dask: cannot connect to the scheduler at {excerpt(address)} within "
+                         f"{DASK_CONNECT_TIMEOUT:g} s: {e}") from None
 
 
 def equal_tables(a: list[dict], b: list[dict]) -> bool:

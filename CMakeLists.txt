@@ -77,6 +77,7 @@ if(LIANPU_BUILD_TESTS)
   add_executable(lianpu_tests
     cpp/tests/test_accumulate.cpp
     cpp/tests/test_bernstein.cpp
+    cpp/tests/test_errors.cpp
     cpp/tests/test_flatten.cpp
     cpp/tests/test_lattice.cpp
   )

@@ -296,6 +296,28 @@ case("rig-zero-frames", "Rig.evaluate", "alpha of shape (0, A)", InputError,
      isolated("(lambda r: (r.add(lianpu.Lattice((0,0,10,10),(2,3)).bind([[1.,2]]), "
               "np.ones((2,3,4,2))), r.evaluate(np.zeros((0,2)))))(lianpu.Rig(2))"))
 
+# A strided view too large to copy as float64 (1.6 TB here): the copy raises MemoryError,
+# which must reach the caller, naming the argument, instead of a null array crashing.
+HUGE_VIEW = "np.broadcast_to({}, (10**11,) + np.shape({}))"
+for id, entry, arg, call in [
+        ("deform-points-huge-view", "Lattice.deform", "points",
+         "lianpu.Lattice((0,0,1,1),(1,1)).deform({}, np.zeros((2,2,2)))"),
+        ("deform-dP-huge-view", "Lattice.deform", "dP",
+         "lianpu.Lattice((0,0,1,1),(1,1)).deform([[.5,.5]], {})"),
+        ("bind-points-huge-view", "Lattice.bind", "points",
+         "lianpu.Lattice((0,0,1,1),(1,1)).bind({})"),
+        ("flatten-ctrl-huge-view", "flatten_cubics", "ctrl", "lianpu.flatten_cubics({})"),
+        ("accumulate-alpha-huge-view", "accumulate", "alpha",
+         "lianpu.accumulate(np.ones((2,2,2,2)), {}, (1,1))"),
+        ("rig-alpha-huge-view", "Rig.evaluate", "alpha",
+         "(lambda r: (r.add(lianpu.Lattice((0,0,1,1),(1,1)).bind([[.5,.5]]), "
+         "np.zeros((2,2,2,2))), r.evaluate({})))(lianpu.Rig(2))")]:
+    good = {"points": "[.5,.5]", "dP": "np.zeros((2,2,2))", "ctrl": "np.zeros((4,2))",
+            "alpha": "[.5,.5]"}[arg]
+    case(id, entry, f"{arg}: a broadcast view of 10**11 rows (too large to copy)", InputError,
+         f"{arg}: expected an array that can be copied as float64",
+         isolated(call.format(HUGE_VIEW.format(good, good))))
+
 case("lattice-degree-0", "Lattice", "degree (0, 2)", InputError, "degree: expected",
      lambda tmp: lianpu.Lattice((0, 0, 1, 1), (0, 2)))
 case("lattice-degree-13", "Lattice", "degree (2, 13), above the largest", InputError,
@@ -313,6 +335,12 @@ case("inverse-map-shape-negative", "Lattice.inverse_map", "shape (-1, 8)", Input
      "shape: expected", lambda tmp: LAT.inverse_map((-1, 8), DP))
 case("inverse-map-tol-nan", "Lattice.inverse_map", "tol NaN", InputError, "tol: expected",
      lambda tmp: LAT.inverse_map((8, 8), DP, tol=np.nan))
+case("inverse-map-tol-str", "Lattice.inverse_map", "tol 'x'", InputError, "tol: expected",
+     lambda tmp: LAT.inverse_map((8, 8), DP, tol="x"))
+case("inverse-map-shape-1e300", "Lattice.inverse_map", "shape (1e300, 8)", InputError,
+     "shape: expected", lambda tmp: LAT.inverse_map((1e300, 8), DP))
+case("lattice-degree-nan", "Lattice", "degree (NaN, 2)", InputError, "degree: expected",
+     lambda tmp: lianpu.Lattice((0, 0, 1, 1), (np.nan, 2)))
 
 
 def _same_status_as_invert(result) -> None:
@@ -348,6 +376,11 @@ case("flatten-huge-coordinates", "flatten_cubics", "control points of 1e200, tol
      check=_flattened_as_at_any_scale)
 case("flatten-tol-tiny", "flatten_cubics", "tol 1e-300", InputError, "tol: expected",
      lambda tmp: lianpu.flatten_cubics(CUBIC, 1e-300))
+# Numbers in messages as Python's repr writes them, not 0.000001 for both.
+case("flatten-tol-digits", "flatten_cubics",
+     "tol 1e-6, just below the least for coordinates of 1000, 1e-9 * 1000", InputError,
+     "tol: expected at least 1.0000000000000002e-06 (1e-9 of the largest coordinate), got 1e-06",
+     lambda tmp: lianpu.flatten_cubics(CUBIC * 250, 1e-6))
 case("flatten-tol-str", "flatten_cubics", "tol 'x'", InputError, "tol: expected",
      lambda tmp: lianpu.flatten_cubics(CUBIC, "x"))
 case("accumulate-gain-none", "accumulate", "gain None", InputError, "gain: expected",

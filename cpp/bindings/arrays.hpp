@@ -42,7 +42,17 @@ inline Doubles as_doubles(py::handle obj, const char* name) {
     if (kind != 'f' && kind != 'i' && kind != 'u')
         fail(name, "expected real numbers, got an array of dtype " +
                        std::string(py::str(arr.dtype())));
-    return Doubles::ensure(arr);
+    // Not Doubles::ensure: it returns a null array and clears the Python error when the
+    // copy fails (a strided view too large to copy raises MemoryError), and a null array
+    // crashes the first call on it.
+    try {
+        return Doubles(arr);
+    } catch (py::error_already_set& e) {
+        if (!e.matches(PyExc_Exception)) throw;  // KeyboardInterrupt and the like pass
+        fail(name, "expected an array that can be copied as float64, got shape " +
+                       shape_string(arr) + " of dtype " + std::string(py::str(arr.dtype())) +
+                       " (" + e.what() + ")");
+    }
 }
 
 inline std::string type_name(py::handle obj) {

@@ -20,7 +20,8 @@ void bind_flatten(py::module_& m) {
             // The three arrays are views of the kernel's block, which the capsule frees
             // with the last of them: no copy.
             const auto n = static_cast<py::ssize_t>(f.points.size());
-            py::capsule block(f.block.release(), [](void* b) { std::free(b); });
+            py::capsule block(f.block.get(), [](void* b) { std::free(b); });
+            f.block.release();  // the capsule owns it now (and did not if it threw)
             return py::make_tuple(
                 py::array_t<double>({n, py::ssize_t{2}}, &f.points.data()->x, block),
                 py::array_t<std::int64_t>({n}, f.segment.data(), block),

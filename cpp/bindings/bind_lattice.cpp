@@ -1,3 +1,5 @@
+#include <cmath>
+
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
@@ -17,15 +19,14 @@ py::tuple box_tuple(const Box& b) { return py::make_tuple(b.x0, b.y0, b.x1, b.y1
 
 Lattice make_lattice(py::handle box, py::handle degree, py::handle weights) {
     const auto d = numbers<2>(degree, "degree", "(l, m)");
+    // Checked before the cast to int, which is undefined outside int's range (2**70).
     for (double v : d)
-        if (v != static_cast<int>(v))
-            fail("degree", "expected whole numbers (l, m), got a fraction");
+        if (!(v >= 1 && v <= kMaxDegree) || v != std::trunc(v))
+            fail("degree", "expected whole numbers (l, m) in 1.." + std::to_string(kMaxDegree) +
+                               ", got (" + repr(d[0]) + ", " + repr(d[1]) + ")");
     const int l = static_cast<int>(d[0]), m = static_cast<int>(d[1]);
     std::vector<double> w;
     if (!weights.is_none()) {
-        // Report a bad degree before the weights' shape that depends on it.
-        if (l < 1 || m < 1 || l > kMaxDegree || m > kMaxDegree)
-            return Lattice(box_from(box, "box"), l, m);
         const Doubles a = shaped(weights, "weights", {l + 1, m + 1},
                                  "(l+1, m+1) = (" + std::to_string(l + 1) + ", " +
                                      std::to_string(m + 1) + ")");
@@ -252,11 +253,14 @@ status : ndarray of int8, shape (N,)
         .def(
             "inverse_map",
             [](const Lattice& lat, py::handle shape, py::handle dP_obj, py::handle rect_obj,
-               double tol, bool return_status) {
+               py::handle tol_obj, bool return_status) {
+                const double tol = real_number(tol_obj, "tol");
                 const auto sh = numbers<2>(shape, "shape", "(rows, cols)");
-                if (sh[0] != static_cast<int>(sh[0]) || sh[1] != static_cast<int>(sh[1]) ||
-                    sh[0] < 1 || sh[1] < 1 || sh[0] > 1 << 15 || sh[1] > 1 << 15)
-                    fail("shape", "expected whole numbers (rows, cols) in 1..32768");
+                // In range before the cast to int (undefined outside int's range).
+                for (double v : sh)
+                    if (!(v >= 1 && v <= 1 << 15) || v != std::trunc(v))
+                        fail("shape", "expected whole numbers (rows, cols) in 1..32768, got (" +
+                                          repr(sh[0]) + ", " + repr(sh[1]) + ")");
                 const int rows = static_cast<int>(sh[0]), cols = static_cast<int>(sh[1]);
                 const Box rect = rect_obj.is_none() ? Box{0.0, 0.0, double(cols), double(rows)}
                                                     : box_from(rect_obj, "rect");
@@ -334,8 +338,8 @@ BoundPoints
 )doc")
         .def("__repr__", [](const Lattice& l) {
             const Box& b = l.box();
-            return "Lattice(box=(" + std::to_string(b.x0) + ", " + std::to_string(b.y0) +
-                   ", " + std::to_string(b.x1) + ", " + std::to_string(b.y1) + "), degree=(" +
+            return "Lattice(box=(" + repr(b.x0) + ", " + repr(b.y0) + ", " + repr(b.x1) +
+                   ", " + repr(b.y1) + "), degree=(" +
                    std::to_string(l.l()) + ", " + std::to_string(l.m()) + ")" +
                    (l.rational() ? ", weights=..." : "") + ")";
         });

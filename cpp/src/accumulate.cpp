@@ -145,7 +145,7 @@ void check_finite_intensities(const double* alpha, std::size_t n) {
     if (finite_run(alpha, n)) return;
     for (std::size_t q = 0; q < n; ++q)
         if (!std::isfinite(alpha[q]))
-            fail("alpha", "expected finite intensities, got " + std::to_string(alpha[q]) +
+            fail("alpha", "expected finite intensities, got " + repr(alpha[q]) +
                               " at flat index " + std::to_string(q));
 }
 

@@ -293,7 +293,7 @@ LIANPU_INLINE double exact_scale(double extent) {
 LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, double tol) {
     if (!(tol > 0.0) || !std::isfinite(tol))
         fail("tol", "expected a positive finite tolerance in canvas units, got " +
-                        std::to_string(tol));
+                        repr(tol));
     // Finiteness and the largest coordinate, four doubles at a time (4 * segments points
     // are 8 * segments doubles).
     const auto* flat = reinterpret_cast<const double*>(ctrl);
@@ -315,8 +315,8 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
     // Below this, rounding in the coordinates themselves exceeds the tolerance.
     const double min_tol = 1e-9 * extent;
     if (tol < min_tol)
-        fail("tol", "expected at least " + std::to_string(min_tol) +
-                        " (1e-9 of the largest coordinate), got " + std::to_string(tol));
+        fail("tol", "expected at least " + repr(min_tol) +
+                        " (1e-9 of the largest coordinate), got " + repr(tol));
     // Everything below works on coordinates (and tol) scaled by `scale`, and scales the
     // points it emits back: bit for bit what an unscaled computation that never overflows
     // would give.
@@ -505,7 +505,7 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
                     }
                     if (piece.depth >= kMaxDepth)
                         fail("tol", "segment " + std::to_string(s) + " could not be flattened to " +
-                                        std::to_string(tol * unscale) + " within double precision");
+                                        repr(tol * unscale) + " within double precision");
                     const double mid = 0.5 * (piece.a + piece.b);
                     const Vec2 pm = point_at(p, mid);
                     stack[top++] = {mid, piece.b, pm, piece.pb, piece.depth + 1};

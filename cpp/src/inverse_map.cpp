@@ -93,7 +93,7 @@ void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double t
         fail("rect", "expected a finite (x0, y0, x1, y1) with x1 > x0 and y1 > y0");
     if (!(tol > 0.0) || !std::isfinite(tol))
         fail("tol", "expected a positive finite tolerance in pixels, got " +
-                        std::to_string(tol));
+                        repr(tol));
     check_displacements(*this, dP, 1, "dP");
     const auto dPw = weighted(dP);
     const double sx = rect.width() / cols, sy = rect.height() / rows;

@@ -19,18 +19,13 @@ namespace {
 bool finite(double v) { return std::fabs(v) <= std::numeric_limits<double>::max(); }
 bool finite(Vec2 p) { return finite(p.x) && finite(p.y); }
 
-std::string num(double v) {
-    std::string s = std::to_string(v);
-    return s;
-}
-
 }  // namespace
 
 void check_points(const Vec2* points, std::size_t n, const char* argument) {
     for (std::size_t p = 0; p < n; ++p)
         if (!finite(points[p]))
-            fail(argument, "expected finite coordinates, got (" + num(points[p].x) + ", " +
-                               num(points[p].y) + ") in row " + std::to_string(p));
+            fail(argument, "expected finite coordinates, got (" + repr(points[p].x) + ", " +
+                               repr(points[p].y) + ") in row " + std::to_string(p));
 }
 
 void check_displacements(const Lattice& lattice, const Vec2* dP, std::size_t frames,
@@ -50,12 +45,12 @@ Lattice::Lattice(Box box, int l, int m, std::vector<double> weights)
         fail("box", "expected finite (x0, y0, x1, y1)");
     // Finite corners can still be a box too wide for a double: the parameters would be NaN.
     if (!finite(box.x1 - box.x0) || !finite(box.y1 - box.y0))
-        fail("box", "expected a width and height below 1.8e308, got (" + num(box.x0) + ", " +
-                        num(box.y0) + ", " + num(box.x1) + ", " + num(box.y1) + ")");
+        fail("box", "expected a width and height below 1.8e308, got (" + repr(box.x0) + ", " +
+                        repr(box.y0) + ", " + repr(box.x1) + ", " + repr(box.y1) + ")");
     if (!(box.x1 > box.x0) || !(box.y1 > box.y0))
         fail("box", "expected x1 > x0 and y1 > y0 (a box of positive area), got (" +
-                        num(box.x0) + ", " + num(box.y0) + ", " + num(box.x1) + ", " +
-                        num(box.y1) + ")");
+                        repr(box.x0) + ", " + repr(box.y0) + ", " + repr(box.x1) + ", " +
+                        repr(box.y1) + ")");
     if (l < 1 || l > kMaxDegree || m < 1 || m > kMaxDegree)
         fail("degree", "expected degrees (l, m) in 1.." + std::to_string(kMaxDegree) +
                            ", got (" + std::to_string(l) + ", " + std::to_string(m) + ")");
@@ -66,7 +61,7 @@ Lattice::Lattice(Box box, int l, int m, std::vector<double> weights)
                                 std::to_string(weights_.size()));
         for (std::size_t q = 0; q < k; ++q)
             if (!(weights_[q] > 0.0) || !finite(weights_[q]))
-                fail("weights", "expected finite positive weights, got " + num(weights_[q]) +
+                fail("weights", "expected finite positive weights, got " + repr(weights_[q]) +
                                     " at [" + std::to_string(q / (m + 1)) + ", " +
                                     std::to_string(q % (m + 1)) + "]");
         // Equal weights cancel exactly: take the cheaper non-rational path.

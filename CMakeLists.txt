@@ -81,7 +81,9 @@ if(LIANPU_BUILD_TESTS)
     cpp/tests/test_flatten.cpp
     cpp/tests/test_lattice.cpp
   )
-  target_link_libraries(lianpu_tests PRIVATE lianpu_core GTest::gtest GTest::gtest_main)
+  find_package(Threads REQUIRED)
+  target_link_libraries(lianpu_tests PRIVATE lianpu_core GTest::gtest GTest::gtest_main
+                        Threads::Threads)
   target_compile_options(lianpu_tests PRIVATE ${LIANPU_FLAGS})
   include(GoogleTest)
   gtest_discover_tests(lianpu_tests)

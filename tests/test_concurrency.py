@@ -166,6 +166,123 @@ def test_the_gil_is_released(kernel):
                          f"{len(calls)} calls: the GIL was held")
 
 
+# -- who may change a compiled object while another thread reads it -------------------------
+
+# Every public attribute of every compiled class, as a reader or a mutator. Lattice and
+# BoundPoints never change after construction; a Rig changes (add) until its first
+# evaluate, which freezes it (the class docstrings). A new attribute must be put here, so
+# that its thread safety is decided and raced below.
+READERS = {
+    "Lattice": {"box", "degree", "shape", "weights", "rest_points", "weights_matrix", "deform",
+                "jacobian_det", "invert", "inverse_map", "bind"},
+    "BoundPoints": {"lattice", "points", "apply"},
+    "Rig": {"aus", "size", "classes", "offsets", "frozen", "evaluate"},
+}
+MUTATORS = {"Lattice": set(), "BoundPoints": set(), "Rig": {"add"}}
+
+
+def test_every_compiled_attribute_is_a_reader_or_a_mutator():
+    core = lianpu._core
+    classes = {name for name, v in vars(core).items()
+               if isinstance(v, type) and not hasattr(v, "__members__")}  # not the enum
+    assert classes == set(READERS)
+    for name, readers in READERS.items():
+        cls = getattr(core, name)
+        assert {a for a in dir(cls) if not a.startswith("_")} == readers | MUTATORS[name], name
+        for attr in readers:
+            if isinstance(getattr(cls, attr), property):
+                assert getattr(cls, attr).fset is None, f"{name}.{attr} can be set"
+
+
+# Two threads add classes while two evaluate and one reads every other attribute, round
+# after round, in a child process (a race that corrupts memory may crash it). The first
+# evaluate freezes the Rig, so every evaluate of a round must give the single-threaded
+# result of a Rig holding exactly the classes that were added (in their offsets' order).
+RACE = textwrap.dedent("""
+    import json, random, threading, time
+    import numpy as np, lianpu
+    from lianpu.errors import InputError
+
+    AUS, ROUNDS, EVALS = 5, 30, 4
+    rng = np.random.default_rng(11)
+    classes = []
+    for k in range(13):
+        lat = lianpu.Lattice((0, 0, 100 + k, 80), (2 + k % 3, 3))
+        classes.append((lat.bind(rng.uniform(-5, 110, (1500, 2))),
+                        rng.normal(0, 0.05, (AUS,) + lat.shape + (2,))))
+    alpha = rng.uniform(0, 1, (3, AUS))
+    wrong, added, refused, seen = [], [], 0, set()
+
+    def evaluated(order):
+        rig = lianpu.Rig(AUS)
+        for k in order:
+            rig.add(*classes[k])
+        return rig.evaluate(alpha)
+
+    for r in range(ROUNDS):
+        rig = lianpu.Rig(AUS)
+        rig.add(*classes[0])
+        offsets = {0: 0}  # offset -> class
+        results, stop = [], threading.Event()
+        start = threading.Barrier(5)
+
+        def adder(mine):
+            global refused
+            start.wait()
+            for k in mine:
+                try:
+                    offsets[rig.add(*classes[k])] = k
+                except InputError as e:
+                    refused += 1
+                    if "frozen" not in str(e):
+                        wrong.append(f"round {r}: {e}")
+                time.sleep(0)  # let the others in
+
+        def evaluator():
+            start.wait()
+            time.sleep(random.Random(r).uniform(0, 0.002))  # some adds first, or none
+            for _ in range(EVALS):
+                results.append(rig.evaluate(alpha))
+
+        def reader():
+            start.wait()
+            while not stop.is_set():
+                o = rig.offsets
+                ok = (o[0] == 0 and o == sorted(set(o)) and len(o) <= len(classes)
+                      and rig.size >= o[-1] and rig.aus == AUS and rig.classes >= 1)
+                seen.add(rig.frozen)
+                if not ok:
+                    wrong.append(f"round {r}: offsets {o}, size {rig.size}")
+
+        threads = [threading.Thread(target=adder, args=(range(1, 13, 2),)),
+                   threading.Thread(target=adder, args=(range(2, 13, 2),)),
+                   threading.Thread(target=evaluator), threading.Thread(target=evaluator),
+                   threading.Thread(target=reader)]
+        for t in threads:
+            t.start()
+        for t in threads[:-1]:
+            t.join()
+        stop.set()
+        threads[-1].join()
+        want = evaluated([offsets[o] for o in sorted(offsets)])
+        added.append(len(offsets))
+        if len(results) != 2 * EVALS or not all(np.array_equal(x, want) for x in results):
+            wrong.append(f"round {r}: {len(offsets)} classes added, results differ")
+    print(json.dumps({"wrong": wrong, "added": added, "refused": refused,
+                      "seen": sorted(seen)}))
+""")
+
+
+def test_rig_add_races_every_reader():
+    r = subprocess.run([sys.executable, "-c", RACE], capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 0, f"exit {r.returncode}: {r.stderr[-2000:]}"
+    result = json.loads(r.stdout.splitlines()[-1])
+    assert not result["wrong"], result["wrong"][:5]
+    # The race happened: some adds came before an evaluate and some were refused after one.
+    assert max(result["added"]) > 1 and result["refused"] > 0, result
+
+
 # -- processes writing into one folder ----------------------------------------------------
 
 WORKER = textwrap.dedent("""

@@ -317,6 +317,9 @@ for id, entry, arg, call in [
     case(id, entry, f"{arg}: a broadcast view of 10**11 rows (too large to copy)", InputError,
          f"{arg}: expected an array that can be copied as float64",
          isolated(call.format(HUGE_VIEW.format(good, good))))
+case("rig-add-after-evaluate", "Rig.add", "a class added after the first evaluate", InputError,
+     "Rig.add: this Rig is frozen", lambda tmp: (lambda r: (r.evaluate(ALPHA),
+                                                          r.add(BOUND, D)))(_rig()))
 
 case("lattice-degree-0", "Lattice", "degree (0, 2)", InputError, "degree: expected",
      lambda tmp: lianpu.Lattice((0, 0, 1, 1), (0, 2)))

@@ -74,6 +74,11 @@ ndarray, shape (l+1, m+1, 2) or (F, l+1, m+1, 2)
 Intensities in, every deformed point of every class out, in one call with the GIL
 released: the fused path for live editing and animation.
 
+A Rig is built, then used: :meth:`add` every class first. The first :meth:`evaluate`
+freezes the Rig, and :meth:`add` on a frozen Rig raises :class:`~lianpu.errors.InputError`
+(build a new Rig instead). A frozen Rig never changes, so any number of threads may
+evaluate it at once.
+
 Parameters
 ----------
 aus : int
@@ -88,6 +93,9 @@ aus : int
         .def_property_readonly("aus", &Rig::aus)
         .def_property_readonly("size", &Rig::size, "Total number of points.")
         .def_property_readonly("classes", &Rig::classes)
+        .def_property_readonly("frozen", &Rig::frozen,
+                               "Whether the Rig has been evaluated, so that :meth:`add` is "
+                               "refused.")
         .def_property_readonly(
             "offsets",
             [](const Rig& rig) {
@@ -112,6 +120,8 @@ aus : int
             py::arg("bound"), py::arg("D"),
             R"doc(Add a class: its bound points and relative displacements D (A, l+1, m+1, 2).
 
+Only before the first :meth:`evaluate` (see :class:`Rig`).
+
 Returns
 -------
 int
@@ -119,10 +129,14 @@ int
 )doc")
         .def(
             "evaluate",
-            [](const Rig& rig, py::handle alpha_obj, py::handle gain_obj) {
+            [](Rig& rig, py::handle alpha_obj, py::handle gain_obj) {
                 const double gain = real_number(gain_obj, "gain");
                 const auto [alpha, frames] = intensities(alpha_obj, rig.aus());
                 if (!std::isfinite(gain)) fail("gain", "expected a finite number");
+                // Frozen while the GIL is held, which add() holds too: once the GIL is
+                // released below, no add() can change the parts read or the size the
+                // output was made for.
+                rig.freeze();
                 const auto n = static_cast<py::ssize_t>(rig.size());
                 auto out = frames ? empty<double>({static_cast<py::ssize_t>(frames), n, 2})
                                   : empty<double>({n, 2});
@@ -133,6 +147,8 @@ int
             },
             py::arg("alpha"), py::arg("gain") = 1.0,
             R"doc(Every point of every class under intensities alpha (A,) or (F, A).
+
+Freezes the Rig (see :class:`Rig`).
 
 Returns
 -------

@@ -86,6 +86,8 @@ moves by ``sum_ij R_ij(s, t) dP_ij`` with ``R_ij = w_ij B_i(s) B_j(t) / sum w B 
 points outside do not move. Control points are indexed ``[i, j]``, ``i = 0..l`` along x,
 ``j = 0..m`` along y, stored ``(l+1, m+1, 2)``.
 
+A Lattice never changes after construction, so any number of threads may use one at once.
+
 Parameters
 ----------
 box : (x0, y0, x1, y1)
@@ -344,7 +346,10 @@ BoundPoints
                    (l.rational() ? ", weights=..." : "") + ")";
         });
 
-    py::class_<BoundPoints>(m, "BoundPoints", "Points bound to a Lattice (see Lattice.bind).")
+    py::class_<BoundPoints>(m, "BoundPoints", R"doc(Points bound to a Lattice (see Lattice.bind).
+
+BoundPoints never change after binding, so any number of threads may apply them at once.
+)doc")
         .def_property_readonly("lattice", &BoundPoints::lattice, "The Lattice (a copy).")
         .def_property_readonly(
             "points",

@@ -174,6 +174,9 @@ void accumulate(const Vec2* D, std::size_t aus, std::size_t count, const double*
 }
 
 std::size_t Rig::add(BoundPoints bound, std::vector<Vec2> D) {
+    if (frozen_)
+        throw InputError("Rig.add: this Rig is frozen (it has been evaluated): a Rig takes "
+                         "every class before its first evaluate; build a new one");
     const std::size_t expected = aus_ * bound.lattice().count();
     if (D.size() != expected)
         fail("D", "expected " + std::to_string(aus_) + " x " +

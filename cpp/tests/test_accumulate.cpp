@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <thread>
 #include <vector>
 
 #include "lianpu/accumulate.hpp"
+#include "lianpu/errors.hpp"
 
 using namespace lianpu;
 
@@ -38,4 +40,40 @@ TEST(Accumulate, RigEqualsAccumulateThenApply) {
     accumulate(Da.data(), 2, 9, alpha, 1, Vec2(10, 10), 1.0, dP.data());
     a.deform(pa.data(), 3, dP.data(), 1, expect.data());
     for (int p = 0; p < 3; ++p) EXPECT_EQ(out[p], expect[p]);
+}
+
+TEST(Accumulate, FrozenRigRefusesAdd) {
+    Lattice a(Box{0, 0, 10, 10}, 1, 1);
+    const Vec2 p(5, 5);
+    Rig rig(1);
+    rig.add(BoundPoints(a, &p, 1), std::vector<Vec2>(4));
+    rig.freeze();
+    EXPECT_THROW(rig.add(BoundPoints(a, &p, 1), std::vector<Vec2>(4)), InputError);
+    EXPECT_EQ(rig.size(), 1u);
+}
+
+// Many threads evaluating one frozen Rig, as the Python binding lets them, agree with one
+// thread; `./dev sanitize` runs this under ThreadSanitizer too.
+TEST(Accumulate, FrozenRigEvaluatesInManyThreads) {
+    Rig rig(2);
+    for (int c = 0; c < 3; ++c) {
+        Lattice lat(Box{0, 0, 10.0 + c, 10}, 2 + c, 2);
+        std::vector<Vec2> points(500), D(2 * lat.count());
+        for (std::size_t p = 0; p < points.size(); ++p)
+            points[p] = Vec2(0.02 * p, 0.019 * (points.size() - p));
+        for (std::size_t q = 0; q < D.size(); ++q) D[q] = Vec2(0.01 * q, -0.002 * q);
+        rig.add(BoundPoints(lat, points.data(), points.size()), D);
+    }
+    rig.freeze();
+    const double alpha[6] = {0.7, 0.2, 0.1, 0.9, 1.0, 0.0};  // three frames
+    std::vector<Vec2> want(3 * rig.size());
+    rig.evaluate(alpha, 3, 0.8, want.data());
+    std::vector<std::vector<Vec2>> got(4, std::vector<Vec2>(want.size()));
+    std::vector<std::thread> threads;
+    for (auto& out : got)
+        threads.emplace_back([&] {
+            for (int round = 0; round < 20; ++round) rig.evaluate(alpha, 3, 0.8, out.data());
+        });
+    for (auto& t : threads) t.join();
+    for (const auto& out : got) EXPECT_EQ(out, want);
 }

@@ -19,6 +19,11 @@ void accumulate(const Vec2* D, std::size_t aus, std::size_t count, const double*
 
 // All pattern classes of a makeup, bound, with their actions over one shared list of AUs:
 // intensities go in, every deformed point of every class comes out, in one call.
+//
+// Built, then frozen: add() every class, then freeze(); add() on a frozen Rig throws
+// InputError. The const members may run in any number of threads at once; add() and
+// freeze() must not run while anything else does. (The Python binding freezes the Rig at
+// its first evaluate, while it holds the GIL, so no add() can overlap an evaluate.)
 class Rig {
   public:
     explicit Rig(std::size_t aus) : aus_(aus) {}
@@ -26,6 +31,9 @@ class Rig {
     // Adds a class; D holds aus * lattice.count() relative displacements (zero for AUs
     // that do not act on it). Returns the index of its first point in evaluate()'s output.
     std::size_t add(BoundPoints bound, std::vector<Vec2> D);
+    // No add() from now on.
+    void freeze() { frozen_ = true; }
+    bool frozen() const { return frozen_; }
 
     std::size_t aus() const { return aus_; }
     std::size_t size() const { return size_; }
@@ -43,6 +51,7 @@ class Rig {
         std::size_t offset;
     };
     std::size_t aus_;
+    bool frozen_ = false;
     std::size_t size_ = 0;
     std::vector<Part> parts_;
 };

@@ -15,6 +15,7 @@
 
 namespace lianpu {
 
+// Immutable after construction, as Lattice: threads may share BoundPoints.
 class BoundPoints {
   public:
     BoundPoints(Lattice lattice, const Vec2* points, std::size_t n);

@@ -46,6 +46,7 @@ struct FieldSample {
     Vec2 d, d_s, d_t;
 };
 
+// Immutable after construction: every member is const, so threads may share a Lattice.
 class Lattice {
   public:
     // weights: (l+1)(m+1) positive values row-major, or empty for unit weights.

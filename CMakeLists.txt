@@ -24,7 +24,7 @@ endif()
 # Portable baseline: no -march=native. The hot loops carry their own x86-64-v3 clones
 # (see cpp/include/lianpu/simd.hpp), chosen at load time.
 # -fno-math-errno: nothing reads errno, and it lets sqrt vectorise.
-# -Wno-psabi: the vector types never cross a public interface (see ffd_block.cpp).
+# -Wno-psabi: the vector types never cross a public interface (see cpp/src/vec4.hpp).
 set(LIANPU_FLAGS -O3 -fno-math-errno -Wall -Wextra -Wno-psabi)
 if(LIANPU_SANITIZE)
   list(APPEND LIANPU_FLAGS -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined

@@ -1,43 +1,32 @@
 #include "ffd_block.hpp"
 
 #include <algorithm>
-#include <cstring>
 #include <vector>
 
 #include "lianpu/simd.hpp"
+#include "vec4.hpp"
 
 namespace lianpu::detail {
 
 namespace {
 
-typedef double V4 __attribute__((vector_size(32)));
-typedef long long I4 __attribute__((vector_size(32)));
 static_assert(kChunk == 4, "one V4 per quantity");
-
-LIANPU_INLINE V4 splat(double v) { return V4{v, v, v, v}; }
-
-LIANPU_INLINE V4 load(const double* p) {
-    V4 v;
-    std::memcpy(&v, p, sizeof v);
-    return v;
-}
-LIANPU_INLINE void store(double* p, V4 v) { std::memcpy(p, &v, sizeof v); }
 
 // The x and y coordinates of up to four points; a short chunk repeats its last point
 // (valid memory, never stored). A full chunk is two unaligned loads and two shuffles.
 LIANPU_INLINE void load_points(const Vec2* points, int count, V4& x, V4& y) {
     V4 a, b;
     if (count == kChunk) {
-        a = load(&points[0].x);
-        b = load(&points[2].x);
+        a = load4(&points[0].x);
+        b = load4(&points[2].x);
     } else {
         double buffer[8];
         for (int k = 0; k < kChunk; ++k) {
             const Vec2 p = points[k < count ? k : count - 1];
             buffer[2 * k] = p.x, buffer[2 * k + 1] = p.y;
         }
-        a = load(buffer);
-        b = load(buffer + 4);
+        a = load4(buffer);
+        b = load4(buffer + 4);
     }
     x = __builtin_shuffle(a, b, I4{0, 2, 4, 6});
     y = __builtin_shuffle(a, b, I4{1, 3, 5, 7});
@@ -47,13 +36,13 @@ LIANPU_INLINE void store_points(Vec2* out, int count, V4 x, V4 y) {
     const V4 a = __builtin_shuffle(x, y, I4{0, 4, 1, 5});
     const V4 b = __builtin_shuffle(x, y, I4{2, 6, 3, 7});
     if (count == kChunk) {
-        store(&out[0].x, a);
-        store(&out[2].x, b);
+        store4(&out[0].x, a);
+        store4(&out[2].x, b);
         return;
     }
     double buffer[8];
-    store(buffer, a);
-    store(buffer + 4, b);
+    store4(buffer, a);
+    store4(buffer + 4, b);
     for (int k = 0; k < count; ++k) out[k] = Vec2(buffer[2 * k], buffer[2 * k + 1]);
 }
 
@@ -64,14 +53,14 @@ LIANPU_INLINE void setup(const Box& b, V4 inv_w, V4 inv_h, V4 x, V4 y, V4& s, V4
                          V4& inside, V4& poison) {
     poison += x * 0.0 + y * 0.0;
     const I4 in = (x >= b.x0) & (x <= b.x1) & (y >= b.y0) & (y <= b.y1);  // all-ones lanes
-    inside = in ? splat(1.0) : splat(0.0);
+    inside = in ? splat4(1.0) : splat4(0.0);
     s = (x - b.x0) * inv_w;
     t = (y - b.y0) * inv_h;
     // max(0, NaN) is 0 with this comparison order.
-    s = s > 0.0 ? s : splat(0.0);
-    t = t > 0.0 ? t : splat(0.0);
-    s = s < 1.0 ? s : splat(1.0);
-    t = t < 1.0 ? t : splat(1.0);
+    s = s > 0.0 ? s : splat4(0.0);
+    t = t > 0.0 ? t : splat4(0.0);
+    s = s < 1.0 ? s : splat4(1.0);
+    t = t < 1.0 ? t : splat4(1.0);
 }
 
 // b[i] = B_i^n(s); N > 0 fixes the degree at compile time, N = 0 takes it from n.
@@ -79,10 +68,10 @@ template <int N>
 LIANPU_INLINE void basis(int n, V4 s, V4* b) {
     if constexpr (N > 0) n = N;
     const auto& c = binomials().c[n];
-    b[0] = splat(1.0);
+    b[0] = splat4(1.0);
 #pragma GCC unroll 16
     for (int i = 1; i <= n; ++i) b[i] = b[i - 1] * s;
-    V4 q = splat(1.0);  // (1 - s)^(n - i) while row i is finished
+    V4 q = splat4(1.0);  // (1 - s)^(n - i) while row i is finished
     const V4 u = 1.0 - s;
 #pragma GCC unroll 16
     for (int i = n; i >= 0; --i) {
@@ -97,10 +86,10 @@ LIANPU_INLINE void normalise(const Lattice& lat, V4* bs, const V4* bt, V4 inside
     const int l = L > 0 ? L : lat.l(), m = M > 0 ? M : lat.m();
     if (lat.rational()) {
         const double* w = lat.weights().data();
-        V4 den = splat(0.0);
+        V4 den = splat4(0.0);
 #pragma GCC unroll 16
         for (int i = 0; i <= l; ++i) {
-            V4 row = splat(0.0);
+            V4 row = splat4(0.0);
 #pragma GCC unroll 16
             for (int j = 0; j <= m; ++j) row += w[i * (m + 1) + j] * bt[j];
             den += bs[i] * row;
@@ -133,22 +122,22 @@ LIANPU_INLINE void combine(int l, int m, const V4* bs, const V4* bt, const doubl
                            const double* cy, V4& dx, V4& dy) {
     if constexpr (L > 0) l = L;
     if constexpr (M > 0) m = M;
-    V4 dx0 = splat(0.0), dy0 = splat(0.0), dx1 = splat(0.0), dy1 = splat(0.0);
+    V4 dx0 = splat4(0.0), dy0 = splat4(0.0), dx1 = splat4(0.0), dy1 = splat4(0.0);
 #pragma GCC unroll 16
     for (int i = 0; i <= l; ++i) {
-        V4 ax0 = splat(0.0), ay0 = splat(0.0), ax1 = splat(0.0), ay1 = splat(0.0);
+        V4 ax0 = splat4(0.0), ay0 = splat4(0.0), ax1 = splat4(0.0), ay1 = splat4(0.0);
         const double* rx = cx + kChunk * i * (m + 1);
         const double* ry = cy + kChunk * i * (m + 1);
 #pragma GCC unroll 16
         for (int j = 0; j + 1 <= m; j += 2) {
-            ax0 += bt[j] * load(rx + kChunk * j);
-            ay0 += bt[j] * load(ry + kChunk * j);
-            ax1 += bt[j + 1] * load(rx + kChunk * (j + 1));
-            ay1 += bt[j + 1] * load(ry + kChunk * (j + 1));
+            ax0 += bt[j] * load4(rx + kChunk * j);
+            ay0 += bt[j] * load4(ry + kChunk * j);
+            ax1 += bt[j + 1] * load4(rx + kChunk * (j + 1));
+            ay1 += bt[j + 1] * load4(ry + kChunk * (j + 1));
         }
         if ((m + 1) % 2) {
-            ax0 += bt[m] * load(rx + kChunk * m);
-            ay0 += bt[m] * load(ry + kChunk * m);
+            ax0 += bt[m] * load4(rx + kChunk * m);
+            ay0 += bt[m] * load4(ry + kChunk * m);
         }
         const V4 ax = ax0 + ax1, ay = ay0 + ay1;
         if (i % 2) {
@@ -168,10 +157,10 @@ LIANPU_INLINE bool deform_with(const Lattice& lat, const Vec2* points, std::size
                                const Vec2* dPw, std::size_t frames, Vec2* out,
                                std::size_t stride) {
     const Box& b = lat.box();
-    const V4 inv_w = splat(1.0 / b.width()), inv_h = splat(1.0 / b.height());
+    const V4 inv_w = splat4(1.0 / b.width()), inv_h = splat4(1.0 / b.height());
     const int l = lat.l(), m = lat.m(), k_count = lat.count();
     const Splat c(dPw, frames * k_count);
-    V4 poison = splat(0.0);
+    V4 poison = splat4(0.0);
     V4 bs[kMaxDegree + 1], bt[kMaxDegree + 1];
     for (std::size_t p = 0; p < n; p += kChunk) {
         const int count = static_cast<int>(std::min<std::size_t>(kChunk, n - p));

@@ -12,11 +12,9 @@
 #include <cstdlib>
 #include <memory>
 
-#include <glm/vec2.hpp>
+#include "vec2.hpp"
 
 namespace lianpu {
-
-using Vec2 = glm::dvec2;
 
 // The output: three arrays of equal length in one block of memory (malloc'd). The binding
 // hands the block to NumPy as it is, and one block goes back to the allocator, and comes

@@ -17,13 +17,10 @@
 #include <cstdint>
 #include <vector>
 
-#include <glm/vec2.hpp>
-
 #include "bernstein.hpp"
+#include "vec2.hpp"
 
 namespace lianpu {
-
-using Vec2 = glm::dvec2;
 
 struct Box {
     double x0 = 0, y0 = 0, x1 = 1, y1 = 1;

@@ -18,6 +18,36 @@ namespace py = pybind11;
 
 using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
+// An argument that the bindings convert and check themselves (any object comes in), named
+// in the signature pybind11 writes into the docstring (what help() shows) by the type it
+// expects, `Hint::name`, rather than `object`.
+inline bool any_object(PyObject*) { return true; }
+template <typename Hint>
+struct Argument : py::object {
+    PYBIND11_OBJECT_DEFAULT(Argument, py::object, any_object)
+};
+struct ArrayLikeHint {
+    static constexpr auto name = py::detail::const_name("numpy.typing.ArrayLike");
+};
+struct OptionalArrayLikeHint {
+    static constexpr auto name = py::detail::const_name("numpy.typing.ArrayLike | None");
+};
+struct OptionalOutHint {
+    static constexpr auto name =
+        py::detail::const_name("numpy.typing.NDArray[numpy.float64] | None");
+};
+struct RealHint {
+    static constexpr auto name = py::detail::const_name("float");
+};
+struct WholeHint {
+    static constexpr auto name = py::detail::const_name("int");
+};
+using ArrayLike = Argument<ArrayLikeHint>;
+using OptionalArrayLike = Argument<OptionalArrayLikeHint>;
+using OptionalOut = Argument<OptionalOutHint>;  // an `out` array, or None
+using Real = Argument<RealHint>;
+using Whole = Argument<WholeHint>;
+
 inline std::string shape_string(const py::array& a) {
     std::string s = "(";
     for (py::ssize_t d = 0; d < a.ndim(); ++d) s += (d ? ", " : "") + std::to_string(a.shape(d));
@@ -160,3 +190,10 @@ std::array<double, N> numbers(py::handle obj, const char* name, const char* desc
 }
 
 }  // namespace lianpu::bindings
+
+namespace pybind11::detail {
+template <typename Hint>
+struct handle_type_name<lianpu::bindings::Argument<Hint>> {
+    static constexpr auto name = Hint::name;
+};
+}  // namespace pybind11::detail

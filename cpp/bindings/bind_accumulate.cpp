@@ -26,7 +26,7 @@ std::pair<Doubles, std::size_t> intensities(py::handle obj, std::size_t aus) {
 void bind_accumulate(py::module_& m) {
     m.def(
         "accumulate",
-        [](py::handle D_obj, py::handle alpha_obj, py::handle box_size, py::handle gain_obj) {
+        [](ArrayLike D_obj, ArrayLike alpha_obj, ArrayLike box_size, Real gain_obj) {
             const double gain = real_number(gain_obj, "gain");
             const Doubles D = as_doubles(D_obj, "D");
             if (D.ndim() != 4 || D.shape(3) != 2)
@@ -84,7 +84,7 @@ Parameters
 aus : int
     Number of actions in the shared intensity vector.
 )doc")
-        .def(py::init([](py::handle aus_obj) {
+        .def(py::init([](Whole aus_obj) {
                  const long long aus = whole_number(aus_obj, "aus");
                  if (aus < 1) fail("aus", "expected a positive number of actions");
                  return Rig(static_cast<std::size_t>(aus));
@@ -107,7 +107,7 @@ aus : int
             "added (a list of int).")
         .def(
             "add",
-            [](Rig& rig, const BoundPoints& bound, py::handle D_obj) {
+            [](Rig& rig, const BoundPoints& bound, ArrayLike D_obj) {
                 const Lattice& lat = bound.lattice();
                 const auto aus = static_cast<py::ssize_t>(rig.aus());
                 const Doubles D = shaped(D_obj, "D", {aus, lat.l() + 1, lat.m() + 1, 2},
@@ -129,7 +129,7 @@ int
 )doc")
         .def(
             "evaluate",
-            [](Rig& rig, py::handle alpha_obj, py::handle gain_obj) {
+            [](Rig& rig, ArrayLike alpha_obj, Real gain_obj) {
                 const double gain = real_number(gain_obj, "gain");
                 const auto [alpha, frames] = intensities(alpha_obj, rig.aus());
                 if (!std::isfinite(gain)) fail("gain", "expected a finite number");

@@ -8,7 +8,7 @@ namespace lianpu::bindings {
 void bind_flatten(py::module_& m) {
     m.def(
         "flatten_cubics",
-        [](py::handle ctrl_obj, py::handle tol_obj) {
+        [](ArrayLike ctrl_obj, Real tol_obj) {
             const double tol = real_number(tol_obj, "tol");
             const Doubles ctrl = nonempty(ctrl_obj, "ctrl", {-1, 4, 2}, "(S, 4, 2)");
             const auto segments = static_cast<std::size_t>(ctrl.shape(0));

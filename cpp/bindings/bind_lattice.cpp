@@ -79,6 +79,12 @@ void bind_lattice(py::module_& m) {
         .value("FOLD", InverseStatus::fold, "pre-image where the lattice folds (det <= 0)")
         .value("NONE", InverseStatus::no_preimage, "no pre-image: source is NaN");
 
+    // Registered before Lattice.bind, so that its signature names the Python class.
+    py::class_<BoundPoints> bound_points(m, "BoundPoints", R"doc(Points bound to a Lattice (see Lattice.bind).
+
+BoundPoints never change after binding, so any number of threads may apply them at once.
+)doc");
+
     py::class_<Lattice>(m, "Lattice", R"doc(A free-form deformation lattice over a box.
 
 Rational tensor-product Bernstein map (Sederberg & Parry 1986): a point inside the box
@@ -106,7 +112,7 @@ Examples
 >>> lat.deform([[50, 25]], dP).round(3).tolist()
 [[50.0, 23.125]]
 )doc")
-        .def(py::init([](py::handle box, py::handle degree, py::handle weights) {
+        .def(py::init([](ArrayLike box, ArrayLike degree, OptionalArrayLike weights) {
                  return make_lattice(box, degree, weights);
              }),
              py::arg("box"), py::arg("degree"), py::arg("weights") = py::none())
@@ -138,7 +144,7 @@ Examples
             "Undeformed control points, shape (l+1, m+1, 2), canvas units.")
         .def(
             "weights_matrix",
-            [](const Lattice& lat, py::handle pts) {
+            [](const Lattice& lat, ArrayLike pts) {
                 const Doubles p = points_array(pts, "points");
                 const auto n = static_cast<std::size_t>(p.shape(0));
                 auto R = empty<double>({static_cast<py::ssize_t>(n), lat.count()});
@@ -162,7 +168,7 @@ ndarray, shape (N, K)
 )doc")
         .def(
             "deform",
-            [](const Lattice& lat, py::handle pts, py::handle dP_obj, py::handle out_obj) {
+            [](const Lattice& lat, ArrayLike pts, ArrayLike dP_obj, OptionalOut out_obj) {
                 const Doubles p = points_array(pts, "points");
                 const auto [dP, frames] = displacements(lat, dP_obj, true);
                 const auto n = static_cast<std::size_t>(p.shape(0));
@@ -197,7 +203,7 @@ ndarray, shape (N, 2) or (F, N, 2)
 )doc")
         .def(
             "jacobian_det",
-            [](const Lattice& lat, py::handle pts, py::handle dP_obj) {
+            [](const Lattice& lat, ArrayLike pts, ArrayLike dP_obj) {
                 const Doubles p = points_array(pts, "points");
                 const auto dP = displacements(lat, dP_obj, false).first;
                 const auto n = static_cast<std::size_t>(p.shape(0));
@@ -219,7 +225,7 @@ ndarray, shape (N,)
 )doc")
         .def(
             "invert",
-            [](const Lattice& lat, py::handle pts, py::handle dP_obj) {
+            [](const Lattice& lat, ArrayLike pts, ArrayLike dP_obj) {
                 const Doubles p = points_array(pts, "targets");
                 const auto dP = displacements(lat, dP_obj, false).first;
                 const auto n = static_cast<std::size_t>(p.shape(0));
@@ -254,8 +260,8 @@ status : ndarray of int8, shape (N,)
 )doc")
         .def(
             "inverse_map",
-            [](const Lattice& lat, py::handle shape, py::handle dP_obj, py::handle rect_obj,
-               py::handle tol_obj, bool return_status) {
+            [](const Lattice& lat, ArrayLike shape, ArrayLike dP_obj, OptionalArrayLike rect_obj,
+               Real tol_obj, bool return_status) {
                 const double tol = real_number(tol_obj, "tol");
                 const auto sh = numbers<2>(shape, "shape", "(rows, cols)");
                 // In range before the cast to int (undefined outside int's range).
@@ -319,7 +325,7 @@ Examples
 )doc")
         .def(
             "bind",
-            [](const Lattice& lat, py::handle pts) {
+            [](const Lattice& lat, ArrayLike pts) {
                 const Doubles p = points_array(pts, "points");
                 const auto n = static_cast<std::size_t>(p.shape(0));
                 const Vec2* v = vec2s(p);
@@ -346,10 +352,7 @@ BoundPoints
                    (l.rational() ? ", weights=..." : "") + ")";
         });
 
-    py::class_<BoundPoints>(m, "BoundPoints", R"doc(Points bound to a Lattice (see Lattice.bind).
-
-BoundPoints never change after binding, so any number of threads may apply them at once.
-)doc")
+    bound_points
         .def_property_readonly("lattice", &BoundPoints::lattice, "The Lattice (a copy).")
         .def_property_readonly(
             "points",
@@ -362,7 +365,7 @@ BoundPoints never change after binding, so any number of threads may apply them 
         .def("__len__", &BoundPoints::size)
         .def(
             "apply",
-            [](const BoundPoints& b, py::handle dP_obj, py::handle out_obj) {
+            [](const BoundPoints& b, ArrayLike dP_obj, OptionalOut out_obj) {
                 const auto [dP, frames] = displacements(b.lattice(), dP_obj, true);
                 auto out = deformed(frames, b.size(), out_obj);
                 Vec2* o = vec2s(out);

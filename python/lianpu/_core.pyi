@@ -1,7 +1,6 @@
-# Types of the compiled module lianpu._core (cpp/bindings/), for type checkers and editors:
-# pybind11's own signatures say `object` for every argument the bindings convert
-# themselves. The docstrings, with units, are the compiled module's own. Checked against the
-# module by `./dev test` (mypy's stubtest).
+# Types of the compiled module lianpu._core (cpp/bindings/), for type checkers and editors,
+# which cannot read the signatures in its docstrings. The docstrings, with units, are the
+# compiled module's own. Checked against the module by `./dev test` (mypy's stubtest).
 from typing import ClassVar, Literal, overload
 
 import numpy as np

@@ -307,7 +307,7 @@ def test_not_an_au_file(tmp_path):
     p.write_text("a,b\n1,2\n")
     with pytest.raises(AUDataError, match="not an OpenFace CSV"):
         read_au_file(p)
-    with pytest.raises(AUDataError, match="missing.csv: no such file") as missing:
+    with pytest.raises(AUDataError, match="missing.csv: cannot be read: no such file") as missing:
         read_openface(tmp_path / "missing.csv")
     assert isinstance(missing.value, FileNotFoundError)
     assert isinstance(missing.value, MissingFileError)

@@ -18,6 +18,36 @@ namespace py = pybind11;
 
 using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
+// An argument that the bindings convert and check themselves (any object comes in), named
+// in the signature pybind11 writes into the docstring (what help() shows) by the type it
+// expects, `Hint::name`, rather than `object`.
+inline bool any_object(PyObject*) { return true; }
+template <typename Hint>
+struct Argument : py::object {
+    PYBIND11_OBJECT_DEFAULT(Argument, py::object, any_object)
+};
+struct ArrayLikeHint {
+    static constexpr auto name = py::detail::const_name("numpy.typing.ArrayLike");
+};
+struct OptionalArrayLikeHint {
+    static constexpr auto name = py::detail::const_name("numpy.typing.ArrayLike | None");
+};
+struct OptionalOutHint {
+    static constexpr auto name =
+        py::detail::const_name("numpy.typing.NDArray[numpy.float64] | None");
+};
+struct RealHint {
+    static constexpr auto name = py::detail::const_name("float");
+};
+struct WholeHint {
+    static constexpr auto name = py::detail::const_name("int");
+};
+using ArrayLike = Argument<ArrayLikeHint>;
+using OptionalArrayLike = Argument<OptionalArrayLikeHint>;
+using OptionalOut = Argument<OptionalOutHint>;  // an `out` array, or None
+using Real = Argument<RealHint>;
+using Whole = Argument<WholeHint>;
+
 inline std::string shape_string(const py::array& a) {
     std::string s = "(";
     for (py::ssize_t d = 0; d < a.ndim(); ++d) s += (d ? ", " : "") + std::to_string(a.shape(d));
@@ -42,7 +72,17 @@ inline Doubles as_doubles(py::handle obj, const char* name) {
     if (kind != 'f' && kind != 'i' && kind != 'u')
         fail(name, "expected real numbers, got an array of dtype " +
                        std::string(py::str(arr.dtype())));
-    return Doubles::ensure(arr);
+    // Not Doubles::ensure: it returns a null array and clears the Python error when the
+    // copy fails (a strided view too large to copy raises MemoryError), and a null array
+    // crashes the first call on it.
+    try {
+        return Doubles(arr);
+    } catch (py::error_already_set& e) {
+        if (!e.matches(PyExc_Exception)) throw;  // KeyboardInterrupt and the like pass
+        fail(name, "expected an array that can be copied as float64, got shape " +
+                       shape_string(arr) + " of dtype " + std::string(py::str(arr.dtype())) +
+                       " (" + e.what() + ")");
+    }
 }
 
 inline std::string type_name(py::handle obj) {
@@ -150,3 +190,10 @@ std::array<double, N> numbers(py::handle obj, const char* name, const char* desc
 }
 
 }  // namespace lianpu::bindings
+
+namespace pybind11::detail {
+template <typename Hint>
+struct handle_type_name<lianpu::bindings::Argument<Hint>> {
+    static constexpr auto name = Hint::name;
+};
+}  // namespace pybind11::detail

@@ -1,3 +1,5 @@
+#include <cmath>
+
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
@@ -17,15 +19,14 @@ py::tuple box_tuple(const Box& b) { return py::make_tuple(b.x0, b.y0, b.x1, b.y1
 
 Lattice make_lattice(py::handle box, py::handle degree, py::handle weights) {
     const auto d = numbers<2>(degree, "degree", "(l, m)");
+    // Checked before the cast to int, which is undefined outside int's range (2**70).
     for (double v : d)
-        if (v != static_cast<int>(v))
-            fail("degree", "expected whole numbers (l, m), got a fraction");
+        if (!(v >= 1 && v <= kMaxDegree) || v != std::trunc(v))
+            fail("degree", "expected whole numbers (l, m) in 1.." + std::to_string(kMaxDegree) +
+                               ", got (" + repr(d[0]) + ", " + repr(d[1]) + ")");
     const int l = static_cast<int>(d[0]), m = static_cast<int>(d[1]);
     std::vector<double> w;
     if (!weights.is_none()) {
-        // Report a bad degree before the weights' shape that depends on it.
-        if (l < 1 || m < 1 || l > kMaxDegree || m > kMaxDegree)
-            return Lattice(box_from(box, "box"), l, m);
         const Doubles a = shaped(weights, "weights", {l + 1, m + 1},
                                  "(l+1, m+1) = (" + std::to_string(l + 1) + ", " +
                                      std::to_string(m + 1) + ")");
@@ -78,12 +79,20 @@ void bind_lattice(py::module_& m) {
         .value("FOLD", InverseStatus::fold, "pre-image where the lattice folds (det <= 0)")
         .value("NONE", InverseStatus::no_preimage, "no pre-image: source is NaN");
 
+    // Registered before Lattice.bind, so that its signature names the Python class.
+    py::class_<BoundPoints> bound_points(m, "BoundPoints", R"doc(Points bound to a Lattice (see Lattice.bind).
+
+BoundPoints never change after binding, so any number of threads may apply them at once.
+)doc");
+
     py::class_<Lattice>(m, "Lattice", R"doc(A free-form deformation lattice over a box.
 
 Rational tensor-product Bernstein map (Sederberg & Parry 1986): a point inside the box
 moves by ``sum_ij R_ij(s, t) dP_ij`` with ``R_ij = w_ij B_i(s) B_j(t) / sum w B B``;
 points outside do not move. Control points are indexed ``[i, j]``, ``i = 0..l`` along x,
 ``j = 0..m`` along y, stored ``(l+1, m+1, 2)``.
+
+A Lattice never changes after construction, so any number of threads may use one at once.
 
 Parameters
 ----------
@@ -103,7 +112,7 @@ Examples
 >>> lat.deform([[50, 25]], dP).round(3).tolist()
 [[50.0, 23.125]]
 )doc")
-        .def(py::init([](py::handle box, py::handle degree, py::handle weights) {
+        .def(py::init([](ArrayLike box, ArrayLike degree, OptionalArrayLike weights) {
                  return make_lattice(box, degree, weights);
              }),
              py::arg("box"), py::arg("degree"), py::arg("weights") = py::none())
@@ -135,7 +144,7 @@ Examples
             "Undeformed control points, shape (l+1, m+1, 2), canvas units.")
         .def(
             "weights_matrix",
-            [](const Lattice& lat, py::handle pts) {
+            [](const Lattice& lat, ArrayLike pts) {
                 const Doubles p = points_array(pts, "points");
                 const auto n = static_cast<std::size_t>(p.shape(0));
                 auto R = empty<double>({static_cast<py::ssize_t>(n), lat.count()});
@@ -159,7 +168,7 @@ ndarray, shape (N, K)
 )doc")
         .def(
             "deform",
-            [](const Lattice& lat, py::handle pts, py::handle dP_obj, py::handle out_obj) {
+            [](const Lattice& lat, ArrayLike pts, ArrayLike dP_obj, OptionalOut out_obj) {
                 const Doubles p = points_array(pts, "points");
                 const auto [dP, frames] = displacements(lat, dP_obj, true);
                 const auto n = static_cast<std::size_t>(p.shape(0));
@@ -194,7 +203,7 @@ ndarray, shape (N, 2) or (F, N, 2)
 )doc")
         .def(
             "jacobian_det",
-            [](const Lattice& lat, py::handle pts, py::handle dP_obj) {
+            [](const Lattice& lat, ArrayLike pts, ArrayLike dP_obj) {
                 const Doubles p = points_array(pts, "points");
                 const auto dP = displacements(lat, dP_obj, false).first;
                 const auto n = static_cast<std::size_t>(p.shape(0));
@@ -216,7 +225,7 @@ ndarray, shape (N,)
 )doc")
         .def(
             "invert",
-            [](const Lattice& lat, py::handle pts, py::handle dP_obj) {
+            [](const Lattice& lat, ArrayLike pts, ArrayLike dP_obj) {
                 const Doubles p = points_array(pts, "targets");
                 const auto dP = displacements(lat, dP_obj, false).first;
                 const auto n = static_cast<std::size_t>(p.shape(0));
@@ -251,12 +260,15 @@ status : ndarray of int8, shape (N,)
 )doc")
         .def(
             "inverse_map",
-            [](const Lattice& lat, py::handle shape, py::handle dP_obj, py::handle rect_obj,
-               double tol, bool return_status) {
+            [](const Lattice& lat, ArrayLike shape, ArrayLike dP_obj, OptionalArrayLike rect_obj,
+               Real tol_obj, bool return_status) {
+                const double tol = real_number(tol_obj, "tol");
                 const auto sh = numbers<2>(shape, "shape", "(rows, cols)");
-                if (sh[0] != static_cast<int>(sh[0]) || sh[1] != static_cast<int>(sh[1]) ||
-                    sh[0] < 1 || sh[1] < 1 || sh[0] > 1 << 15 || sh[1] > 1 << 15)
-                    fail("shape", "expected whole numbers (rows, cols) in 1..32768");
+                // In range before the cast to int (undefined outside int's range).
+                for (double v : sh)
+                    if (!(v >= 1 && v <= 1 << 15) || v != std::trunc(v))
+                        fail("shape", "expected whole numbers (rows, cols) in 1..32768, got (" +
+                                          repr(sh[0]) + ", " + repr(sh[1]) + ")");
                 const int rows = static_cast<int>(sh[0]), cols = static_cast<int>(sh[1]);
                 const Box rect = rect_obj.is_none() ? Box{0.0, 0.0, double(cols), double(rows)}
                                                     : box_from(rect_obj, "rect");
@@ -313,7 +325,7 @@ Examples
 )doc")
         .def(
             "bind",
-            [](const Lattice& lat, py::handle pts) {
+            [](const Lattice& lat, ArrayLike pts) {
                 const Doubles p = points_array(pts, "points");
                 const auto n = static_cast<std::size_t>(p.shape(0));
                 const Vec2* v = vec2s(p);
@@ -334,13 +346,13 @@ BoundPoints
 )doc")
         .def("__repr__", [](const Lattice& l) {
             const Box& b = l.box();
-            return "Lattice(box=(" + std::to_string(b.x0) + ", " + std::to_string(b.y0) +
-                   ", " + std::to_string(b.x1) + ", " + std::to_string(b.y1) + "), degree=(" +
+            return "Lattice(box=(" + repr(b.x0) + ", " + repr(b.y0) + ", " + repr(b.x1) +
+                   ", " + repr(b.y1) + "), degree=(" +
                    std::to_string(l.l()) + ", " + std::to_string(l.m()) + ")" +
                    (l.rational() ? ", weights=..." : "") + ")";
         });
 
-    py::class_<BoundPoints>(m, "BoundPoints", "Points bound to a Lattice (see Lattice.bind).")
+    bound_points
         .def_property_readonly("lattice", &BoundPoints::lattice, "The Lattice (a copy).")
         .def_property_readonly(
             "points",
@@ -353,7 +365,7 @@ BoundPoints
         .def("__len__", &BoundPoints::size)
         .def(
             "apply",
-            [](const BoundPoints& b, py::handle dP_obj, py::handle out_obj) {
+            [](const BoundPoints& b, ArrayLike dP_obj, OptionalOut out_obj) {
                 const auto [dP, frames] = displacements(b.lattice(), dP_obj, true);
                 auto out = deformed(frames, b.size(), out_obj);
                 Vec2* o = vec2s(out);

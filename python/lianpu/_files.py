@@ -93,7 +93,7 @@ def read_bounded(path: str | os.PathLike, max_bytes: int, error: type[Exception]
             if size < len(data) <= max_bytes:
                 data += f.read(max_bytes + 1 - len(data))
     except FileNotFoundError:
-        raise missing_file_error(error)(f"{path}: no such file") from None
+        raise missing_file_error(error)(f"{path}: cannot be read: no such file") from None
     except OSError as e:
         raise error(f"{path}: cannot be read: {e.strerror or e}") from None
     if len(data) > max_bytes:

@@ -119,6 +119,7 @@ import os
 import re
 import subprocess
 import tempfile
+import typing
 import warnings
 from collections.abc import Callable, Iterator, Sequence
 from fractions import Fraction
@@ -841,6 +842,7 @@ class Animation:
             # stderr goes to a file, not a pipe: a full pipe would block ffmpeg and us.
             proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
                                     stderr=log)
+            stdin = typing.cast(typing.IO[bytes], proc.stdin)  # a pipe: stdin=PIPE above
             try:
                 fill = np.array(parse_hex(bg), np.uint8)
                 for rgb in self._rgb_frames(size, bg, ss):
@@ -849,8 +851,8 @@ class Animation:
                         padded[:] = fill
                         padded[:rows, :cols] = rgb
                         rgb = padded
-                    proc.stdin.write(np.ascontiguousarray(rgb).data)
-                proc.stdin.close()
+                    stdin.write(np.ascontiguousarray(rgb).data)
+                stdin.close()
                 status = proc.wait()
             except BrokenPipeError:  # ffmpeg stopped reading: its log says why
                 status = proc.wait()
@@ -1029,7 +1031,7 @@ def gif_palette(colours: Sequence[str]) -> np.ndarray:
         (each round for every pair) until 256 entries.
     """
     flat = [parse_hex(c) for c in dict.fromkeys(c.lower() for c in colours)]
-    seen = dict.fromkeys(flat[:256])
+    seen: dict[tuple[int, ...], None] = dict.fromkeys(flat[:256])
     base = np.array(list(seen), dtype=np.float64)
     pairs = [(i, j) for i in range(len(base)) for j in range(i + 1, len(base))]
     level = 1
@@ -1237,7 +1239,7 @@ def read_keyframes(path: str | os.PathLike, au_bank=None, *,
     _budget.check(f"{path}: keyframe", len(tables), max_keyframes, "max_keyframes",
                   "keyframes")
     bank = au_bank if au_bank is not None else AUBank()
-    frames = []
+    frames: list[Keyframe] = []
     for i, table in enumerate(tables):
         where = f"{path}: keyframe[{i}]"
         check_fields(table, where, _KEY, ("time", "expression"), error=InputError)

@@ -313,17 +313,17 @@ def _openface(table: _Csv, failed: str, face_id: int | None) -> AUTrack:
         raise AUDataError(f"{path}: face_id {face_id}: a 1.x file has one face only")
     ifid = header.index("face_id") if source == "openface2" else None
     # One pass, straight into typed arrays (8 bytes a number): only the columns used.
-    ids, times, ok, values = array("d"), array("d"), array("b"), array("d")
+    id_buf, time_buf, ok_buf, value_buf = array("d"), array("d"), array("b"), array("d")
     for n, row in table.rows():
         if ifid is not None:
-            ids.append(_number(row[ifid], path, n, "face_id"))
-        times.append(_number(row[it], path, n, "timestamp"))
-        ok.append(_number(row[isuc], path, n, "success") != 0)
-        values.extend(_number(row[i], path, n, c) for i, c in zip(idx, channels, strict=True))
-    times, ok = np.frombuffer(times), np.frombuffer(ok, dtype=np.int8).astype(bool)
-    values = np.frombuffer(values).reshape(len(times), len(channels))
+            id_buf.append(_number(row[ifid], path, n, "face_id"))
+        time_buf.append(_number(row[it], path, n, "timestamp"))
+        ok_buf.append(_number(row[isuc], path, n, "success") != 0)
+        value_buf.extend(_number(row[i], path, n, c) for i, c in zip(idx, channels, strict=True))
+    times, ok = np.frombuffer(time_buf), np.frombuffer(ok_buf, dtype=np.int8).astype(bool)
+    values = np.frombuffer(value_buf).reshape(len(times), len(channels))
     if ifid is not None:
-        ids = np.frombuffer(ids)
+        ids = np.frombuffer(id_buf)
         faces = sorted({int(i) for i in np.unique(ids)})
         if face_id is None and len(faces) > 1:
             raise AUDataError(f"{path}: several faces (face_id {faces}): pass face_id to "
@@ -408,21 +408,21 @@ def _pyfeat(table: _Csv, failed: str, fps: float | None) -> AUTrack:
     ifr = header.index("frame") if "frame" in header else None
     seen = set()
     # One pass, straight into typed arrays (8 bytes a number): only the columns used.
-    times, values, ok = array("d"), array("d"), array("b")
+    time_buf, value_buf, ok_buf = array("d"), array("d"), array("b")
     for n, row in table.rows():
         if ifr is not None:
             frame = _number(row[ifr], path, n, "frame")
             if frame in seen:
                 continue
             seen.add(frame)
-        times.append(frame / fps if fps is not None else _approx_time(row[iat], path, n))
+        time_buf.append(frame / fps if fps is not None else _approx_time(row[iat], path, n))
         v = [_number(row[i], path, n, c, empty_nan=True)
              for i, c in zip(idx, channels, strict=True)]
-        ok.append(all(math.isfinite(x) for x in v))
-        values.extend(x if math.isfinite(x) else 0.0 for x in v)
-    times = np.frombuffer(times)
-    values = np.clip(np.frombuffer(values).reshape(len(times), len(channels)), 0.0, 1.0)
-    ok = np.frombuffer(ok, dtype=np.int8).astype(bool)
+        ok_buf.append(all(math.isfinite(x) for x in v))
+        value_buf.extend(x if math.isfinite(x) else 0.0 for x in v)
+    times = np.frombuffer(time_buf)
+    values = np.clip(np.frombuffer(value_buf).reshape(len(times), len(channels)), 0.0, 1.0)
+    ok = np.frombuffer(ok_buf, dtype=np.int8).astype(bool)
     keep = _apply_failed(values, ok, failed)
     return AUTrack(times[keep], values[keep], tuple(channels), "pyfeat", ok[keep], path)
 

@@ -157,9 +157,11 @@ def run_job(makeup: str, expression: str, intensity: float, resolution: int,
             truths[z] = _render_view(deformed, (c1 - c0) * z, view, scene.background)
     refs = {z: Reference(t, palette) for z, t in truths.items()}
     fig_zoom = next((z for z in zooms if z != 1), 1)
-    rows, regions, images = [], [], {}
-    case = {"makeup": makeup, "expression": expression, "intensity": float(intensity),
-            "resolution": int(resolution)}
+    rows: list[dict] = []
+    regions: list[dict] = []
+    images: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    case: dict[str, object] = {"makeup": makeup, "expression": expression,
+                               "intensity": float(intensity), "resolution": int(resolution)}
     for method in methods:
         t0 = time.perf_counter()
         image = warp(scene, expr, method)
@@ -174,10 +176,10 @@ def run_job(makeup: str, expression: str, intensity: float, resolution: int,
             key = dict(case, method=method, zoom=int(z))
             rows.append({**key, **overall, "seconds": seconds,
                          "vector_seconds": vector_seconds})
-            regions.extend({**key, **r, "colour": _hex(palette[r["colour"]])} for r in per)
+            regions.extend({**key, **r, "colour": _hex(palette[int(r["colour"])])} for r in per)
             if figure and z == fig_zoom:
                 images[method] = (truths[z], test)
-    out = {"rows": rows, "regions": regions}
+    out: dict[str, object] = {"rows": rows, "regions": regions}
     if figure:
         out["images"] = images
     return out

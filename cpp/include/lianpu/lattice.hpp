@@ -17,13 +17,10 @@
 #include <cstdint>
 #include <vector>
 
-#include <glm/vec2.hpp>
-
 #include "bernstein.hpp"
+#include "vec2.hpp"
 
 namespace lianpu {
-
-using Vec2 = glm::dvec2;
 
 struct Box {
     double x0 = 0, y0 = 0, x1 = 1, y1 = 1;
@@ -46,6 +43,7 @@ struct FieldSample {
     Vec2 d, d_s, d_t;
 };
 
+// Immutable after construction: every member is const, so threads may share a Lattice.
 class Lattice {
   public:
     // weights: (l+1)(m+1) positive values row-major, or empty for unit weights.

@@ -200,3 +200,30 @@ def test_progress_true_without_tqdm_names_the_extra(monkeypatch):
     monkeypatch.setitem(sys.modules, "tqdm", None)
     with pytest.raises(MissingExtraError, match=r'lianpu\[progress\]'):
         _progress.wanted(True)
+
+
+def test_long_work_shows_its_progress_when_asked(rig, tmp_path, capsys):
+    anim = lianpu.Animation.from_keyframes(rig, [(0, "neutral"), (0.5, "happy")], fps=10)
+    anim.write(tmp_path / "x.gif", size=16, progress=True)
+    err = capsys.readouterr().err
+    assert "x.gif: 100%" in err and "6/6" in err
+    anim.write(tmp_path / "frames", size=16, progress=False)
+    assert capsys.readouterr().err == ""
+    rows = lianpu.compare("guan_yu", "angry", [0.5, 1.0], "nearest", 32, zooms=(1,),
+                          progress=True)
+    err = capsys.readouterr().err
+    assert "compare: 100%" in err and "2/2" in err and len(rows) == 2
+    with pytest.raises(InputError, match="progress: expected None"):
+        lianpu.compare("guan_yu", "angry", 1.0, "nearest", 32, zooms=(1,), progress=1)
+
+
+def test_the_command_line_takes_progress_options(tmp_path, capsys):
+    from lianpu.__main__ import main
+
+    keys = str(lianpu.data.keyframes_file())
+    assert main(["animate", "--keyframes", keys, "-o", str(tmp_path / "k.gif"), "--size", "16",
+                 "--progress"]) == 0
+    assert "k.gif: 100%" in capsys.readouterr().err
+    assert main(["animate", "--keyframes", keys, "-o", str(tmp_path / "k2.gif"), "--size", "16",
+                 "--no-progress"]) == 0
+    assert "%" not in capsys.readouterr().err

@@ -164,10 +164,17 @@ def _cmd_bank_check(args) -> int:
             print(f"not writing the contact sheet: {args.sheet} exists "
                   "(pass --force to replace it, or --sheet PATH)")
         else:
-            sheet = contact_sheet(patterns, makeups, cell=args.cell, max_pixels=args.max_pixels)
+            sheet = contact_sheet(patterns, makeups, cell=args.cell, max_pixels=args.max_pixels,
+                                  progress=args.progress)
             path = write_atomic(args.sheet, encode_png(sheet), overwrite=args.force)
             print(f"wrote {path} ({len(patterns)} patterns, {len(makeups)} makeups)")
     return 0 if report.ok else 1
+
+
+def _progress_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                        help="a progress bar with a count and an ETA on standard error "
+                             "(default: when it is a terminal and tqdm is installed)")
 
 
 def _listed(values, convert=str):
@@ -199,7 +206,8 @@ def _cmd_compare(args) -> int:
                    zooms=_listed(args.zoom, int) or (1, 4, 8), out=args.out,
                    overwrite=args.force, jobs=args.jobs, dask=dask, bank=args.bank,
                    au_bank=args.au_bank, figures=False if args.no_figures else None,
-                   max_pixels=args.max_pixels, max_cases=args.max_cases)
+                   max_pixels=args.max_pixels, max_cases=args.max_cases,
+                   progress=args.progress)
     extra = " and figures/" if os.path.isdir(os.path.join(args.out, "figures")) else ""
     print(f"{len(rows)} rows; wrote {args.out}/compare.csv, regions.csv{extra}")
     return 0
@@ -264,7 +272,7 @@ def _cmd_animate(args) -> int:
                   f"{animation.fps:g} fps (see --fps and --video-fps)")
     path = animation.write(args.out, size=args.size, background=args.background,
                            overwrite=args.force, stride=args.stride, precision=args.precision,
-                           max_pixels=args.max_pixels)
+                           max_pixels=args.max_pixels, progress=args.progress)
     frames = f"{len(animation)} frame{'s' if len(animation) != 1 else ''}"
     print(f"wrote {path}: {frames} at {animation.fps:g} fps "
           f"({animation.duration:.2f} s), {args.size} px wide")
@@ -364,6 +372,7 @@ def main(argv: list[str] | None = None) -> int:
                             "bank-sheet.png; '-' for none)")
     check.add_argument("--cell", type=int, default=128, help="sheet tile width, px")
     check.add_argument("--force", action="store_true", help="replace an existing sheet")
+    _progress_option(check)
     _budgets(check, "max_pixels")
     check.set_defaults(run=_cmd_bank_check)
 
@@ -387,6 +396,7 @@ def main(argv: list[str] | None = None) -> int:
     cmp.add_argument("--out", required=True, metavar="DIR",
                      help="folder for compare.csv, regions.csv and figures/")
     cmp.add_argument("--force", action="store_true", help="replace existing files")
+    _progress_option(cmp)
     cmp.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
                      help="local worker processes (default: one per CPU)")
     cmp.add_argument("--dask", nargs="?", const="local", metavar="ADDRESS",
@@ -440,6 +450,7 @@ def main(argv: list[str] | None = None) -> int:
     anim.add_argument("--precision", type=int,
                       help=".svg: decimal places of coordinates (default 1)")
     anim.add_argument("--force", action="store_true", help="replace an existing output")
+    _progress_option(anim)
     anim.add_argument("--bank", metavar="DIR", help="a user folder besides the bundled bank")
     anim.add_argument("--au-bank", metavar="DIR", help="an AU bank folder (default: bundled)")
     _budgets(anim, "max_frames", "max_keyframes", "max_pixels", "max_bytes")

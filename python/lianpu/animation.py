@@ -131,6 +131,7 @@ from lianpu import _budget
 from lianpu._budget import MAX_FRAMES, MAX_KEYFRAMES, MAX_PIXELS
 from lianpu._files import excerpt, staged_file, staged_folder, write_atomic
 from lianpu._optional import require
+from lianpu._progress import bar
 from lianpu._toml import check_fields, read_toml
 from lianpu.aumap import ExpressionTrack
 from lianpu.colour import opaque_hex
@@ -663,7 +664,7 @@ class Animation:
               background: str | None = None, ss: int = DEFAULT_SS, overwrite: bool = True,
               format: str | None = None, stride: int | None = None,
               precision: int | None = None, crf: int | None = None,
-              max_pixels: int = MAX_PIXELS) -> Path:
+              max_pixels: int = MAX_PIXELS, progress: bool | None = None) -> Path:
         """Export, the format chosen from the path (see the module notes).
 
         Parameters
@@ -691,6 +692,10 @@ class Animation:
             Budget of the memory an export holds, checked before any frame is made: the
             pixels of one frame (MP4, PNG, GIF); the pixels of all frames over 32 (GIF keeps
             every frame, a byte a pixel); the vertices of all stored frames (SVG).
+        progress : bool, optional
+            A progress bar of the frames rendered (GIF, MP4, PNG), with a count and an ETA:
+            by default on a terminal or in Jupyter when tqdm (``lianpu[progress]``) is
+            installed, never into a file or pipe.
 
         Returns
         -------
@@ -706,26 +711,33 @@ class Animation:
             raise InputError(f"{path}: crf applies to MP4 output only")
         if fmt == "gif":
             return self.write_gif(path, size=size, background=background, ss=ss,
-                                  overwrite=overwrite, max_pixels=max_pixels)
+                                  overwrite=overwrite, max_pixels=max_pixels,
+                                  progress=progress)
         if fmt == "mp4":
             return self.write_mp4(path, size=size, background=background, ss=ss,
                                   overwrite=overwrite, crf=18 if crf is None else crf,
-                                  max_pixels=max_pixels)
+                                  max_pixels=max_pixels, progress=progress)
         if fmt == "svg":
             return self.write_svg(path, size=size, background=background,
                                   overwrite=overwrite, stride=1 if stride is None else stride,
                                   precision=1 if precision is None else precision,
                                   max_pixels=max_pixels)
         return self.write_png_sequence(path, size=size, background=background, ss=ss,
-                                       overwrite=overwrite, max_pixels=max_pixels)
+                                       overwrite=overwrite, max_pixels=max_pixels,
+                                       progress=progress)
 
-    def _rgb_frames(self, size: int, background: str, ss: int) -> Iterator[np.ndarray]:
-        for k in range(len(self)):
-            yield self.frame(k, size, background=background, ss=ss)[..., :3]
+    def _frames(self, size: int, background: str | None, ss: int, progress,
+                label: str) -> Iterator[np.ndarray]:
+        """Each frame rendered (RGBA), one at a time, counted by a progress bar."""
+        with bar(len(self), label, progress, unit="frame") as counter:
+            for k in range(len(self)):
+                yield self.frame(k, size, background=background, ss=ss)
+                counter.update()
 
     def write_gif(self, path: str | os.PathLike, *, size: int = DEFAULT_SIZE,
                   background: str | None = None, ss: int = DEFAULT_SS,
-                  overwrite: bool = True, max_pixels: int = MAX_PIXELS) -> Path:
+                  overwrite: bool = True, max_pixels: int = MAX_PIXELS,
+                  progress: bool | None = None) -> Path:
         """A looping GIF with one shared palette (see the module notes).
 
         Parameters
@@ -743,6 +755,8 @@ class Animation:
         max_pixels : int, default :data:`lianpu._budget.MAX_PIXELS`
             Budget: one frame at most this many pixels, all frames (held until the file is
             written, a byte a pixel) at most 32 times that.
+        progress : bool, optional
+            A progress bar of the frames (see :meth:`write`).
 
         Returns
         -------
@@ -772,7 +786,8 @@ class Animation:
         palette = gif_palette(self.colours(bg))
         pal_bytes = palette.tobytes()
         frames = []
-        for rgb in self._rgb_frames(size, bg, ss):
+        for rgba in self._frames(size, bg, ss, progress, path.name):
+            rgb = rgba[..., :3]
             im = Image.frombytes("P", (rgb.shape[1], rgb.shape[0]),
                                  _nearest(rgb, palette).tobytes())
             im.putpalette(pal_bytes)
@@ -786,7 +801,8 @@ class Animation:
 
     def write_mp4(self, path: str | os.PathLike, *, size: int = DEFAULT_SIZE,
                   background: str | None = None, ss: int = DEFAULT_SS, crf: int = 18,
-                  overwrite: bool = True, max_pixels: int = MAX_PIXELS) -> Path:
+                  overwrite: bool = True, max_pixels: int = MAX_PIXELS,
+                  progress: bool | None = None) -> Path:
         """An H.264 / yuv420p MP4 through imageio-ffmpeg's ffmpeg (see the module notes).
 
         Parameters
@@ -806,6 +822,8 @@ class Animation:
             Replace an existing file, atomically; False refuses one.
         max_pixels : int, default :data:`lianpu._budget.MAX_PIXELS`
             Budget of one frame (frames are streamed, one at a time).
+        progress : bool, optional
+            A progress bar of the frames (see :meth:`write`).
 
         Returns
         -------
@@ -845,7 +863,8 @@ class Animation:
             stdin = typing.cast(typing.IO[bytes], proc.stdin)  # a pipe: stdin=PIPE above
             try:
                 fill = np.array(parse_hex(bg), np.uint8)
-                for rgb in self._rgb_frames(size, bg, ss):
+                for rgba in self._frames(size, bg, ss, progress, path.name):
+                    rgb = rgba[..., :3]
                     if (height, width) != rgb.shape[:2]:
                         padded = np.empty((height, width, 3), np.uint8)
                         padded[:] = fill
@@ -974,7 +993,8 @@ class Animation:
 
     def write_png_sequence(self, folder: str | os.PathLike, *, size: int = DEFAULT_SIZE,
                            background: str | None = None, ss: int = DEFAULT_SS,
-                           overwrite: bool = True, max_pixels: int = MAX_PIXELS) -> Path:
+                           overwrite: bool = True, max_pixels: int = MAX_PIXELS,
+                           progress: bool | None = None) -> Path:
         """A folder of ``frame_00000.png``, ``frame_00001.png``, ... (RGBA).
 
         Parameters
@@ -992,6 +1012,8 @@ class Animation:
             False refuses one.
         max_pixels : int, default :data:`lianpu._budget.MAX_PIXELS`
             Budget of one frame (frames are streamed, one at a time).
+        progress : bool, optional
+            A progress bar of the frames (see :meth:`write`).
 
         Returns
         -------
@@ -1004,10 +1026,10 @@ class Animation:
         digits = max(5, len(str(len(self) - 1)))
         with staged_folder(folder, overwrite=overwrite,
                            replaceable=lambda p: _refuse_existing(p, True, folder=True)) as tmp:
-            for k in range(len(self)):
+            for k, rgba in enumerate(self._frames(size, background, ss, progress, folder.name)):
                 target = tmp / f"frame_{k:0{digits}d}.png"
                 with open(target, "wb") as f:
-                    f.write(encode_png(self.frame(k, size, background=background, ss=ss)))
+                    f.write(encode_png(rgba))
                     f.flush()
                     os.fsync(f.fileno())
         return folder

@@ -18,6 +18,7 @@ import numpy as np
 
 from lianpu._budget import MAX_LAYERS, MAX_PIXELS, check, limit
 from lianpu._files import write_atomic
+from lianpu._progress import bar
 from lianpu.errors import InputError
 from lianpu.makeup import Makeup
 from lianpu.pattern import Pattern
@@ -69,7 +70,7 @@ def _pattern_tile(p: Pattern, cell: int) -> np.ndarray:
 
 def contact_sheet(
     patterns: Sequence[Pattern], makeups: Sequence[Makeup] = (), *, cell: int = 128,
-    columns: int = 8, max_pixels: int = MAX_PIXELS,
+    columns: int = 8, max_pixels: int = MAX_PIXELS, progress: bool | None = None,
 ) -> np.ndarray:
     """One RGB image with every pattern (zoomed to its box) and every makeup, labelled.
 
@@ -85,6 +86,9 @@ def contact_sheet(
         Tiles per row.
     max_pixels : int, default :data:`lianpu._budget.MAX_PIXELS`
         Budget: a larger sheet is refused before any tile is drawn.
+    progress : bool, optional
+        A progress bar of the tiles drawn: by default on a terminal or in Jupyter when
+        tqdm (``lianpu[progress]``) is installed, never into a file or pipe.
 
     Returns
     -------
@@ -102,14 +106,17 @@ def contact_sheet(
     check(f"cell {cell} ({tiles_n} tiles of {cell} x {rows_px} px)", sheet_px,
           limit(max_pixels, "max_pixels"), "max_pixels", "pixels")
     tiles = []
-    for p in patterns:
-        t = _pattern_tile(p, cell)
-        _label(t, p.id)
-        tiles.append(t)
-    for m in makeups:
-        t = np.ascontiguousarray(rasterize_makeup(m, cell, background=_PAPER, ss=4)[..., :3])
-        _label(t, m.id)
-        tiles.append(t)
+    with bar(len(patterns) + len(makeups), "contact sheet", progress, unit="tile") as counter:
+        for p in patterns:
+            t = _pattern_tile(p, cell)
+            _label(t, p.id)
+            tiles.append(t)
+            counter.update()
+        for m in makeups:
+            t = np.ascontiguousarray(rasterize_makeup(m, cell, background=_PAPER, ss=4)[..., :3])
+            _label(t, m.id)
+            tiles.append(t)
+            counter.update()
     n = max(1, len(tiles))
     grid_rows = -(-n // columns)
     sheet = np.full((grid_rows * rows_px, columns * cell, 3), 255, np.uint8)

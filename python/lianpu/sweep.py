@@ -34,6 +34,7 @@ from lianpu import _budget
 from lianpu._budget import MAX_CASES, MAX_PIXELS
 from lianpu._files import excerpt
 from lianpu._optional import available, require
+from lianpu._progress import bar
 from lianpu.errors import InputError
 
 __all__ = ["COLUMNS", "CROP", "REGION_COLUMNS", "compare", "equal_tables", "read_csv", "run_job"]
@@ -270,7 +271,8 @@ def read_csv(path) -> list[dict]:
 def compare(makeups=None, expressions=None, intensities=None, methods=None,
             resolutions=None, *, zooms=DEFAULT_ZOOMS, out=None, overwrite: bool = True,
             jobs: int = 1, dask=None, bank=None, au_bank=None, figures: bool | None = None,
-            max_pixels: int = MAX_PIXELS, max_cases: int = MAX_CASES) -> list[dict]:
+            max_pixels: int = MAX_PIXELS, max_cases: int = MAX_CASES, progress=None
+            ) -> list[dict]:
     """Run a sweep of bitmap warps against the vector deformation and tabulate it.
 
     Parameters
@@ -312,6 +314,9 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
         refused before any work.
     max_cases : int, default :data:`lianpu._budget.MAX_CASES`
         Budget of jobs (makeups x expressions x intensities x resolutions).
+    progress : bool, optional
+        A progress bar of the jobs with a count and an ETA: by default on a terminal or in
+        Jupyter when tqdm (``lianpu[progress]``) is installed, never into a file or pipe.
 
     Returns
     -------
@@ -365,7 +370,7 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
     if out is not None:
         out = Path(out)
         _check_out(out, overwrite)  # before any work: a sweep is refused whole or written whole
-    results = _run(kwargs, jobs, dask)
+    results = _run(kwargs, jobs, dask, progress)
     rows = [row for res in results for row in res["rows"]]
     if out is not None:
         _publish(out, kwargs, results, rows, figures)
@@ -467,31 +472,50 @@ def _call(kw: dict) -> dict:
     return run_job(**kw)
 
 
-def _run(kwargs: list[dict], jobs: int, dask) -> list[dict]:
-    if dask is not None and dask is not False:
-        distributed = require("distributed", "compare(dask=...)")
-        Client, LocalCluster = distributed.Client, distributed.LocalCluster
+def _run(kwargs: list[dict], jobs: int, dask, progress=None) -> list[dict]:
+    """Every job's result, in order; a progress bar counts them as they finish."""
+    with bar(len(kwargs), "compare", progress, unit="job") as counter:
+        if dask is not None and dask is not False:
+            return _run_dask(kwargs, jobs, dask, counter)
+        if jobs == 1 or len(kwargs) <= 1:
+            results = []
+            for kw in kwargs:
+                results.append(_call(kw))
+                counter.update()
+            return results
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
 
-        if isinstance(dask, Client):
-            return dask.gather(dask.map(_call, kwargs, pure=False))
-        if dask is True:
-            with LocalCluster(n_workers=jobs if jobs > 1 else None, threads_per_worker=1,
-                              processes=True, dashboard_address=None) as cluster, \
-                    Client(cluster) as client:
-                return client.gather(client.map(_call, kwargs, pure=False))
-        if isinstance(dask, str):
-            with _connect(Client, dask) as client:
-                return client.gather(client.map(_call, kwargs, pure=False))
-        raise InputError(f"dask: expected True, a scheduler address or a Client, got "
-                         f"{dask!r}")
-    if jobs == 1 or len(kwargs) <= 1:
-        return [_call(kw) for kw in kwargs]
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+            results = []
+            for result in pool.map(_call, kwargs):
+                results.append(result)
+                counter.update()
+            return results
 
-    ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
-        return list(pool.map(_call, kwargs))
+
+def _run_dask(kwargs: list[dict], jobs: int, dask, counter) -> list[dict]:
+    distributed = require("distributed", "compare(dask=...)")
+    Client, LocalCluster = distributed.Client, distributed.LocalCluster
+
+    def gather(client) -> list[dict]:
+        futures = client.map(_call, kwargs, pure=False)
+        for _ in distributed.as_completed(futures):
+            counter.update()
+        return client.gather(futures)
+
+    if isinstance(dask, Client):
+        return gather(dask)
+    if dask is True:
+        with LocalCluster(n_workers=jobs if jobs > 1 else None, threads_per_worker=1,
+                          processes=True, dashboard_address=None) as cluster, \
+                Client(cluster) as client:
+            return gather(client)
+    if isinstance(dask, str):
+        with _connect(Client, dask) as client:
+            return gather(client)
+    raise InputError(f"dask: expected True, a scheduler address or a Client, got {dask!r}")
 
 
 def _connect(client_class, address: str):

@@ -227,3 +227,14 @@ def test_the_command_line_takes_progress_options(tmp_path, capsys):
     assert main(["animate", "--keyframes", keys, "-o", str(tmp_path / "k2.gif"), "--size", "16",
                  "--no-progress"]) == 0
     assert "%" not in capsys.readouterr().err
+
+
+def test_recolouring_takes_palette_names_and_any_colour_form():
+    m = lianpu.PatternBank().makeup("bao_zheng")
+    assert m.with_colours(main="zhu_hong").colours["main"] == "zhu_hong"
+    for form in ("crimson", "#dc143c", (220, 20, 60), (220 / 255, 20 / 255, 60 / 255)):
+        recoloured = m.with_colours(main=form)
+        assert recoloured.colours["main"] == "#dc143c"
+        assert "#dc143c" in {recoloured.layer_colour(i) for i in range(len(m.layers))}
+    with pytest.raises(InputError, match="with_colours: main: expected a CSS colour.*zhu_hong"):
+        m.with_colours(main="nope")

@@ -18,7 +18,8 @@ from typing import TYPE_CHECKING, Any
 
 from lianpu._files import excerpt
 from lianpu._toml import read_toml
-from lianpu.errors import PatternError
+from lianpu.colour import opaque_hex
+from lianpu.errors import InputError, PatternError
 from lianpu.palette import Colour
 from lianpu.pattern import Pattern
 from lianpu.schema import CLASSES, ROLES, is_snake_case
@@ -268,20 +269,36 @@ class Makeup:
             layers[i] = dataclasses.replace(layers[i], colour=colour)
         return dataclasses.replace(self, layers=tuple(layers))
 
-    def with_colours(self, **roles: str) -> Makeup:
-        """A copy with some roles given other colours (``main="zi_hong"``).
+    def with_colours(self, **roles) -> Makeup:
+        """A copy with some roles given other colours (``main="zi_hong"``, ``main="red"``).
 
         Parameters
         ----------
-        **roles : str
-            Role -> palette name or ``#rrggbb``.
+        **roles : str or tuple
+            Role -> a palette name, or an opaque colour in any form of
+            :func:`lianpu.colour.parse_colour` (CSS name, ``#rgb``, ``#rrggbb``, RGB tuple).
 
         Returns
         -------
         Makeup
             The new makeup.
+
+        Raises
+        ------
+        InputError
+            A value that is neither a palette name nor an opaque colour.
         """
-        return dataclasses.replace(self, colours={**self.colours, **roles})
+        parsed = {}
+        for role, value in roles.items():
+            if isinstance(value, str) and value in self.palette:
+                parsed[role] = value
+                continue
+            try:
+                parsed[role] = opaque_hex(value, role)
+            except InputError as e:
+                raise InputError(f"with_colours: {e} (or a palette name: "
+                                 f"{', '.join(sorted(self.palette))})") from None
+        return dataclasses.replace(self, colours={**self.colours, **parsed})
 
     def __repr__(self) -> str:
         return f"<Makeup {self.id} {self.title!r}, {len(self.layers)} layers>"

@@ -842,6 +842,12 @@ case("cli-animate-max-bytes", "lianpu animate --openface --max-bytes", "100, a l
      2, "too large: expected at most 100 bytes; raise it with max_bytes=",
      lambda tmp: cli("animate", "--bank", str(BANK), "--openface", str(write(tmp, "t.csv", OF)),
                      "--makeup", "test_face", "--max-bytes", "100", "-o", str(tmp / "x.mp4")))
+case("cli-animate-max-layers", "lianpu animate --max-layers", "1, a makeup of 6 layers", 2,
+     "makeup test_face: 6 layers, over the budget of 1 layers",
+     lambda tmp: cli("animate", "--bank", str(BANK), "--keyframes",
+                     str(write(tmp, "k.toml", 'makeup = "test_face"\n[[keyframe]]\ntime = 0\n'
+                               'expression = "neutral"\n')), "-o", str(tmp / "x.svg"),
+                     "--max-layers", "1"))
 case("cli-render-max-layers", "lianpu render --max-layers", "1, a makeup of 6 layers", 2,
      "makeup test_face: 6 layers, over the budget of 1 layers",
      lambda tmp: cli(*RENDER, "-o", str(tmp / "x.png"), "--expression", "happy",
@@ -947,6 +953,9 @@ case("parse-none", "parse_expression", "None", InputError, "expression: expected
      lambda tmp: parse_expression(None))
 case("rig-tol", "MakeupRig", "tol 0", InputError, "tol: expected a positive number",
      lambda tmp: MakeupRig(MAKE, tol=0))
+case("rig-max-layers", "MakeupRig", "a makeup of more layers than max_layers", InputError,
+     "makeup test_face: 6 layers, over the budget of 1 layers: ask for less, or raise it "
+     "with max_layers=", lambda tmp: MakeupRig(MAKE, max_layers=1))
 case("rig-points", "MakeupRig.points", "a list of numbers, not Expressions", InputError,
      "expressions: expected", lambda tmp: MakeupRig(MAKE).points([1, 2]))
 case("rig-frames-empty", "MakeupRig.frames", "no expressions", InputError, "expressions",

@@ -230,7 +230,7 @@ def _cmd_animate(args) -> int:
         if name is None:
             raise LianpuError(f"{args.keyframes}: makeup: missing field: expected a makeup "
                               "id in the file, or pass --makeup")
-        rig = MakeupRig(_bank(args.bank).makeup(name), au_bank)
+        rig = MakeupRig(_bank(args.bank).makeup(name), au_bank, max_layers=args.max_layers)
         animation = spec.animation(rig, fps=args.fps, easing=args.easing,
                                    max_frames=args.max_frames)
     else:
@@ -260,7 +260,8 @@ def _cmd_animate(args) -> int:
         expressions = to_expressions(track, section="blendshapes" if args.blendshapes else None,
                                      channel_map=args.channel_map, mirror=args.mirror,
                                      smoothing=args.smooth, window=window)
-        rig = MakeupRig(_bank(args.bank).makeup(args.makeup), au_bank)
+        rig = MakeupRig(_bank(args.bank).makeup(args.makeup), au_bank,
+                        max_layers=args.max_layers)
         with warnings.catch_warnings():  # the resampling is reported just below
             warnings.simplefilter("ignore", LianpuWarning)
             animation = Animation.from_track(rig, expressions, fps=args.fps, video_fps=retime,
@@ -453,7 +454,7 @@ def main(argv: list[str] | None = None) -> int:
     _progress_option(anim)
     anim.add_argument("--bank", metavar="DIR", help="a user folder besides the bundled bank")
     anim.add_argument("--au-bank", metavar="DIR", help="an AU bank folder (default: bundled)")
-    _budgets(anim, "max_frames", "max_keyframes", "max_pixels", "max_bytes")
+    _budgets(anim, "max_frames", "max_keyframes", "max_pixels", "max_bytes", "max_layers")
     anim.set_defaults(run=_cmd_animate)
 
     parser.add_argument("--debug", action="store_true",

@@ -24,6 +24,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from lianpu._budget import MAX_LAYERS, check, limit
 from lianpu._core import Rig, flatten_cubics
 from lianpu.aubank import AUBank
 from lianpu.errors import AUBankError, InputError
@@ -141,6 +142,9 @@ class MakeupRig:
         The action units; the bundled bank by default.
     tol : float, default 0.1
         Flattening tolerance of the deformed output, canvas units (see the module notes).
+    max_layers : int, default :data:`lianpu._budget.MAX_LAYERS`
+        Budget: a makeup of more layers is refused before any is bound (binding, and every
+        frame drawn from the rig, costs work per layer).
 
     Attributes
     ----------
@@ -160,9 +164,11 @@ class MakeupRig:
     """
 
     def __init__(self, makeup: Makeup, au_bank: AUBank | None = None, *,
-                 tol: float = DEFAULT_TOL):
+                 tol: float = DEFAULT_TOL, max_layers: int = MAX_LAYERS):
         if not (isinstance(tol, (int, float)) and tol > 0):
             raise InputError(f"tol: expected a positive number (canvas units), got {tol!r}")
+        check(f"makeup {makeup.id}", len(makeup.layers), limit(max_layers, "max_layers"),
+              "max_layers", "layers")
         self.makeup = makeup
         self.au_bank = au_bank if au_bank is not None else AUBank()
         self.names = self.au_bank.names

@@ -2,10 +2,10 @@
 
 import doctest
 
-import lianpu._core
 import pytest
 
 import lianpu
+import lianpu._core
 import lianpu._files
 import lianpu.errors
 

@@ -35,6 +35,7 @@ from lianpu.data import keyframes_file
 from lianpu.errors import AUBankError, InputError, LianpuWarning
 from lianpu.express import MakeupRig
 from lianpu.expression import Expression, parse_expression, preset
+from lianpu.face import over, under
 from lianpu.palette import parse_hex
 from lianpu.raster import rasterize_makeup
 
@@ -282,7 +283,7 @@ def test_gif_round_trip(anim, tmp_path):
     exported = anim.frame(0, 96, background=WHITE)[..., :3].astype(int)
     packed = exported @ [65536, 256, 1]
     flat = np.isin(packed, [int(c[1:], 16) for c in anim.colours(WHITE)])
-    assert flat.mean() > 0.9
+    assert flat.mean() > 0.85  # the head's contour is under a pixel wide at 96 px: all edge
     assert np.array_equal(frames[0][flat], exported[flat])  # flat colours exactly
     assert np.abs(frames[0] - exported).max() <= 24  # edges: nearest blend of the palette
     ref = rasterize_makeup(anim.makeup(0), 96, background=WHITE)[..., :3].astype(int)
@@ -369,9 +370,13 @@ def test_smil_svg(anim, tmp_path):
     shapes = []
     for k in range(len(anim)):
         m = anim.makeup(k)
-        subs = [[np.asarray(s)[:, 0] for s in m.canvas.outline]]
+        # the face beneath (skin), the layers, the face on top (hair, contour)
+        subs = [[np.asarray(s)[:, 0] for s in shape.subpaths]
+                for g in under(m) for shape in g[3]]
         subs += [[np.asarray(s)[:, 0] for s in shape.subpaths]
                  for layer in m.layers for p in layer.painted for shape in p.shapes]
+        subs += [[np.asarray(s)[:, 0] for s in shape.subpaths]
+                 for g in over(m) for shape in g[3]]
         shapes.append(subs)
     assert len(paths) == len(shapes[0])
     moving = [any(not np.array_equal(np.round(np.concatenate(shapes[k][i]), 1),

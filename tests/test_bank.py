@@ -372,7 +372,8 @@ def test_cli_render_never_overwrites_silently(tmp_path, capsys):
     args = ["render", "--bank", str(DATA), "--makeup", "test_face"]
     assert main([*args, "-o", str(svg)]) == 0
     assert main([*args, "-o", str(png), "--size", "64"]) == 0
-    assert svg.read_text(encoding="utf-8").count("<g ") == 7
+    # the face, the fixture's 6 layers, then the hair and the head's contour
+    assert svg.read_text(encoding="utf-8").count("<g ") == 9
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     before = png.read_bytes()
     assert main([*args, "-o", str(png), "--size", "32"]) == 2

@@ -14,6 +14,7 @@ import pytest
 
 import lianpu
 from lianpu.bank import PatternBank
+from lianpu.face import over, under
 from lianpu.pattern import Pattern, Shape
 from lianpu.render import (
     composite,
@@ -62,11 +63,11 @@ def test_makeup_svg_structure(bank):
     assert root.get("width") == "300" and root.get("height") == "375"
     assert root.find(f"{NS}title").text == m.title
     groups = root.findall(f"{NS}g")
-    assert [g.get("id") for g in groups] == ["face"] + [m.layer_id(i)
-                                                        for i in range(len(m.layers))]
+    assert [g.get("id") for g in groups] == ["face"] + [m.layer_id(i) for i in
+                                                        range(len(m.layers))] + ["contour"]
     ids = [g.get("id") for g in groups]
     assert len(set(ids)) == len(ids) and all(NCNAME.fullmatch(i) for i in ids)
-    for i, g in enumerate(groups[1:]):
+    for i, g in enumerate(groups[1:-1]):
         layer = m.layers[i]
         assert g[0].tag == f"{NS}title" and g[0].text == layer.pattern.title
         assert g.get("fill") == m.layer_colour(i)
@@ -84,7 +85,8 @@ def test_makeup_svg_structure(bank):
 def test_svg_output_of_every_makeup_is_well_formed(bank, real):
     for m in all_makeups(bank, real):
         root = ET.fromstring(makeup_svg(m).encode("utf-8"))
-        assert len(root.findall(f"{NS}g")) == len(m.layers) + (m.canvas is not None)
+        face = (len(under(m)) + len(over(m))) if m.canvas is not None else 0
+        assert len(root.findall(f"{NS}g")) == len(m.layers) + face
         assert m._repr_svg_().lstrip().startswith("<?xml")
 
 
@@ -255,9 +257,11 @@ def test_cairosvg_matches_our_raster_layer_by_layer(bank, real, which):
     for m in makeups:
         root = ET.fromstring(makeup_svg(m).encode("utf-8"))
         covs = layer_coverages(m, size)
-        assert [c[0] for c in covs[1:]] == [m.layer_id(i) for i in range(len(m.layers))]
+        face = [g[0] for g in under(m)], [g[0] for g in over(m)]
+        assert [c[0] for c in covs] == face[0] + [m.layer_id(i) for i in
+                                                  range(len(m.layers))] + face[1]
         for k, (layer_id, _, ours) in enumerate(covs):
-            if layer_id == "face":
+            if layer_id in face[0] or layer_id in face[1]:
                 box = None
             else:
                 box = pixel_box(m.layers[k - 1].painted, size)

@@ -134,11 +134,12 @@ from lianpu.colour import opaque_hex
 from lianpu.errors import AUBankError, InputError, LianpuError, LianpuWarning
 from lianpu.express import MakeupRig
 from lianpu.expression import Expression, parse_expression
+from lianpu.face import colours as face_colours
 from lianpu.makeup import Makeup
 from lianpu.palette import parse_hex
 from lianpu.raster import composite, encode_png, image_shape, layer_coverages
 from lianpu.schema import CANVAS
-from lianpu.svgout import DEFAULT_SKIN, makeup_groups, makeup_root
+from lianpu.svgout import makeup_groups, makeup_root
 from lianpu.svgpath import number, path_data
 
 # The inline player of a notebook (Animation._repr_html_): its width, px, and most frames.
@@ -582,9 +583,9 @@ class Animation:
         m = self.rig.makeup
         background = _check_background(background)
         out = [] if background is None else [background]
-        if m.canvas is not None and m.canvas.outline:
-            out.append(m.hex(m.colours["skin"]) if "skin" in m.colours else DEFAULT_SKIN)
+        out += face_colours(m)[:1]
         out += [m.layer_colour(i) for i in range(len(m.layers))]
+        out += face_colours(m)[1:]
         return list(dict.fromkeys(c.lower() for c in out))
 
     def __repr__(self) -> str:

@@ -52,7 +52,12 @@ class Canvas:
     landmarks : dict of str to tuple of 2 floats
         Named canvas points; ``*_r`` (subject's right) ones come with their ``*_l`` mirrors.
     outline : tuple of ndarray of shape (S, 4, 2)
-        The face outline as closed cubic sub-paths, canvas units.
+        The head's frontal outline (crown, ears, jaw, chin) as closed cubic sub-paths,
+        canvas units.
+    hair : tuple of ndarray of shape (S, 4, 2)
+        The hair above the hairline (发际), closed cubic sub-paths inside the outline,
+        painted over the patterns so that the painted face ends at the hairline; empty when
+        the canvas has none.
     view_box : tuple of 4 floats
         ``(0, 0, 1000, 1250)``.
     file : Path or None
@@ -63,6 +68,7 @@ class Canvas:
     outline: tuple[np.ndarray, ...] = ()
     view_box: tuple[float, float, float, float] = CANVAS
     file: Path | None = None
+    hair: tuple[np.ndarray, ...] = ()
 
     @property
     def size(self) -> tuple[float, float]:
@@ -75,7 +81,8 @@ def load_canvas(path: str | os.PathLike) -> Canvas:
 
     The landmarks are the ``[landmarks]`` table (each ``name = [X, Y]``); the outline is the
     string ``outline`` (SVG path data), at the top level or, as FORMAT.md's example leaves
-    open, inside ``[landmarks]`` when it was written after that table's header. Optional
+    open, inside ``[landmarks]`` when it was written after that table's header; the
+    optional string ``hair`` (closed path data, the hair above the hairline) likewise. Optional
     ``viewbox`` and ``midline_x`` must agree with the canvas; other keys are ignored.
 
     Parameters
@@ -110,6 +117,9 @@ def load_canvas(path: str | os.PathLike) -> Canvas:
     outline = doc.get("outline")
     if outline is None and isinstance(table.get("outline"), str):
         outline = table.pop("outline")
+    hair = doc.get("hair")
+    if hair is None and isinstance(table.get("hair"), str):
+        hair = table.pop("hair")
     landmarks: dict[str, tuple[float, float]] = {}
     w, h = CANVAS[2], CANVAS[3]
     for name, value in table.items():
@@ -142,6 +152,14 @@ def load_canvas(path: str | os.PathLike) -> Canvas:
         raise PatternError(str(e)) from None
     if not subpaths:
         raise PatternError(f"{path}: outline: expected a closed shape, got no area")
-    for s in subpaths:
+    hair_paths: list[np.ndarray] = []
+    if hair is not None:
+        if not isinstance(hair, str) or not hair.strip():
+            raise PatternError(f'{path}: hair: expected SVG path data "M ... Z", got {hair!r}')
+        try:
+            hair_paths = parse_path(hair, where=f"{path}: hair")
+        except SvgError as e:
+            raise PatternError(str(e)) from None
+    for s in (*subpaths, *hair_paths):
         s.flags.writeable = False
-    return Canvas(landmarks, tuple(subpaths), CANVAS, path)
+    return Canvas(landmarks, tuple(subpaths), CANVAS, path, tuple(hair_paths))

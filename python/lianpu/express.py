@@ -122,7 +122,7 @@ def polyline_cubics(points: np.ndarray) -> np.ndarray:
 
 @dataclasses.dataclass
 class _Piece:
-    layer: int  # -1: the face outline
+    layer: int  # -1: the face outline, -2: the hair
     copy: int  # 0: as authored, 1: mirrored copy
     shape: int
     sub: int
@@ -204,6 +204,8 @@ class MakeupRig:
         if canvas is not None and canvas.outline and "field" in self.au_bank.lattices:
             for ki, sub in enumerate(canvas.outline):
                 add(_Piece(-1, 0, 0, ki, 0, 0), np.asarray(sub), "field", "centre")
+            for ki, sub in enumerate(canvas.hair):
+                add(_Piece(-2, 0, 0, ki, 0, 0), np.asarray(sub), "field", "centre")
         self.rig = Rig(len(self.names))
         self._pieces: list[_Piece] = []
         self.instances: list[tuple[str, str]] = []
@@ -293,6 +295,9 @@ class MakeupRig:
         if canvas is not None and outline:
             canvas = dataclasses.replace(canvas, outline=tuple(outline[k] for k in
                                                                sorted(outline)))
+        hair = subs.get((-2, 0, 0))
+        if canvas is not None and hair:
+            canvas = dataclasses.replace(canvas, hair=tuple(hair[k] for k in sorted(hair)))
         return dataclasses.replace(self.makeup, layers=tuple(layers), canvas=canvas)
 
     def __repr__(self) -> str:

@@ -38,11 +38,11 @@ import numpy as np
 from lianpu._core import flatten_cubics
 from lianpu.colour import opaque_hex
 from lianpu.errors import InputError
+from lianpu.face import over, under
 from lianpu.makeup import Makeup
 from lianpu.palette import parse_hex
 from lianpu.pattern import Pattern, Shape
 from lianpu.schema import CANVAS
-from lianpu.svgout import DEFAULT_SKIN
 
 __all__ = [
     "MAX_SIZE",
@@ -229,6 +229,34 @@ def _pattern_fills(patterns: Iterable[Pattern], tol: float):
     return [(_polylines(shape, tol), shape.fill_rule) for p in patterns for shape in p.shapes]
 
 
+def face_coverages(groups, size: int, tol: float, *, ss: int = 16,
+                   view: tuple[float, float, float, float] | None = None,
+                   ) -> list[tuple[str, str, np.ndarray]]:
+    """Coverages of the face's groups (:func:`lianpu.face.under`, :func:`lianpu.face.over`).
+
+    Parameters
+    ----------
+    groups : list of (str, str, str, tuple of Shape)
+        ``(id, title, "#rrggbb", shapes)``.
+    size : int
+        Image width, px.
+    tol : float
+        Flattening tolerance, canvas units.
+    ss : int, default 16
+        Samples per pixel along each axis.
+    view : sequence of 4 floats, optional
+        Canvas rectangle shown, as :func:`shape_coverage`.
+
+    Returns
+    -------
+    list of (str, str, ndarray)
+        ``(id, "#rrggbb", coverage)`` per group.
+    """
+    return [(gid, colour, shape_coverage([(_polylines(s, tol), s.fill_rule) for s in shapes],
+                                         size, ss=ss, view=view))
+            for gid, _, colour, shapes in groups]
+
+
 def layer_coverages(
     makeup: Makeup, size: int, *, face: bool = True, tol: float | None = None, ss: int = 16
 ) -> list[tuple[str, str, np.ndarray]]:
@@ -255,14 +283,13 @@ def layer_coverages(
     """
     t = _tol(size, tol)
     out = []
-    if face and makeup.canvas is not None and makeup.canvas.outline:
-        skin = makeup.hex(makeup.colours["skin"]) if "skin" in makeup.colours else DEFAULT_SKIN
-        outline = Shape(makeup.canvas.outline, "nonzero")
-        out.append(("face", skin, shape_coverage([(_polylines(outline, t), "nonzero")], size,
-                                                 ss=ss)))
+    if face:
+        out += face_coverages(under(makeup), size, t, ss=ss)
     for i, layer in enumerate(makeup.layers):
         cov = shape_coverage(_pattern_fills(layer.painted, t), size, ss=ss)
         out.append((makeup.layer_id(i), makeup.layer_colour(i), cov))
+    if face:
+        out += face_coverages(over(makeup), size, t, ss=ss)
     return out
 
 

@@ -4,13 +4,15 @@ A makeup becomes one ``<svg>`` with the face canvas viewBox and one ``<g>`` per 
 painting order, each with a unique ``id``, its pattern key, painting layer and colour role
 as ``data-*`` attributes, a ``<title>`` ``"中文名 English name"`` and its fill colour; the
 paths keep their cubic Béziers exactly (shortest round-trip floats) and their fill rules.
-The face outline from ``canvas.toml`` goes underneath in the skin colour.
+The face outline from ``canvas.toml`` goes underneath in the skin colour, the hair and the
+head's dark contour on top (:mod:`lianpu.face`).
 """
 
 from __future__ import annotations
 
 from xml.sax.saxutils import escape, quoteattr
 
+from lianpu.face import DEFAULT_SKIN, over, under
 from lianpu.makeup import Makeup
 from lianpu.pattern import Pattern, Shape
 from lianpu.schema import CANVAS
@@ -18,8 +20,6 @@ from lianpu.svgpath import path_data
 
 __all__ = ["DEFAULT_SKIN", "makeup_groups", "makeup_root", "makeup_svg", "pattern_svg"]
 
-#: Skin colour under a makeup that gives its ``skin`` role no colour.
-DEFAULT_SKIN = "#f1d9c4"
 _NS = "http://www.w3.org/2000/svg"
 
 
@@ -155,10 +155,13 @@ def makeup_groups(makeup: Makeup, *, face: bool = True) -> list[tuple[str, tuple
         and the shapes to draw in it; the caller writes the paths and the ``</g>``.
     """
     out: list[tuple[str, tuple[Shape, ...]]] = []
-    if face and makeup.canvas is not None and makeup.canvas.outline:
-        skin = makeup.hex(makeup.colours["skin"]) if "skin" in makeup.colours else DEFAULT_SKIN
-        out.append((f'<g id="face" data-layer="face" fill="{skin}">\n<title>脸 Face</title>',
-                    (Shape(tuple(makeup.canvas.outline), "nonzero"),)))
+
+    def face_groups(groups):
+        return [(f'<g id="{gid}" data-layer="{gid}" fill="{colour}">\n<title>{title}</title>',
+                 shapes) for gid, title, colour, shapes in groups]
+
+    if face:
+        out += face_groups(under(makeup))
     for i, layer in enumerate(makeup.layers):
         p = layer.pattern
         head = (f'<g id="{makeup.layer_id(i)}" data-pattern={quoteattr(p.key)} '
@@ -166,4 +169,6 @@ def makeup_groups(makeup: Makeup, *, face: bool = True) -> list[tuple[str, tuple
                 f'data-mirror="{str(layer.mirror).lower()}" fill="{makeup.layer_colour(i)}">'
                 f"\n<title>{escape(p.title)}</title>")
         out.append((head, tuple(shape for painted in layer.painted for shape in painted.shapes)))
+    if face:
+        out += face_groups(over(makeup))
     return out

@@ -65,19 +65,15 @@ def _scene(makeup: str, resolution: int, bank: str | None, au_bank: str | None):
 
 
 def _render_view(makeup, size: int, view, background: str) -> np.ndarray:
-    from lianpu.pattern import Shape
-    from lianpu.raster import _pattern_fills, _polylines, composite, image_shape, shape_coverage
-    from lianpu.svgout import DEFAULT_SKIN
+    from lianpu.face import over, under
+    from lianpu.raster import _pattern_fills, composite, face_coverages, image_shape, shape_coverage
 
     tol = 0.01 * view[2] / size
-    layers = []
-    if makeup.canvas is not None and makeup.canvas.outline:
-        skin = makeup.hex(makeup.colours["skin"]) if "skin" in makeup.colours else DEFAULT_SKIN
-        fills = [(_polylines(Shape(makeup.canvas.outline, "nonzero"), tol), "nonzero")]
-        layers.append((skin, shape_coverage(fills, size, view=view)))
+    layers = [(c, cov) for _, c, cov in face_coverages(under(makeup), size, tol, view=view)]
     for i, layer in enumerate(makeup.layers):
         layers.append((makeup.layer_colour(i),
                        shape_coverage(_pattern_fills(layer.painted, tol), size, view=view)))
+    layers += [(c, cov) for _, c, cov in face_coverages(over(makeup), size, tol, view=view)]
     return composite(layers, image_shape(size, view), background)[..., :3]
 
 
@@ -136,10 +132,9 @@ def run_job(makeup: str, expression: str, intensity: float, resolution: int,
     vector_seconds = time.perf_counter() - t0
     m = scene.makeup
     colours = [scene.background]
-    if m.canvas is not None and m.canvas.outline:
-        from lianpu.svgout import DEFAULT_SKIN
+    from lianpu.face import colours as face_colours
 
-        colours.append(m.hex(m.colours["skin"]) if "skin" in m.colours else DEFAULT_SKIN)
+    colours += face_colours(m)
     colours += [m.layer_colour(i) for i in range(len(m.layers))]
     palette = palette_rgb(colours)
     r0, r1, c0, c1 = _crop_box(resolution)

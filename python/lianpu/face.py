@@ -1,0 +1,163 @@
+"""The head a makeup is painted on: skin under the layers, hair and a dark contour over them.
+
+One place for every renderer (:mod:`lianpu.svgout`, :mod:`lianpu.raster`, and through
+them :mod:`lianpu.animation`, :mod:`lianpu.widgets`; :mod:`lianpu.sweep`'s zoomed views and
+:mod:`lianpu.bitmap`'s masks): :func:`under` is what goes beneath the pattern layers, the
+canvas outline in the skin colour; :func:`over` is what goes on top of them,
+
+- the hair (``canvas.hair``, the head above the hairline 发际) in :data:`DEFAULT_HAIR`, so
+  that the painted face ends at the hairline as on a real head;
+- a thin dark contour along the outline (:data:`CONTOUR_WIDTH` canvas units, centred on it),
+  in :data:`DEFAULT_CONTOUR`, so that a white face (曹操, 司马懿) stays a face on a white or
+  light ground, and patterns that run to the edge end cleanly.
+
+Both follow the canvas they are given, so a deformed makeup (whose outline and hair moved
+with the field lattice) gets a deformed contour.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lianpu.makeup import Makeup
+from lianpu.pattern import Shape
+
+__all__ = ["CONTOUR_WIDTH", "DEFAULT_CONTOUR", "DEFAULT_HAIR", "DEFAULT_SKIN", "FaceGroup",
+           "contour", "over", "under"]
+
+#: Skin colour under a makeup that gives its ``skin`` role no colour.
+DEFAULT_SKIN = "#f1d9c4"
+#: The hair above the hairline: a dark slate, apart from both 墨黑 faces and the contour.
+DEFAULT_HAIR = "#2e3138"
+#: The contour along the head's outline.
+DEFAULT_CONTOUR = "#1c1a19"
+#: Contour width, canvas units (3 px on a 512 px image), centred on the outline.
+CONTOUR_WIDTH = 6.0
+#: Samples per curved cubic of the outline before it is offset.
+_PER_CURVE = 24
+
+#: ``(group id, title, "#rrggbb", shapes)``: one group of the face, in painting order.
+FaceGroup = tuple[str, str, str, tuple[Shape, ...]]
+
+
+def _line_cubics(poly: np.ndarray) -> np.ndarray:
+    """A closed polyline ``(N, 2)`` as straight cubics ``(N, 4, 2)``."""
+    a, b = poly, np.roll(poly, -1, axis=0)
+    return np.ascontiguousarray(np.stack([a, a + (b - a) / 3, a + 2 * (b - a) / 3, b], 1))
+
+
+def _samples(sub: np.ndarray) -> np.ndarray:
+    """Points along closed cubics ``(S, 4, 2)``, the last end left out.
+
+    A straight cubic (the rig's deformed polylines) gives its start only, a curved one
+    :data:`_PER_CURVE` points evenly in its parameter, so a deformed outline always gives as
+    many points as the rig's (an animation's frames keep their vertex counts).
+    """
+    p0, p1, p2, p3 = sub[:, 0], sub[:, 1], sub[:, 2], sub[:, 3]
+    chord = p3 - p0
+    scale = np.maximum(np.hypot(chord[:, 0], chord[:, 1]), 1e-12)
+    def off(q):
+        d = q - p0
+        return np.abs(chord[:, 0] * d[:, 1] - chord[:, 1] * d[:, 0]) / scale
+
+    off1, off2 = off(p1), off(p2)
+    straight = (off1 < 1e-6 * (1 + scale)) & (off2 < 1e-6 * (1 + scale))
+    t = np.arange(_PER_CURVE)[:, None] / _PER_CURVE
+    out = []
+    for k in range(len(sub)):
+        if straight[k]:
+            out.append(p0[k][None])
+        else:
+            out.append((1 - t) ** 3 * p0[k] + 3 * t * (1 - t) ** 2 * p1[k]
+                       + 3 * t ** 2 * (1 - t) * p2[k] + t ** 3 * p3[k])
+    return np.concatenate(out) if out else np.zeros((0, 2))
+
+
+def contour(outline: tuple[np.ndarray, ...], width: float = CONTOUR_WIDTH) -> Shape:
+    """A band ``width`` wide centred on each closed sub-path of ``outline``.
+
+    Parameters
+    ----------
+    outline : tuple of ndarray of shape (S, 4, 2)
+        Closed cubic sub-paths, canvas units.
+    width : float, default :data:`CONTOUR_WIDTH`
+        Band width, canvas units.
+
+    Returns
+    -------
+    Shape
+        Two closed polygons per sub-path (the outline sampled, then offset out and in by
+        ``width / 2`` along the vertex normals), filled ``evenodd``: a ring.
+
+    Examples
+    --------
+    >>> from lianpu.svgpath import parse_path
+    >>> ring = contour(tuple(parse_path("M0 0 H100 V100 H0 Z")), 4.0)
+    >>> len(ring.subpaths), ring.fill_rule
+    (2, 'evenodd')
+    """
+    subs = []
+    for sub in outline:
+        poly = _samples(np.asarray(sub, dtype=np.float64))
+        if len(poly) < 3:
+            continue
+        t = np.roll(poly, -1, axis=0) - np.roll(poly, 1, axis=0)
+        t /= np.maximum(np.hypot(t[:, 0], t[:, 1]), 1e-12)[:, None]
+        n = np.stack([t[:, 1], -t[:, 0]], 1)  # right of the direction of travel
+        x, y = poly[:, 0], poly[:, 1]
+        area = 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+        n *= 1.0 if area < 0 else -1.0  # outward (y down: a clockwise-on-screen path)
+        subs += [_line_cubics(poly + n * width / 2), _line_cubics(poly - n * width / 2)]
+    return Shape(tuple(subs), "evenodd")
+
+
+def _skin(makeup: Makeup) -> str:
+    return makeup.hex(makeup.colours["skin"]) if "skin" in makeup.colours else DEFAULT_SKIN
+
+
+def under(makeup: Makeup) -> list[FaceGroup]:
+    """What is painted beneath the pattern layers: the outline in the skin colour.
+
+    Parameters
+    ----------
+    makeup : Makeup
+        The makeup; nothing without a canvas outline.
+
+    Returns
+    -------
+    list of FaceGroup
+        ``[("face", "脸 Face", skin, (outline,))]`` or ``[]``.
+    """
+    c = makeup.canvas
+    if c is None or not c.outline:
+        return []
+    return [("face", "脸 Face", _skin(makeup), (Shape(tuple(c.outline), "nonzero"),))]
+
+
+def over(makeup: Makeup) -> list[FaceGroup]:
+    """What is painted over the pattern layers: the hair, then the contour.
+
+    Parameters
+    ----------
+    makeup : Makeup
+        The makeup; nothing without a canvas outline.
+
+    Returns
+    -------
+    list of FaceGroup
+        ``("hair", "发 Hair", DEFAULT_HAIR, ...)`` when the canvas has hair, then
+        ``("contour", "轮廓 Contour", DEFAULT_CONTOUR, (ring,))``.
+    """
+    c = makeup.canvas
+    if c is None or not c.outline:
+        return []
+    out: list[FaceGroup] = []
+    if c.hair:
+        out.append(("hair", "发 Hair", DEFAULT_HAIR, (Shape(tuple(c.hair), "nonzero"),)))
+    out.append(("contour", "轮廓 Contour", DEFAULT_CONTOUR, (contour(tuple(c.outline)),)))
+    return out
+
+
+def colours(makeup: Makeup) -> list[str]:
+    """The face's colours in painting order (skin, then hair and contour when present)."""
+    return [g[2] for g in under(makeup)] + [g[2] for g in over(makeup)]

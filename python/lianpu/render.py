@@ -44,17 +44,23 @@ __all__ = [
     "rasterize_makeup",
     "rasterize_pattern",
     "shape_coverage",
+    "SHEET_BACKGROUND",
     "write_render",
 ]
 
-_PAPER = "#f4efe6"
+#: Behind every tile of a contact sheet (the gallery, the expression sheets, the bank
+#: check): a mid-tone warm grey, so that white faces (曹操, 司马懿) and black ones (包拯,
+#: 张飞) both stand off it.
+SHEET_BACKGROUND = "#8d8a84"
+_PAPER = SHEET_BACKGROUND
+_GRID = (112, 109, 104)  # tile borders, a shade darker than the ground
 
 
 def _label(tile: np.ndarray, text: str) -> None:
     text = text if text.isascii() else text.encode("ascii", "replace").decode()
     scale = 0.32 if tile.shape[1] < 160 else 0.42
     cv2.putText(tile, text[:28], (3, tile.shape[0] - 5), cv2.FONT_HERSHEY_SIMPLEX, scale,
-                (40, 40, 40), 1, cv2.LINE_AA)
+                (20, 20, 20), 1, cv2.LINE_AA)
 
 
 def _pattern_tile(p: Pattern, cell: int) -> np.ndarray:
@@ -100,12 +106,12 @@ def contact_sheet(
         tiles.append(t)
     n = max(1, len(tiles))
     grid_rows = -(-n // columns)
-    sheet = np.full((grid_rows * rows_px, columns * cell, 3), 255, np.uint8)
+    sheet = np.full((grid_rows * rows_px, columns * cell, 3), _GRID, np.uint8)
     for k, t in enumerate(tiles):
         r, c = divmod(k, columns)
         sheet[r * rows_px:(r + 1) * rows_px, c * cell:(c + 1) * cell] = t
         cv2.rectangle(sheet, (c * cell, r * rows_px), ((c + 1) * cell - 1, (r + 1) * rows_px - 1),
-                      (200, 200, 200), 1)
+                      _GRID, 1)
     return sheet
 
 

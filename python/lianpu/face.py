@@ -106,7 +106,7 @@ def contour(outline: tuple[np.ndarray, ...], width: float = CONTOUR_WIDTH) -> Sh
         n = np.stack([t[:, 1], -t[:, 0]], 1)  # right of the direction of travel
         x, y = poly[:, 0], poly[:, 1]
         area = 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
-        n *= 1.0 if area < 0 else -1.0  # outward (y down: a clockwise-on-screen path)
+        n *= -1.0 if area < 0 else 1.0  # outward, whichever way the path runs
         subs += [_line_cubics(poly + n * width / 2), _line_cubics(poly - n * width / 2)]
     return Shape(tuple(subs), "evenodd")
 

@@ -293,6 +293,8 @@ def compute(path: Path = FACEKIT):
     H = H[(inside > 6) & (H[:, 0] > ear_top_x + 4)]
     H = H[np.argsort(H[:, 0])]  # outer (temple) end first
     end_y = H[0, 1]
+    print(f"FaceKit hairline at the midline: Y {H[-1, 1]:.0f}, lifted to {HAIRLINE_Y:.0f}",
+          file=sys.stderr)
     H[:, 1] = end_y + (H[:, 1] - end_y) * (end_y - HAIRLINE_Y) / (end_y - H[-1, 1])
     outline_poly = np.vstack([right, right[::-1] * [-1, 1] + [1000, 0]]).astype(np.float32)
     inside = np.array([cv2.pointPolygonTest(outline_poly, (float(px), float(py)), True)

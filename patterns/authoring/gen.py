@@ -1,4 +1,4 @@
-"""Authoring tool: writes the pattern SVGs and canvas.toml from key points.
+"""Authoring tool: writes the pattern SVGs from key points (canvas.toml: canvas_from_facekit.py).
 
 Run from anywhere: ``python3 patterns/authoring/gen.py``. The SVG files it writes are the
 source of truth; this script only records how they were first drawn (key points, widths,
@@ -665,16 +665,10 @@ def write_all():
         (d / f"{p['id']}.svg").write_text(head + "\n" + "\n".join(body) + "\n</svg>\n",
                                           encoding="utf-8")
         n += 1
-    # canvas.toml
-    lines = ["# The face canvas: one frontal frame for every pattern (see FORMAT.md, README.md).",
-             "# Canvas units, y down, 1000 x 1250; X = 500 + 400 x, Y = 625 - 625 y.",
-             "# Bilateral landmarks are the subject's right (viewer's left, X < 500) only;",
-             "# the left side is X -> 1000 - X.", "",
-             'viewbox = [0, 0, 1000, 1250]', "midline_x = 500", "",
-             f'outline = "{to_d(OUTLINE)}"', "", "[landmarks]"]
-    for k, (x, y) in LANDMARKS.items():
-        lines.append(f"{k} = [{x}, {y}]")
-    (ROOT / "canvas.toml").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    # canvas.toml (and field/field/zheng_lian.svg, the egg-era fields) now come from the
+    # ICT FaceKit head: canvas_from_facekit.py, then refit_fields.py on the fields this
+    # script has just rewritten to the old egg (see README.md). OUTLINE and LANDMARKS above
+    # are the egg-era canvas, kept because the key points below are placed against it.
     return n
 
 

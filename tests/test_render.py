@@ -301,10 +301,33 @@ def test_golden_fixture_makeup(bank, golden):
     golden("fixture_test_face_200", rasterize_makeup(bank.makeup("test_face"), 200))
 
 
-def test_golden_fixture_patterns(bank, golden):
+def test_golden_fixture_patterns(bank, golden, monkeypatch):
+    # ASCII labels, so the image does not depend on the fonts of the machine
+    monkeypatch.setattr("lianpu._labels.cjk_font", lambda: None)
     sheet = contact_sheet(bank.patterns(), cell=64, columns=4)
     assert sheet.shape == (2 * 80, 256, 3)
     golden("fixture_sheet_64", sheet)
+
+
+def test_sheet_labels_in_chinese_with_an_ascii_fallback(monkeypatch):
+    from lianpu._labels import cjk_font, draw_label
+
+    def label(text, fallback):
+        tile = np.full((200, 160, 3), 141, np.uint8)
+        draw_label(tile, text, fallback)
+        return tile
+
+    if cjk_font() is None:
+        pytest.skip("no CJK font (Debian: fonts-noto-cjk)")
+    zh = label("关羽 Guan Yu", "guan_yu")
+    monkeypatch.setattr("lianpu._labels.cjk_font", lambda: None)
+    ascii_ = label("关羽 Guan Yu", "guan_yu")
+    for t in (zh, ascii_):
+        assert (t[:181] == 141).all()              # only the band at the foot changes
+        assert t[181:].max() > 200 and t[181:].min() < 90  # light text on a dark band
+    assert np.abs(zh.astype(int) - ascii_).sum() > 1000  # different glyphs
+    # the two Chinese characters: ink in the first ~28 px of the band
+    assert (zh[183:197, 3:30] > 200).sum() > 20
 
 
 # -- figures and the sheet -----------------------------------------------------------------------

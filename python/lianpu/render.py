@@ -17,6 +17,7 @@ import cv2
 import numpy as np
 
 from lianpu._files import write_atomic
+from lianpu._labels import draw_label
 from lianpu.errors import InputError
 from lianpu.makeup import Makeup
 from lianpu.pattern import Pattern
@@ -56,11 +57,8 @@ _PAPER = SHEET_BACKGROUND
 _GRID = (112, 109, 104)  # tile borders, a shade darker than the ground
 
 
-def _label(tile: np.ndarray, text: str) -> None:
-    text = text if text.isascii() else text.encode("ascii", "replace").decode()
-    scale = 0.32 if tile.shape[1] < 160 else 0.42
-    cv2.putText(tile, text[:28], (3, tile.shape[0] - 5), cv2.FONT_HERSHEY_SIMPLEX, scale,
-                (20, 20, 20), 1, cv2.LINE_AA)
+def _label(tile: np.ndarray, text: str, fallback: str | None = None) -> None:
+    draw_label(tile, text, fallback)
 
 
 def _pattern_tile(p: Pattern, cell: int) -> np.ndarray:
@@ -81,9 +79,10 @@ def contact_sheet(
     Parameters
     ----------
     patterns : sequence of Pattern
-        Drawn first, each zoomed to its bounding box, labelled with its id.
+        Drawn first, each zoomed to its bounding box, labelled with its Chinese name and id.
     makeups : sequence of Makeup, default ()
-        Drawn after, whole canvas, labelled with their ids.
+        Drawn after, whole canvas, labelled with their Chinese and English names. Without a
+        CJK font (:func:`lianpu._labels.cjk_font`) labels are the ASCII ids.
     cell : int, default 128
         Tile width, px (tiles are 1.25 as tall).
     columns : int, default 8
@@ -98,11 +97,11 @@ def contact_sheet(
     tiles = []
     for p in patterns:
         t = _pattern_tile(p, cell)
-        _label(t, p.id)
+        _label(t, f"{p.name_zh} {p.id}", p.id)
         tiles.append(t)
     for m in makeups:
         t = np.ascontiguousarray(rasterize_makeup(m, cell, background=_PAPER, ss=4)[..., :3])
-        _label(t, m.id)
+        _label(t, f"{m.name_zh} {m.name_en}", m.id)
         tiles.append(t)
     n = max(1, len(tiles))
     grid_rows = -(-n // columns)

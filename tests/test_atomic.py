@@ -297,8 +297,8 @@ def test_au_bank_lattices_replaces_only_the_lattices_atomically(tmp_path, monkey
     assert status == 0 and "unchanged" in out and writes == []
 
     lattices = folder / "lattices.toml"
-    edited = lattices.read_text(encoding="utf-8").replace("pad = 8\nbox = [91, 10, 909, 1250]",
-                                                          "pad = 9\nbox = [91, 10, 909, 1250]")
+    edited = lattices.read_text(encoding="utf-8").replace("pad = 8\nbox = [84, 0, 916, 1251]",
+                                                          "pad = 9\nbox = [84, 0, 916, 1251]")
     assert edited != lattices.read_text(encoding="utf-8")
     lattices.write_text(edited, encoding="utf-8")
     before = {p.name: p.read_bytes() for p in folder.rglob("*") if p.is_file()}
@@ -312,7 +312,7 @@ def test_au_bank_lattices_replaces_only_the_lattices_atomically(tmp_path, monkey
     after = {p.name: p.read_bytes() for p in folder.rglob("*") if p.is_file()}
     assert set(after) == set(before)
     assert {k for k in after if after[k] != before[k]} == {"lattices.toml"}
-    assert "box = [90, 9, 910, 1251]" in lattices.read_text(encoding="utf-8")
+    assert "box = [83, -1, 917, 1252]" in lattices.read_text(encoding="utf-8")
 
 
 def test_demo_refuses_to_overwrite(tmp_path):

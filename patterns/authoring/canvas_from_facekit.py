@@ -305,23 +305,39 @@ def compute(path: Path = FACEKIT):
                 hair=H, v=v, lm=lm, to_canvas=to_canvas)
 
 
+def _split(c: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """De Casteljau: one cubic ``(4, 2)`` cut at ``t`` into two."""
+    a = c[:-1] + t * (c[1:] - c[:-1])
+    b = a[:-1] + t * (a[1:] - a[:-1])
+    m = b[0] + t * (b[1] - b[0])
+    return np.array([c[0], a[0], b[0], m]), np.array([m, b[1], a[2], c[3]])
+
+
 def curves(r):
     right, hair = r["right"], r["hair"]
-    outline = mirror_closed(fit_cubics(right, (-1, 0), (1, 0)))
-    # hair cap, right half: from the crown down the outline to the hairline's outer end,
-    # then in along the hairline to the midline
+    half = fit_cubics(right, (-1, 0), (1, 0))
+    outline = mirror_closed(half)
+    # hair cap, right half: from the crown down the outline itself (so the hair meets the
+    # contour with no gap) to the point nearest the hairline's outer end, then in along the
+    # hairline to the midline; closed by its mirror image
     end = hair[0]
-    k = int(np.argmin(np.hypot(*(right - end).T)))
-    top = fit_cubics(right[:k + 1], (-1, 0), None)
-    top[-1][3] = end
+    ts = np.linspace(0, 1, 201)[:, None]
+    best = (np.inf, 0, 0.0)
+    for k, c in enumerate(half):
+        q = ((1 - ts) ** 3 * c[0] + 3 * ts * (1 - ts) ** 2 * c[1]
+             + 3 * ts ** 2 * (1 - ts) * c[2] + ts ** 3 * c[3])
+        d = np.hypot(*(q - end).T)
+        i = int(np.argmin(d))
+        if d[i] < best[0]:
+            best = (float(d[i]), k, float(ts[i, 0]))
+    _, k, t = best
+    top = half[:k] + [_split(half[k], t)[0]]
     line = fit_cubics(hair, None, (1, 0))
-    cap = top + line
-    hair_right = cap
+    line[0] = line[0].copy()
+    line[0][0] = top[-1][3]
+    hair_right = top + line
     left = [np.array([[1000 - q[0], q[1]] for q in c[::-1]]) for c in hair_right[::-1]]
-    # closed: crown -> right outline -> hairline -> midline hairline point -> mirror back
-    # the mirrored half runs midline hairline -> left hairline end -> left outline -> crown
-    hair_closed = hair_right + left
-    return outline, hair_closed
+    return outline, hair_right + left
 
 
 def face_without_ears(r) -> list[np.ndarray]:

@@ -140,22 +140,19 @@ def over(makeup: Makeup) -> list[FaceGroup]:
     Parameters
     ----------
     makeup : Makeup
-        The makeup; nothing without a canvas outline.
+        As :func:`under`.
 
     Returns
     -------
     list of FaceGroup
         ``("hair", "发 Hair", DEFAULT_HAIR, ...)`` when the canvas has hair, then
-        ``("contour", "轮廓 Contour", DEFAULT_CONTOUR, (ring,))``.
+        ``("contour", "轮廓 Contour", DEFAULT_CONTOUR, (ring,))``; ``[]`` without an outline.
     """
     c = makeup.canvas
     if c is None or not c.outline:
         return []
-    out: list[FaceGroup] = []
-    if c.hair:
-        out.append(("hair", "发 Hair", DEFAULT_HAIR, (Shape(tuple(c.hair), "nonzero"),)))
-    out.append(("contour", "轮廓 Contour", DEFAULT_CONTOUR, (contour(tuple(c.outline)),)))
-    return out
+    hair = [("hair", "发 Hair", DEFAULT_HAIR, (Shape(tuple(c.hair), "nonzero"),))] if c.hair else []
+    return hair + [("contour", "轮廓 Contour", DEFAULT_CONTOUR, (contour(tuple(c.outline)),))]
 
 
 def colours(makeup: Makeup) -> list[str]:

@@ -14,6 +14,7 @@ import pytest
 
 import lianpu
 from lianpu.bank import PatternBank
+from lianpu.face import over, under
 from lianpu.pattern import Pattern, Shape
 from lianpu.render import (
     composite,
@@ -62,11 +63,11 @@ def test_makeup_svg_structure(bank):
     assert root.get("width") == "300" and root.get("height") == "375"
     assert root.find(f"{NS}title").text == m.title
     groups = root.findall(f"{NS}g")
-    assert [g.get("id") for g in groups] == ["face"] + [m.layer_id(i)
-                                                        for i in range(len(m.layers))]
+    assert [g.get("id") for g in groups] == ["face"] + [m.layer_id(i) for i in
+                                                        range(len(m.layers))] + ["contour"]
     ids = [g.get("id") for g in groups]
     assert len(set(ids)) == len(ids) and all(NCNAME.fullmatch(i) for i in ids)
-    for i, g in enumerate(groups[1:]):
+    for i, g in enumerate(groups[1:-1]):
         layer = m.layers[i]
         assert g[0].tag == f"{NS}title" and g[0].text == layer.pattern.title
         assert g.get("fill") == m.layer_colour(i)
@@ -84,7 +85,8 @@ def test_makeup_svg_structure(bank):
 def test_svg_output_of_every_makeup_is_well_formed(bank, real):
     for m in all_makeups(bank, real):
         root = ET.fromstring(makeup_svg(m).encode("utf-8"))
-        assert len(root.findall(f"{NS}g")) == len(m.layers) + (m.canvas is not None)
+        face = (len(under(m)) + len(over(m))) if m.canvas is not None else 0
+        assert len(root.findall(f"{NS}g")) == len(m.layers) + face
         assert m._repr_svg_().lstrip().startswith("<?xml")
 
 
@@ -255,9 +257,11 @@ def test_cairosvg_matches_our_raster_layer_by_layer(bank, real, which):
     for m in makeups:
         root = ET.fromstring(makeup_svg(m).encode("utf-8"))
         covs = layer_coverages(m, size)
-        assert [c[0] for c in covs[1:]] == [m.layer_id(i) for i in range(len(m.layers))]
+        face = [g[0] for g in under(m)], [g[0] for g in over(m)]
+        assert [c[0] for c in covs] == face[0] + [m.layer_id(i) for i in
+                                                  range(len(m.layers))] + face[1]
         for k, (layer_id, _, ours) in enumerate(covs):
-            if layer_id == "face":
+            if layer_id in face[0] or layer_id in face[1]:
                 box = None
             else:
                 box = pixel_box(m.layers[k - 1].painted, size)
@@ -297,10 +301,33 @@ def test_golden_fixture_makeup(bank, golden):
     golden("fixture_test_face_200", rasterize_makeup(bank.makeup("test_face"), 200))
 
 
-def test_golden_fixture_patterns(bank, golden):
+def test_golden_fixture_patterns(bank, golden, monkeypatch):
+    # ASCII labels, so the image does not depend on the fonts of the machine
+    monkeypatch.setattr("lianpu._labels.cjk_font", lambda: None)
     sheet = contact_sheet(bank.patterns(), cell=64, columns=4)
     assert sheet.shape == (2 * 80, 256, 3)
     golden("fixture_sheet_64", sheet)
+
+
+def test_sheet_labels_in_chinese_with_an_ascii_fallback(monkeypatch):
+    from lianpu._labels import cjk_font, draw_label
+
+    def label(text, fallback):
+        tile = np.full((200, 160, 3), 141, np.uint8)
+        draw_label(tile, text, fallback)
+        return tile
+
+    if cjk_font() is None:
+        pytest.skip("no CJK font (Debian: fonts-noto-cjk)")
+    zh = label("关羽 Guan Yu", "guan_yu")
+    monkeypatch.setattr("lianpu._labels.cjk_font", lambda: None)
+    ascii_ = label("关羽 Guan Yu", "guan_yu")
+    for t in (zh, ascii_):
+        assert (t[:181] == 141).all()              # only the band at the foot changes
+        assert t[181:].max() > 200 and t[181:].min() < 90  # light text on a dark band
+    assert np.abs(zh.astype(int) - ascii_).sum() > 1000  # different glyphs
+    # the two Chinese characters: ink in the first ~28 px of the band
+    assert (zh[183:197, 3:30] > 200).sum() > 20
 
 
 # -- figures and the sheet -----------------------------------------------------------------------

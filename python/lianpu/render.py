@@ -18,6 +18,7 @@ import numpy as np
 
 from lianpu._budget import MAX_LAYERS, MAX_PIXELS, check, limit
 from lianpu._files import write_atomic
+from lianpu._labels import draw_label
 from lianpu._progress import bar
 from lianpu.errors import InputError
 from lianpu.makeup import Makeup
@@ -46,17 +47,20 @@ __all__ = [
     "rasterize_makeup",
     "rasterize_pattern",
     "shape_coverage",
+    "SHEET_BACKGROUND",
     "write_render",
 ]
 
-_PAPER = "#f4efe6"
+#: Behind every tile of a contact sheet (the gallery, the expression sheets, the bank
+#: check): a mid-tone warm grey, so that white faces (曹操, 司马懿) and black ones (包拯,
+#: 张飞) both stand off it.
+SHEET_BACKGROUND = "#8d8a84"
+_PAPER = SHEET_BACKGROUND
+_GRID = (112, 109, 104)  # tile borders, a shade darker than the ground
 
 
-def _label(tile: np.ndarray, text: str) -> None:
-    text = text if text.isascii() else text.encode("ascii", "replace").decode()
-    scale = 0.32 if tile.shape[1] < 160 else 0.42
-    cv2.putText(tile, text[:28], (3, tile.shape[0] - 5), cv2.FONT_HERSHEY_SIMPLEX, scale,
-                (40, 40, 40), 1, cv2.LINE_AA)
+def _label(tile: np.ndarray, text: str, fallback: str | None = None) -> None:
+    draw_label(tile, text, fallback)
 
 
 def _pattern_tile(p: Pattern, cell: int) -> np.ndarray:
@@ -77,9 +81,10 @@ def contact_sheet(
     Parameters
     ----------
     patterns : sequence of Pattern
-        Drawn first, each zoomed to its bounding box, labelled with its id.
+        Drawn first, each zoomed to its bounding box, labelled with its Chinese name and id.
     makeups : sequence of Makeup, default ()
-        Drawn after, whole canvas, labelled with their ids.
+        Drawn after, whole canvas, labelled with their Chinese and English names. Without a
+        CJK font (:func:`lianpu._labels.cjk_font`) labels are the ASCII ids.
     cell : int, default 128
         Tile width, px (tiles are 1.25 as tall).
     columns : int, default 8
@@ -109,22 +114,22 @@ def contact_sheet(
     with bar(len(patterns) + len(makeups), "contact sheet", progress, unit="tile") as counter:
         for p in patterns:
             t = _pattern_tile(p, cell)
-            _label(t, p.id)
+            _label(t, f"{p.name_zh} {p.id}", p.id)
             tiles.append(t)
             counter.update()
         for m in makeups:
             t = np.ascontiguousarray(rasterize_makeup(m, cell, background=_PAPER, ss=4)[..., :3])
-            _label(t, m.id)
+            _label(t, f"{m.name_zh} {m.name_en}", m.id)
             tiles.append(t)
             counter.update()
     n = max(1, len(tiles))
     grid_rows = -(-n // columns)
-    sheet = np.full((grid_rows * rows_px, columns * cell, 3), 255, np.uint8)
+    sheet = np.full((grid_rows * rows_px, columns * cell, 3), _GRID, np.uint8)
     for k, t in enumerate(tiles):
         r, c = divmod(k, columns)
         sheet[r * rows_px:(r + 1) * rows_px, c * cell:(c + 1) * cell] = t
         cv2.rectangle(sheet, (c * cell, r * rows_px), ((c + 1) * cell - 1, (r + 1) * rows_px - 1),
-                      (200, 200, 200), 1)
+                      _GRID, 1)
     return sheet
 
 

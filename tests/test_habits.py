@@ -238,3 +238,26 @@ def test_recolouring_takes_palette_names_and_any_colour_form():
         assert "#dc143c" in {recoloured.layer_colour(i) for i in range(len(m.layers))}
     with pytest.raises(InputError, match="with_colours: main: expected a CSS colour.*zhu_hong"):
         m.with_colours(main="nope")
+
+
+@pytest.mark.parametrize("font", ["found", "missing"])
+def test_sheets_take_column_headings(monkeypatch, font):
+    from lianpu import _labels
+    from lianpu.render import contact_sheet
+
+    if font == "missing":
+        monkeypatch.setattr(_labels, "cjk_font", lambda: None)  # the ASCII fallback
+    elif _labels.cjk_font() is None:
+        pytest.skip("no CJK font on this machine")
+    makeups = [lianpu.PatternBank().makeup("bao_zheng")] * 2
+    plain = contact_sheet((), makeups, cell=64, columns=3)
+    headed = contact_sheet((), makeups, cell=64, columns=3, column_labels=["喜 happy", "怒"])
+    band = _labels.label_height(64)
+    assert headed.shape == (plain.shape[0] + band, plain.shape[1], 3)
+    assert np.array_equal(headed[band:], plain)  # the tiles are untouched
+    heading = headed[:band].astype(int)
+    for c in (0, 1):  # text drawn in the labelled columns, not in the third
+        assert np.ptp(heading[:, c * 64:(c + 1) * 64]) > 100
+    assert np.ptp(heading[:, 128:]) < 100
+    with pytest.raises(InputError, match="column_labels: expected at most 3"):
+        contact_sheet((), makeups, cell=64, columns=3, column_labels=["a"] * 4)

@@ -16,7 +16,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-__all__ = ["cjk_font", "draw_label"]
+__all__ = ["cjk_font", "draw_label", "label_height"]
 
 #: Where CJK fonts usually are; the first file that exists is used.
 FONT_CANDIDATES = (
@@ -65,6 +65,11 @@ def _band(tile: np.ndarray, height: int) -> None:
     band[:] = (band.astype(np.float32) * 0.45 + 0.55 * 24).astype(np.uint8)
 
 
+def label_height(width: int) -> int:
+    """Rows of the band :func:`draw_label` writes on a tile ``width`` px wide."""
+    return (11 if width < 160 else 13) + 6
+
+
 def draw_label(tile: np.ndarray, text: str, fallback: str | None = None) -> None:
     """Write ``text`` on a dark band at the foot of ``tile`` (RGB uint8, in place).
 
@@ -79,8 +84,8 @@ def draw_label(tile: np.ndarray, text: str, fallback: str | None = None) -> None
         characters replaced by ``?``).
     """
     w = tile.shape[1]
-    px = 11 if w < 160 else 13
-    height = px + 6
+    height = label_height(w)
+    px = height - 6
     _band(tile, height)
     font = cjk_font()
     if font is not None:

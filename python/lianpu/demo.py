@@ -32,6 +32,10 @@ DEGREE = (3, 2)  # 4 x 3 = 12 control points, as the paper's eye-socket lattice
 DEMO_PATTERNS = ("zhi_mei", "fang_jiao_zhi_yan_wo")
 EXPRESSION_MAKEUPS = ("jiang_wei", "guan_yu", "zhang_fei")
 PRESETS = ("neutral", "happy", "sad", "angry", "surprise")
+# The column headings of expressions.png: the presets' names in Chinese (平静 calm, 喜 joy,
+# 哀 sorrow, 怒 anger, 惊 surprise: the emotions' usual one-character names).
+PRESET_NAMES_ZH = {"neutral": "平静", "happy": "喜", "sad": "哀", "angry": "怒",
+                   "surprise": "惊"}
 COMPARE_MAKEUP, COMPARE_EXPRESSION, COMPARE_INTENSITIES = "guan_yu", "angry", (0.5, 1.0)
 
 # Relative displacements (dx / W, dy / H), paper eq. 3. On the subject's right side the
@@ -162,7 +166,8 @@ def render_demo(out_dir: str | Path, *, tol: float = 0.25, overwrite: bool = Tru
     gallery = contact_sheet((), makeups, cell=200, columns=5)
     gallery_path = write_atomic(out_dir / "gallery.png", encode_png(gallery), overwrite=overwrite)
     expressed = [express(bank.makeup(m), p) for m in EXPRESSION_MAKEUPS for p in PRESETS]
-    sheet = contact_sheet((), expressed, cell=200, columns=len(PRESETS))
+    sheet = contact_sheet((), expressed, cell=200, columns=len(PRESETS),
+                          column_labels=[f"{PRESET_NAMES_ZH[p]} {p}" for p in PRESETS])
     write_atomic(out_dir / "expressions.png", encode_png(sheet), overwrite=overwrite)
     for name in presets():
         sheet = contact_sheet((), [express(m, name) for m in makeups], cell=160, columns=5)

@@ -18,7 +18,7 @@ import numpy as np
 
 from lianpu._budget import MAX_LAYERS, MAX_PIXELS, check, limit
 from lianpu._files import write_atomic
-from lianpu._labels import draw_label
+from lianpu._labels import draw_label, label_height
 from lianpu._progress import bar
 from lianpu.errors import InputError
 from lianpu.makeup import Makeup
@@ -75,6 +75,7 @@ def _pattern_tile(p: Pattern, cell: int) -> np.ndarray:
 def contact_sheet(
     patterns: Sequence[Pattern], makeups: Sequence[Makeup] = (), *, cell: int = 128,
     columns: int = 8, max_pixels: int = MAX_PIXELS, progress: bool | None = None,
+    column_labels: Sequence[str] | None = None,
 ) -> np.ndarray:
     """One RGB image with every pattern (zoomed to its box) and every makeup, labelled.
 
@@ -94,17 +95,23 @@ def contact_sheet(
     progress : bool, optional
         A progress bar of the tiles drawn: by default on a terminal or in Jupyter when
         tqdm (``lianpu[progress]``) is installed, never into a file or pipe.
+    column_labels : sequence of str, optional
+        A heading over each column (Chinese allowed, as the tile labels), on a band above
+        the first row; at most ``columns`` of them.
 
     Returns
     -------
     ndarray of shape (rows, columns * cell, 3), uint8
-        The sheet.
+        The sheet (its first rows the headings' band when ``column_labels`` is given).
 
     Raises
     ------
     InputError
         A bad cell size, or a sheet over the budget.
     """
+    if column_labels is not None and len(column_labels) > columns:
+        raise InputError(f"column_labels: expected at most {columns} (columns), got "
+                         f"{len(column_labels)}")
     rows_px, _ = image_shape(cell)
     tiles_n = max(1, len(patterns) + len(makeups))
     sheet_px = -(-tiles_n // columns) * rows_px * columns * cell
@@ -130,6 +137,13 @@ def contact_sheet(
         sheet[r * rows_px:(r + 1) * rows_px, c * cell:(c + 1) * cell] = t
         cv2.rectangle(sheet, (c * cell, r * rows_px), ((c + 1) * cell - 1, (r + 1) * rows_px - 1),
                       _GRID, 1)
+    if column_labels is not None:
+        heading = np.full((label_height(cell), columns * cell, 3), _GRID, np.uint8)
+        for c, text in enumerate(column_labels):
+            box = np.ascontiguousarray(heading[:, c * cell:(c + 1) * cell])  # OpenCV draws in
+            draw_label(box, str(text))                                       # contiguous arrays
+            heading[:, c * cell:(c + 1) * cell] = box
+        sheet = np.concatenate([heading, sheet])
     return sheet
 
 

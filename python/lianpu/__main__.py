@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import errno
 import os
 import sys
 import warnings
@@ -499,7 +500,8 @@ def _fail(debug: bool, message: str, status: int) -> int:
 
 def _is_stdout(e: OSError) -> bool:
     # Writes to stdout raise OSError without a file name (ENOSPC of `> /dev/full`).
-    return getattr(e, "filename", None) is None and e.errno in (28, 5, 122)
+    return getattr(e, "filename", None) is None and e.errno in (errno.ENOSPC, errno.EIO,
+                                                                errno.EDQUOT)
 
 
 def _drop_stdout() -> None:

@@ -13,7 +13,7 @@ from __future__ import annotations
 from lianpu.errors import InputError
 
 __all__ = ["MAX_CASES", "MAX_FRAMES", "MAX_KEYFRAMES", "MAX_LAYERS", "MAX_PIXELS", "check",
-           "limit"]
+           "check_layers", "limit"]
 
 #: Frames of an animation: an hour at 25 fps, about 24 MB of intensities.
 MAX_FRAMES = 100_000
@@ -33,6 +33,12 @@ def limit(value, keyword: str) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or value < 1:
         raise InputError(f"{keyword}: expected a positive integer (a budget), got {value!r}")
     return value
+
+
+def check_layers(makeup, max_layers: int) -> None:
+    """Refuse a makeup of more layers than ``max_layers`` (each costs a pass of the work)."""
+    check(f"makeup {makeup.id}", len(makeup.layers), limit(max_layers, "max_layers"),
+          "max_layers", "layers")
 
 
 def check(what: str, amount: float, budget: int, keyword: str, unit: str) -> None:

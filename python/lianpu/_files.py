@@ -340,14 +340,12 @@ def staged_file(path: str | os.PathLike, *, overwrite: bool = False) -> Iterator
         The file cannot be written.
     """
     path = Path(path)
-    try:
+    with _as_write_error(path):
         path.parent.mkdir(parents=True, exist_ok=True)
         sweep_stale(path)
         tmp = _staged_name(path, _STAGED)
         # os.open with 0o666, not mkstemp (0o600): the umask decides, as for any new file.
         os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
-    except OSError as e:
-        raise WriteError(f"{path}: cannot be written: {e.strerror or e}") from None
     try:
         with _as_write_error(path):  # the disk filled up (no space, a quota) while written
             yield tmp
@@ -410,17 +408,15 @@ def staged_folder(path: str | os.PathLike, *, overwrite: bool = False,
     staged export to the same name runs first, puts it back.
     """
     path = Path(path)
-    try:
+    with _as_write_error(path):
         path.parent.mkdir(parents=True, exist_ok=True)
         sweep_stale(path)
         tmp = _staged_name(path, _STAGED)
         os.mkdir(tmp, 0o777)  # the umask decides, as for any new folder
-    except OSError as e:
-        raise WriteError(f"{path}: cannot be written: {e.strerror or e}") from None
     try:
         with _as_write_error(path):  # the disk filled up (no space, a quota) while written
             yield tmp
-        try:
+        with _as_write_error(path):
             if os.path.lexists(path):
                 if not overwrite:
                     raise _exists(path)
@@ -432,8 +428,6 @@ def staged_folder(path: str | os.PathLike, *, overwrite: bool = False,
                 _remove(aside)
             else:
                 os.rename(tmp, path)
-        except OSError as e:
-            raise WriteError(f"{path}: cannot be written: {e.strerror or e}") from None
     finally:
         if os.path.lexists(tmp):
             _remove(tmp)

@@ -141,7 +141,13 @@ from lianpu.expression import Expression, parse_expression
 from lianpu.face import colours as face_colours
 from lianpu.makeup import Makeup
 from lianpu.palette import parse_hex
-from lianpu.raster import composite, encode_png, image_shape, iter_layer_coverages
+from lianpu.raster import (
+    check_raster_budget,
+    composite,
+    encode_png,
+    image_shape,
+    iter_layer_coverages,
+)
 from lianpu.schema import CANVAS
 from lianpu.svgout import makeup_groups, makeup_root
 from lianpu.svgpath import number, path_data
@@ -639,9 +645,8 @@ class Animation:
         m = self.rig.makeup
         background = _check_background(background)
         out = [] if background is None else [background]
-        out += face_colours(m)[:1]
-        out += [m.layer_colour(i) for i in range(len(m.layers))]
-        out += face_colours(m)[1:]
+        face = face_colours(m)  # the skin under the layers, the hair and contour over them
+        out += face[:1] + [m.layer_colour(i) for i in range(len(m.layers))] + face[1:]
         return list(dict.fromkeys(c.lower() for c in out))
 
     def __repr__(self) -> str:
@@ -1090,9 +1095,7 @@ def _check_raster(size, ss, background, max_pixels: int) -> tuple[int, int, str 
 
     Returns the frame's ``(rows, columns)`` and the background as ``#rrggbb`` (or None).
     """
-    rows, cols = image_shape(size)
-    _budget.check(f"size {size} ({cols} x {rows} px)", rows * cols,
-                  _budget.limit(max_pixels, "max_pixels"), "max_pixels", "pixels")
+    rows, cols = check_raster_budget(None, size, max_pixels)
     if isinstance(ss, bool) or not isinstance(ss, int) or not 1 <= ss <= 32:
         raise InputError(f"ss: expected an integer 1..32 (samples per pixel along each axis), "
                          f"got {ss!r}")

@@ -24,7 +24,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from lianpu._budget import MAX_LAYERS, check, limit
+from lianpu._budget import MAX_LAYERS, check_layers
 from lianpu._core import Rig, flatten_cubics
 from lianpu.aubank import AUBank
 from lianpu.errors import AUBankError, InputError
@@ -167,8 +167,7 @@ class MakeupRig:
                  tol: float = DEFAULT_TOL, max_layers: int = MAX_LAYERS):
         if not (isinstance(tol, (int, float)) and tol > 0):
             raise InputError(f"tol: expected a positive number (canvas units), got {tol!r}")
-        check(f"makeup {makeup.id}", len(makeup.layers), limit(max_layers, "max_layers"),
-              "max_layers", "layers")
+        check_layers(makeup, max_layers)
         self.makeup = makeup
         self.au_bank = au_bank if au_bank is not None else AUBank()
         self.names = self.au_bank.names

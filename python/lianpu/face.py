@@ -21,6 +21,7 @@ import numpy as np
 
 from lianpu.makeup import Makeup
 from lianpu.pattern import Shape
+from lianpu.svgpath import line_cubics
 
 __all__ = ["CONTOUR_WIDTH", "DEFAULT_CONTOUR", "DEFAULT_HAIR", "DEFAULT_SKIN", "FaceGroup",
            "contour", "over", "under"]
@@ -38,12 +39,6 @@ _PER_CURVE = 24
 
 #: ``(group id, title, "#rrggbb", shapes)``: one group of the face, in painting order.
 FaceGroup = tuple[str, str, str, tuple[Shape, ...]]
-
-
-def _line_cubics(poly: np.ndarray) -> np.ndarray:
-    """A closed polyline ``(N, 2)`` as straight cubics ``(N, 4, 2)``."""
-    a, b = poly, np.roll(poly, -1, axis=0)
-    return np.ascontiguousarray(np.stack([a, a + (b - a) / 3, a + 2 * (b - a) / 3, b], 1))
 
 
 def _samples(sub: np.ndarray) -> np.ndarray:
@@ -107,7 +102,7 @@ def contour(outline: tuple[np.ndarray, ...], width: float = CONTOUR_WIDTH) -> Sh
         x, y = poly[:, 0], poly[:, 1]
         area = 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
         n *= -1.0 if area < 0 else 1.0  # outward, whichever way the path runs
-        subs += [_line_cubics(poly + n * width / 2), _line_cubics(poly - n * width / 2)]
+        subs += [line_cubics(poly + n * width / 2), line_cubics(poly - n * width / 2)]
     return Shape(tuple(subs), "evenodd")
 
 

@@ -35,7 +35,7 @@ from collections.abc import Iterable, Iterator, Sequence
 import cv2
 import numpy as np
 
-from lianpu._budget import MAX_LAYERS, MAX_PIXELS, check, limit
+from lianpu._budget import MAX_LAYERS, MAX_PIXELS, check, check_layers, limit
 from lianpu._core import flatten_cubics
 from lianpu.colour import opaque_hex
 from lianpu.errors import InputError
@@ -425,8 +425,7 @@ def check_raster_budget(makeup: Makeup | None, size: int, max_pixels: int = MAX_
     check(f"size {size} ({cols} x {rows} px)", rows * cols, limit(max_pixels, "max_pixels"),
           "max_pixels", "pixels")
     if makeup is not None:
-        check(f"makeup {makeup.id}", len(makeup.layers), limit(max_layers, "max_layers"),
-              "max_layers", "layers")
+        check_layers(makeup, max_layers)
     return rows, cols
 
 

@@ -55,12 +55,7 @@ __all__ = [
 #: check): a mid-tone warm grey, so that white faces (曹操, 司马懿) and black ones (包拯,
 #: 张飞) both stand off it.
 SHEET_BACKGROUND = "#8d8a84"
-_PAPER = SHEET_BACKGROUND
 _GRID = (112, 109, 104)  # tile borders, a shade darker than the ground
-
-
-def _label(tile: np.ndarray, text: str, fallback: str | None = None) -> None:
-    draw_label(tile, text, fallback)
 
 
 def _pattern_tile(p: Pattern, cell: int) -> np.ndarray:
@@ -68,7 +63,7 @@ def _pattern_tile(p: Pattern, cell: int) -> np.ndarray:
     cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
     half = 0.55 * max(x1 - x0, (y1 - y0) / 1.25, 20.0)
     view = (cx - half, cy - 1.25 * half, 2 * half, 2.5 * half)
-    img = rasterize_pattern(p, cell, view=view, background=_PAPER, ss=4)
+    img = rasterize_pattern(p, cell, view=view, background=SHEET_BACKGROUND, ss=4)
     return np.ascontiguousarray(img[..., :3])
 
 
@@ -121,12 +116,13 @@ def contact_sheet(
     with bar(len(patterns) + len(makeups), "contact sheet", progress, unit="tile") as counter:
         for p in patterns:
             t = _pattern_tile(p, cell)
-            _label(t, f"{p.name_zh} {p.id}", p.id)
+            draw_label(t, f"{p.name_zh} {p.id}", p.id)
             tiles.append(t)
             counter.update()
         for m in makeups:
-            t = np.ascontiguousarray(rasterize_makeup(m, cell, background=_PAPER, ss=4)[..., :3])
-            _label(t, f"{m.name_zh} {m.name_en}", m.id)
+            t = rasterize_makeup(m, cell, background=SHEET_BACKGROUND, ss=4)[..., :3]
+            t = np.ascontiguousarray(t)
+            draw_label(t, f"{m.name_zh} {m.name_en}", m.id)
             tiles.append(t)
             counter.update()
     n = max(1, len(tiles))

@@ -25,7 +25,7 @@ import io
 import math
 import os
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -473,21 +473,20 @@ def _run(kwargs: list[dict], jobs: int, dask, progress=None) -> list[dict]:
         if dask is not None and dask is not False:
             return _run_dask(kwargs, jobs, dask, counter)
         if jobs == 1 or len(kwargs) <= 1:
-            results = []
-            for kw in kwargs:
-                results.append(_call(kw))
-                counter.update()
-            return results
+            return list(_counted(map(_call, kwargs), counter))
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
         ctx = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
-            results = []
-            for result in pool.map(_call, kwargs):
-                results.append(result)
-                counter.update()
-            return results
+            return list(_counted(pool.map(_call, kwargs), counter))
+
+
+def _counted(results: Iterable[dict], counter) -> Iterator[dict]:
+    """The results as they come, each counted on the progress bar."""
+    for result in results:
+        yield result
+        counter.update()
 
 
 def _run_dask(kwargs: list[dict], jobs: int, dask, counter) -> list[dict]:

@@ -20,10 +20,10 @@ import numpy as np
 import lianpu
 from fixtures import check_close, rng
 from lianpu import _reference
-from lianpu.aubank import AUBank
-from lianpu.bank import PatternBank
-from lianpu.express import MakeupRig
-from lianpu.expression import presets
+from lianpu.au.aubank import AUBank
+from lianpu.au.expression import presets
+from lianpu.bank.patternbank import PatternBank
+from lianpu.rig.express import MakeupRig
 from report import Row
 
 AUS = 50
@@ -116,27 +116,20 @@ def rig(timer, quick):
 
 
 def _twin(makeup_rig):
-    """The NumPy twin of a MakeupRig's compiled rig: per class instance, in the rig's
-    order, a ``_reference.Lattice``, its bound points at rest and its displacements D."""
+    """The NumPy twin (``_reference.Rig``) of a MakeupRig's compiled rig, in its order."""
     rest = makeup_rig.rig.evaluate(np.zeros(len(makeup_rig.names)))
     ends = makeup_rig.rig.offsets[1:] + [makeup_rig.rig.size]
-    classes = []
-    for (cls, instance), start, stop in zip(makeup_rig.instances, makeup_rig.rig.offsets, ends,
-                                            strict=True):
-        lattice = makeup_rig.au_bank.lattices[cls].lattice(instance)
-        twin = _reference.Lattice(lattice.box, lattice.degree, lattice.weights)
-        D = makeup_rig.au_bank.stack(cls, instance, makeup_rig.names)
-        classes.append((twin, rest[start:stop], D))
-    return classes
+    twin = _reference.Rig(len(makeup_rig.names))
+    for (lattice, D), start, stop in zip(makeup_rig.set_lattices, makeup_rig.rig.offsets, ends,
+                                         strict=True):
+        lat = _reference.Lattice(lattice.box, lattice.degree, lattice.weights)
+        twin.add(lat.bind(rest[start:stop]), D)
+    return twin
 
 
-def _twin_points(classes, alpha):
+def _twin_points(twin, alpha):
     """Every point under intensities alpha (A,) or (F, A), by the NumPy twin."""
-    parts = []
-    for lattice, points, D in classes:
-        x0, y0, x1, y1 = lattice.box
-        parts.append(lattice.deform(points, _reference.accumulate(D, alpha, (x1 - x0, y1 - y0))))
-    return np.concatenate(parts, axis=-2)
+    return twin.evaluate(alpha)
 
 
 def makeup(timer, quick):
@@ -144,7 +137,7 @@ def makeup(timer, quick):
 
     One expression (a preset at 60 %): ``MakeupRig.points`` (intensity vector, then the
     fused rig), its parts ``MakeupRig.alpha`` and ``Rig.evaluate``, and for information
-    ``MakeupRig.deform``, which also builds a Makeup of straight cubics. The animation: presets
+    ``MakeupRig.drawing``, which also gathers the points into a Drawing. The animation: presets
     at random intensities, frame by frame; ``MakeupRig.points`` of the whole list (Python
     builds the (F, A) intensities, one core call evaluates them) and its two parts. Baselines:
     the NumPy twin (``_reference.accumulate`` and ``_reference.Lattice.deform`` per class
@@ -163,14 +156,14 @@ def makeup(timer, quick):
     t_points = timer.best(partial(rig.points, expression))
     t_alpha = timer.best(partial(rig.alpha, expression))
     t_evaluate = timer.best(partial(rig.rig.evaluate, alpha))
-    t_deform = timer.best(partial(rig.deform, expression))
+    t_deform = timer.best(partial(rig.drawing, expression))
     rows = [
         Row("makeup", f"{case} MakeupRig.points", t_points * 1e6, "us", TWIN, t_twin / t_points,
             ("<=", EXPRESSION_TARGET)),
         Row("makeup", f"{case} of which MakeupRig.alpha", t_alpha * 1e6, "us"),
         Row("makeup", f"{case} of which Rig.evaluate", t_evaluate * 1e6, "us", TWIN,
             t_twin / t_evaluate),
-        Row("makeup", f"{case} MakeupRig.deform (info)", t_deform * 1e6, "us", TWIN,
+        Row("makeup", f"{case} MakeupRig.drawing (info)", t_deform * 1e6, "us", TWIN,
             t_twin / t_deform),
     ]
 

@@ -1,15 +1,15 @@
 """What a user waits for: one slider move in the editor, one animation frame, one bitmap warp.
 
-``editor``: one AU slider move on a full makeup through :class:`lianpu.widgets.EditorModel`
+``editor``: one AU slider move on a full makeup through :class:`lianpu.editor.widget.EditorModel`
 (``set_au`` then ``svg``: the rig's one core call and the SVG text), at the live view's
 settings and at the exact ones, on the bundled guan_yu and on the makeup with the most
-points; against binding the makeup anew for the same update (:func:`lianpu.express`, what
+points; against binding the makeup anew for the same update (:func:`lianpu.rig.express`, what
 a script without a kept rig does).
 
 ``render``: one frame of an animation (:meth:`lianpu.Animation.frame`, the reference
 rasteriser at 4 samples per pixel axis) at 256 and 512 px, and the whole per-frame cost of
 a GIF and an MP4 export (render, quantise or pipe, encode) over a short clip; against
-:func:`lianpu.raster.rasterize_makeup` at its default 16 samples.
+:func:`lianpu.render.raster.rasterize_makeup` at its default 16 samples.
 
 ``warp``: the FFD bitmap warp of a 1024 x 1024 RGB image end to end (``inverse_map`` then
 ``cv2.remap``, bilinear), against scikit-image's ``warp`` with the same coordinate map
@@ -27,9 +27,9 @@ from skimage.transform import warp as skimage_warp
 import bench_inverse
 from fixtures import rng
 from lianpu import Animation, Lattice, PatternBank, express
-from lianpu.express import MakeupRig
-from lianpu.raster import rasterize_makeup
-from lianpu.widgets import LIVE_PRECISION, LIVE_TOL, EditorModel
+from lianpu.editor.widget import LIVE_PRECISION, LIVE_TOL, EditorModel
+from lianpu.render.raster import rasterize_makeup
+from lianpu.rig.express import MakeupRig
 from report import Row
 
 EDITOR_TARGET = 30.0  # ms, one slider update (deform + SVG)

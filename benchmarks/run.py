@@ -30,8 +30,12 @@ accumulate, rig
     frames against the same work composed in Python.
 makeup
     End to end on the bundled guan_yu: ``MakeupRig.points`` for one expression (and its
-    parts, and ``MakeupRig.deform`` for information), and for a 1000-frame animation (its
+    parts, and ``MakeupRig.drawing`` for information), and for a 1000-frame animation (its
     Python and core parts), against the NumPy twin and against one call per frame.
+pipeline
+    The user's path (``bench_pipeline.py``): warm ``express`` to a Drawing, ``preset`` on a
+    held bank, the README's Expressions block, 100 tracker frames to Drawings; each against
+    ``MakeupRig.points`` of the same work.
 editor, render, warp
     One slider move in the editor (deform + SVG) against re-binding for it; one animation
     frame rendered, and exported to GIF and MP4, against the reference rasteriser at 16
@@ -75,6 +79,7 @@ import bench_bound  # noqa: E402
 import bench_deform  # noqa: E402
 import bench_flatten  # noqa: E402
 import bench_inverse  # noqa: E402
+import bench_pipeline  # noqa: E402
 import bench_rig  # noqa: E402
 import bench_scaling  # noqa: E402
 import bench_views  # noqa: E402
@@ -93,6 +98,7 @@ BENCHMARKS = {
     "accumulate": bench_rig.accumulate,
     "rig": bench_rig.rig,
     "makeup": bench_rig.makeup,
+    "pipeline": bench_pipeline.pipeline,
     "editor": bench_views.editor,
     "render": bench_views.render,
     "warp": bench_views.warp,

@@ -18,10 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
-from lianpu.aureaders import read_au_file, read_openface, read_pyfeat
+from lianpu.au.tracks import read_au_file, read_openface, read_pyfeat
+from lianpu.bank.svgfile import parse_pattern_svg
+from lianpu.bank.svgpath import parse_path
 from lianpu.errors import AUDataError, SvgError
-from lianpu.svgfile import parse_pattern_svg
-from lianpu.svgpath import parse_path
 
 __all__ = ["check_csv", "check_svg", "instrument_lianpu"]
 

@@ -18,8 +18,7 @@ import pytest
 from PIL import Image, ImageSequence
 
 from lianpu import PatternBank
-from lianpu.__main__ import main
-from lianpu.animation import (
+from lianpu.animate.clip import (
     EASINGS,
     TRACK_FPS,
     Animation,
@@ -28,16 +27,16 @@ from lianpu.animation import (
     keyframe_intensities,
     read_keyframes,
 )
-from lianpu.aubank import AUBank
-from lianpu.aumap import ExpressionTrack, to_expressions
-from lianpu.aureaders import read_openface, read_pyfeat
+from lianpu.au.aubank import AUBank
+from lianpu.au.channel_map import ExpressionTrack, to_expressions
+from lianpu.au.expression import Expression, parse_expression, preset
+from lianpu.au.tracks import read_openface, read_pyfeat
+from lianpu.bank.palette import parse_hex
+from lianpu.cli.main import main
 from lianpu.data import keyframes_file
 from lianpu.errors import AUBankError, InputError, LianpuWarning
-from lianpu.express import MakeupRig
-from lianpu.expression import Expression, parse_expression, preset
-from lianpu.face import over, under
-from lianpu.palette import parse_hex
-from lianpu.raster import rasterize_makeup
+from lianpu.render.raster import rasterize_makeup
+from lianpu.rig.express import MakeupRig
 
 DATA = Path(__file__).parent / "data"
 OF1 = DATA / "au" / "openface1_excerpt.csv"
@@ -195,7 +194,7 @@ def test_geometry_is_one_batched_call_equal_to_per_frame_points(rig, anim):
 
 def test_frame_raster_is_the_reference_rasteriser_bit_for_bit(anim):
     for k, bg in ((0, None), (6, WHITE)):
-        ref = rasterize_makeup(anim.makeup(k), 64, ss=4, background=bg)
+        ref = rasterize_makeup(anim.drawing(k), 64, ss=4, background=bg)
         assert np.array_equal(anim.frame(k, 64, background=bg, ss=4), ref)
 
 
@@ -286,7 +285,7 @@ def test_gif_round_trip(anim, tmp_path):
     assert flat.mean() > 0.85  # the head's contour is under a pixel wide at 96 px: all edge
     assert np.array_equal(frames[0][flat], exported[flat])  # flat colours exactly
     assert np.abs(frames[0] - exported).max() <= 24  # edges: nearest blend of the palette
-    ref = rasterize_makeup(anim.makeup(0), 96, background=WHITE)[..., :3].astype(int)
+    ref = rasterize_makeup(anim.drawing(0), 96, background=WHITE)[..., :3].astype(int)
     assert np.abs(frames[0] - ref).mean() < 2.0
     assert np.abs(frames[-1] - frames[0]).mean() > 1.0  # angry is not neutral
 
@@ -370,15 +369,8 @@ def test_smil_svg(anim, tmp_path):
     # Independent count of the moving shapes: vertices that change between frames.
     shapes = []
     for k in range(len(anim)):
-        m = anim.makeup(k)
         # the face beneath (skin), the layers, the face on top (hair, contour)
-        subs = [[np.asarray(s)[:, 0] for s in shape.subpaths]
-                for g in under(m) for shape in g[3]]
-        subs += [[np.asarray(s)[:, 0] for s in shape.subpaths]
-                 for layer in m.layers for p in layer.painted for shape in p.shapes]
-        subs += [[np.asarray(s)[:, 0] for s in shape.subpaths]
-                 for g in over(m) for shape in g[3]]
-        shapes.append(subs)
+        shapes.append([list(shape.polylines) for shape in anim.drawing(k).shapes])
     assert len(paths) == len(shapes[0])
     moving = [any(not np.array_equal(np.round(np.concatenate(shapes[k][i]), 1),
                                      np.round(np.concatenate(shapes[0][i]), 1))
@@ -534,8 +526,8 @@ def test_a_folder_moved_aside_by_a_killed_swap_comes_back(anim, tmp_path):
 _KILLED = textwrap.dedent("""
     import sys
     from lianpu import PatternBank
-    from lianpu.animation import Animation
-    from lianpu.express import MakeupRig
+    from lianpu.animate.clip import Animation
+    from lianpu.rig.express import MakeupRig
     rig = MakeupRig(PatternBank().makeup("guan_yu"))
     a = Animation.from_keyframes(rig, [(0, "neutral"), (10, "angry"), (20, "happy")], fps=25)
     a.write(sys.argv[1], size=128)

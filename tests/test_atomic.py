@@ -1,7 +1,7 @@
 """Nothing lost: every file lianpu writes appears whole or not at all, never replaces an
 existing file unless told to, and a killed run leaves no half-written file behind.
 
-Every writer goes through :func:`lianpu._files.write_atomic` (the audit is a test below);
+Every writer goes through :func:`lianpu._util.files.write_atomic` (the audit is a test below);
 here it is killed with SIGKILL mid-write and just before it names the file, and each writer
 of the package is shown to refuse an existing file without ``overwrite``/``--force``.
 """
@@ -22,8 +22,8 @@ import numpy as np
 import pytest
 
 import lianpu
-from lianpu.__main__ import main
-from lianpu._files import write_atomic
+from lianpu._util.files import write_atomic
+from lianpu.cli.main import main
 from lianpu.errors import InputError, LianpuError, WriteError
 
 DATA = Path(__file__).parent / "data" / "bank"
@@ -35,7 +35,7 @@ SIZE = 64 << 20  # bytes the killed writer writes: long enough to be caught in t
 # known stage.
 KILLED = textwrap.dedent("""
     import os, sys, time
-    import lianpu._files as files
+    import lianpu._util.files as files
 
     path, mode, size = sys.argv[1], sys.argv[2], int(sys.argv[3])
     real_write, real_fsync = os.write, os.fsync
@@ -157,7 +157,7 @@ def test_write_atomic_names_a_file_it_cannot_write(tmp_path):
 
 def test_write_atomic_without_unnamed_files(tmp_path, monkeypatch):
     # Where O_TMPFILE is missing: a hidden named temporary, still no clobbering, no leftover.
-    import lianpu._files as files
+    import lianpu._util.files as files
 
     monkeypatch.delattr(files.os, "O_TMPFILE", raising=False)
     path = write_atomic(tmp_path / "x.txt", "first")
@@ -176,19 +176,19 @@ WRITES = {"write_bytes", "write_text", "imwrite", "savefig", "mkdir", "makedirs"
 OS_WRITES = {"replace", "remove", "link", "symlink", "write", "copy", "copyfile", "move"}
 # Where a write is the point: (module, call) -> why.
 ALLOWED = {
-    ("_files.py", "os.open"): "write_atomic's own unnamed or temporary file",
-    ("_files.py", "os.write"): "write_atomic writes its own file",
-    ("_files.py", "os.link"): "write_atomic names its file",
-    ("_files.py", "os.replace"): "write_atomic renames its temporary file",
-    ("_files.py", "os.unlink"): "write_atomic removes its temporary file",
-    ("_files.py", "mkdir"): "write_atomic creates the destination folder",
-    ("_files.py", "os.mkdir"): "staged_folder's hidden folder",
-    ("_files.py", "os.rename"): "staged_folder names its folder; sweep_stale puts one back",
-    ("_files.py", "shutil.rmtree"): "staged_folder and sweep_stale remove hidden temporaries",
-    ("_files.py", "unlink"): "staged_file removes its hidden temporary",
-    ("animation.py", "open"): "PNG frames, inside the hidden folder of staged_folder",
-    ("__main__.py", "os.open"): "/dev/null, for stdout after writing to it failed",
-    ("sweep_figures.py", "savefig"): "into a BytesIO; write_atomic writes the bytes",
+    ("_util/files.py", "os.open"): "write_atomic's own unnamed or temporary file",
+    ("_util/files.py", "os.write"): "write_atomic writes its own file",
+    ("_util/files.py", "os.link"): "write_atomic names its file",
+    ("_util/files.py", "os.replace"): "write_atomic renames its temporary file",
+    ("_util/files.py", "os.unlink"): "write_atomic removes its temporary file",
+    ("_util/files.py", "mkdir"): "write_atomic creates the destination folder",
+    ("_util/files.py", "os.mkdir"): "staged_folder's hidden folder",
+    ("_util/files.py", "os.rename"): "staged_folder names its folder; sweep_stale puts one back",
+    ("_util/files.py", "shutil.rmtree"): "staged_folder and sweep_stale remove hidden temporaries",
+    ("_util/files.py", "unlink"): "staged_file removes its hidden temporary",
+    ("animate/clip.py", "open"): "PNG frames, inside the hidden folder of staged_folder",
+    ("cli/main.py", "os.open"): "/dev/null, for stdout after writing to it failed",
+    ("comparison/figures.py", "savefig"): "into a BytesIO; write_atomic writes the bytes",
 }
 
 
@@ -212,14 +212,15 @@ def _writes(node: ast.Call) -> str | None:
 
 def test_every_writer_goes_through_write_atomic():
     found = []
-    for path in sorted(PACKAGE.glob("*.py")):
+    for path in sorted(PACKAGE.rglob("*.py")):
+        name = path.relative_to(PACKAGE).as_posix()
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             what = _writes(node) if isinstance(node, ast.Call) else None
-            if what and (path.name, what) not in ALLOWED:
-                found.append(f"{path.name}:{node.lineno}: {what}(...)")
+            if what and (name, what) not in ALLOWED:
+                found.append(f"{name}:{node.lineno}: {what}(...)")
     assert not found, "writes outside write_atomic:\n" + "\n".join(sorted(found))
     # And the audit sees them: write_atomic's own calls are found.
-    source = ast.parse((PACKAGE / "_files.py").read_text(encoding="utf-8"))
+    source = ast.parse((PACKAGE / "_util" / "files.py").read_text(encoding="utf-8"))
     seen = {_writes(n) for n in ast.walk(source) if isinstance(n, ast.Call)}
     assert {"os.open", "os.write", "os.link", "os.replace", "mkdir"} <= seen
 
@@ -235,7 +236,7 @@ def _cli(args):
 
 @pytest.mark.parametrize("suffix", [".svg", ".png"])
 def test_render_refuses_to_overwrite(tmp_path, suffix):
-    from lianpu.render import write_render
+    from lianpu.render.files import write_render
 
     makeup = lianpu.PatternBank(DATA, bundled=False).makeup("test_face")
     path = tmp_path / f"face{suffix}"
@@ -255,7 +256,7 @@ def test_render_refuses_to_overwrite(tmp_path, suffix):
                                       "figures/metrics-vs-intensity.png",
                                       "figures/crops-guan_yu-angry.png"])
 def test_compare_refuses_to_overwrite_before_any_work(tmp_path, existing, monkeypatch):
-    import lianpu.sweep as sweep
+    import lianpu.comparison.sweep as sweep
 
     (tmp_path / existing).parent.mkdir(parents=True, exist_ok=True)
     (tmp_path / existing).write_bytes(b"mine")
@@ -285,8 +286,8 @@ def test_au_bank_lattices_replaces_only_the_lattices_atomically(tmp_path, monkey
     # that one file is replaced, through write_atomic.
     import shutil
 
-    import lianpu._files as files
-    from lianpu.aubank import au_bank_path
+    import lianpu._util.files as files
+    from lianpu.au.aubank import au_bank_path
 
     folder = tmp_path / "au_bank"
     shutil.copytree(au_bank_path(), folder, ignore=shutil.ignore_patterns("authoring"))
@@ -318,7 +319,7 @@ def test_au_bank_lattices_replaces_only_the_lattices_atomically(tmp_path, monkey
 
 
 def test_demo_refuses_to_overwrite(tmp_path):
-    from lianpu.demo import render_demo
+    from lianpu.cli.demo import render_demo
 
     (tmp_path / "demo.svg").write_text("mine")
     with pytest.raises(InputError, match=r"demo\.svg: exists"):

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 import lianpu
-from lianpu.aubank import AUBank, au_bank_path, mirror_displacement
-from lianpu.aulattice import check_lattices, compute_lattices, format_lattices, load_lattices
+from lianpu.au.aubank import AUBank, au_bank_path, mirror_displacement
+from lianpu.au.expression import presets
+from lianpu.au.lattices import check_lattices, compute_lattices, format_lattices, load_lattices
 from lianpu.errors import AUBankError
-from lianpu.expression import presets
 
 
 @pytest.fixture(scope="module")

@@ -5,11 +5,11 @@ import pytest
 
 import lianpu
 from lianpu import _reference
-from lianpu.__main__ import main
-from lianpu.aubank import AUBank
-from lianpu.express import MakeupRig, express, refine_polyline
-from lianpu.expression import Expression, presets
-from lianpu.render import makeup_svg, rasterize_makeup
+from lianpu.au.aubank import AUBank
+from lianpu.au.expression import Expression, presets
+from lianpu.cli.main import main
+from lianpu.render.files import makeup_svg, rasterize_makeup
+from lianpu.rig.express import MakeupRig, express, refine_polyline
 
 
 @pytest.fixture(scope="module")
@@ -85,14 +85,24 @@ def test_refinement_is_needed_where_the_mouth_opens(patterns, bank):
     assert len(refined) > len(plain)
 
 
+def _pattern_class(drawing, shape):
+    group = drawing.layout.groups[drawing.layout.group_index[shape.group]]
+    key = dict(group.attrs).get("data-pattern")
+    return key.split("/")[1] if key else None
+
+
 def test_neutral_is_the_makeup(rig, patterns):
-    m = rig.deform(Expression())
+    d = rig.drawing(Expression())
     base = patterns.makeup("jiang_wei")
-    assert [layer.pattern.key for layer in m.layers] == [ly.pattern.key for ly in base.layers]
-    for layer, old in zip(m.layers, base.layers, strict=True):
-        assert not layer.mirror
-        n = sum(len(s.subpaths) for s in old.pattern.shapes) * (2 if old.mirror else 1)
-        assert len(layer.pattern.subpaths) == n
+    assert d.layout is rig.layout and not d.cubic
+    keys = [dict(g.attrs).get("data-pattern") for g in d.layout.groups]
+    assert [k for k in keys if k] == [ly.pattern.key for ly in base.layers]
+    for i, old in enumerate(base.layers):
+        rings = sum(len(s.polylines) for s in d.shapes if s.group == base.layer_id(i))
+        assert rings == sum(len(s.subpaths) for s in old.pattern.shapes) * (2 if old.mirror
+                                                                            else 1)
+    # The neutral polylines lie on the bank curves: the makeup's own drawing, flattened.
+    np.testing.assert_allclose(d.bounds, base.drawing().polylines(0.1).bounds, atol=0.2)
 
 
 def test_frames_in_one_call_match_single_evaluations(rig, bank):
@@ -125,36 +135,40 @@ def _area(points):
 
 
 def test_mouth_opens_and_teeth_show(rig, bank):
-    def areas(m):
+    def areas(d):
         out = {}
-        for layer in m.layers:
-            if layer.pattern.class_ in ("interior", "teeth"):
-                out[layer.pattern.class_] = sum(_area(s[:, 0]) for s in layer.pattern.subpaths)
+        for shape in d.shapes:
+            cls = _pattern_class(d, shape)
+            if cls in ("interior", "teeth"):
+                out[cls] = out.get(cls, 0.0) + sum(_area(r) for r in shape.polylines)
         return out
 
-    rest = areas(rig.deform(Expression()))
+    rest = areas(rig.drawing(Expression()))
     for au, factor in (("AU25", 1.5), ("AU26", 2.0), ("AU27", 3.0), ("AU29", 1.2)):
-        opened = areas(rig.deform(Expression({au: 1.0})))
+        opened = areas(rig.drawing(Expression({au: 1.0})))
         assert opened["interior"] > factor * rest["interior"], au
         assert opened["teeth"] > rest["teeth"], au
 
 
 def test_asymmetric_expression_moves_one_side(rig, bank):
-    m = rig.deform(presets(bank)["contempt"])
-    base = rig.deform(Expression())
-    corner = [i for i, ly in enumerate(m.layers) if ly.pattern.class_ == "mouth_corner"][0]
-    right, left = m.layers[corner].pattern.subpaths[0], m.layers[corner].pattern.subpaths[-1]
-    r0, l0 = base.layers[corner].pattern.subpaths[0], base.layers[corner].pattern.subpaths[-1]
+    d = rig.drawing(presets(bank)["contempt"])
+    base = rig.drawing(Expression())
+    corner = [k for k, s in enumerate(d.shapes) if _pattern_class(d, s) == "mouth_corner"]
+    right, left = d.shapes[corner[0]].polylines[0], d.shapes[corner[-1]].polylines[-1]
+    r0, l0 = base.shapes[corner[0]].polylines[0], base.shapes[corner[-1]].polylines[-1]
     assert np.abs(right - r0).max() > 5
     assert np.abs(left - l0).max() < 1e-9
 
 
 def test_deformed_makeup_renders(rig, bank):
-    m = rig.deform(presets(bank)["surprise"].at(0.6))
-    image = rasterize_makeup(m, 96, ss=2)
+    d = rig.drawing(presets(bank)["surprise"].at(0.6))
+    image = rasterize_makeup(d, 96, ss=2)
     assert image.shape == (120, 96, 4)
-    assert "<g id=\"layer-" in makeup_svg(m)
-    assert express(rig.makeup, "happy", au_bank=bank, intensity=0.5).id == "jiang_wei"
+    assert "<g id=\"layer-" in makeup_svg(d)
+    happy = express(rig.makeup, "happy", au_bank=bank, intensity=0.5)
+    assert dict(happy.attrs)["data-makeup"] == "jiang_wei"
+    # A warm express reuses the makeup's bound rig: the same layout comes back.
+    assert express(rig.makeup, "sad", au_bank=bank).layout is happy.layout
 
 
 def test_cli_aus(capsys, bank):

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from lianpu import Expression, LianpuError, MissingFileError
-from lianpu.aumap import load_channel_map, smooth, to_expressions
-from lianpu.aureaders import (
+from lianpu.au.channel_map import load_channel_map, smooth, to_expressions
+from lianpu.au.tracks import (
     BLENDSHAPES,
     AUDataError,
     read_au_file,

@@ -7,15 +7,15 @@ import numpy as np
 import pytest
 
 import lianpu
-from lianpu.__main__ import main
-from lianpu.bank import PatternBank, bundled_path
-from lianpu.canvas import face_to_canvas, load_canvas
+from lianpu.bank.canvas import face_to_canvas, load_canvas
+from lianpu.bank.makeup import Makeup
+from lianpu.bank.palette import load_palette
+from lianpu.bank.pattern import Pattern, Shape, cubic_bounds
+from lianpu.bank.patternbank import PatternBank, bundled_path
+from lianpu.bank.schema import LAYERS
+from lianpu.cli.main import main
 from lianpu.errors import InputError, PatternError, SvgError
-from lianpu.makeup import Makeup
-from lianpu.palette import load_palette
-from lianpu.pattern import Pattern, Shape, cubic_bounds
-from lianpu.raster import shape_coverage
-from lianpu.schema import LAYERS
+from lianpu.render.raster import shape_coverage
 
 DATA = Path(__file__).parent / "data" / "bank"
 REPO_PATTERNS = Path(__file__).resolve().parents[1] / "patterns"

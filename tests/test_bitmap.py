@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 
 import lianpu
-from lianpu.bitmap import LANDMARK_METHODS, METHODS, RESAMPLE_METHODS, Scene, warp
-from lianpu.expression import Expression, presets
-from lianpu.metrics import psnr
-from lianpu.raster import rasterize_makeup
+from lianpu.au.expression import Expression, presets
+from lianpu.comparison.bitmap import LANDMARK_METHODS, METHODS, RESAMPLE_METHODS, Scene, warp
+from lianpu.comparison.metrics import psnr
+from lianpu.render.raster import rasterize_makeup
 
 SIZE = 96
 
@@ -47,7 +47,7 @@ def test_identity_expression_reproduces_the_raster(scene, method):
 
 
 def test_neutral_raster_is_the_neutral_truth(scene):
-    truth = rasterize_makeup(scene.rig.deform(Expression()), SIZE, background="#ffffff")
+    truth = rasterize_makeup(scene.rig.drawing(Expression()), SIZE, background="#ffffff")
     assert np.array_equal(truth[..., :3], scene.image)
 
 
@@ -75,7 +75,7 @@ def test_backward_map_inverts_each_lattice(scene, au_bank):
 
 def test_small_deformation_is_close_to_truth(scene, au_bank):
     e = presets(au_bank)["happy"].at(0.1)
-    truth = rasterize_makeup(scene.rig.deform(e), SIZE, background="#ffffff")[..., :3]
+    truth = rasterize_makeup(scene.rig.drawing(e), SIZE, background="#ffffff")[..., :3]
     for method in RESAMPLE_METHODS:
         assert psnr(truth, warp(scene, e, method)) > 22, method
 
@@ -94,7 +94,7 @@ def test_landmarks_move_with_the_expression(scene, au_bank):
 @pytest.mark.parametrize("method", LANDMARK_METHODS)
 def test_landmark_warps_aim_at_the_expression(scene, au_bank, method):
     e = presets(au_bank)["angry"]
-    truth = rasterize_makeup(scene.rig.deform(e), SIZE, background="#ffffff")[..., :3]
+    truth = rasterize_makeup(scene.rig.drawing(e), SIZE, background="#ffffff")[..., :3]
     out = warp(scene, e, method)
     assert out.shape == scene.image.shape
     assert psnr(truth, out) > 14

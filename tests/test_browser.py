@@ -24,7 +24,7 @@ from pathlib import Path
 
 import pytest
 
-from lianpu.bank import PatternBank
+from lianpu.bank.patternbank import PatternBank
 
 CHROMIUM = Path("/usr/bin/chromium")
 NOTEBOOK = Path(__file__).parent / "data" / "editor_app.ipynb"

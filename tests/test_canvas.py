@@ -9,10 +9,10 @@ import pytest
 
 import lianpu
 from lianpu import flatten_cubics
-from lianpu.face import CONTOUR_WIDTH, DEFAULT_CONTOUR, DEFAULT_HAIR, contour, over, under
-from lianpu.palette import parse_hex
-from lianpu.raster import rasterize_makeup
-from lianpu.svgout import makeup_svg
+from lianpu.bank.face import CONTOUR_WIDTH, DEFAULT_CONTOUR, DEFAULT_HAIR, contour, over, under
+from lianpu.bank.palette import parse_hex
+from lianpu.render.raster import rasterize_makeup
+from lianpu.render.svg import makeup_svg
 
 NS = "{http://www.w3.org/2000/svg}"
 
@@ -140,7 +140,8 @@ def test_contour_and_hair_in_svg_and_raster(bank):
     assert ids[0] == "face" and ids[-2:] == ["hair", "contour"]
     g = root.findall(f"{NS}g")[-1]
     assert g.get("fill") == DEFAULT_CONTOUR and g.find(f"{NS}path").get("fill-rule") == "evenodd"
-    assert [x[0] for x in under(m)] == ["face"] and [x[0] for x in over(m)] == ["hair", "contour"]
+    assert [x[0] for x in under(m.canvas, m.skin)] == ["face"]
+    assert [x[0] for x in over(m.canvas)] == ["hair", "contour"]
     img = rasterize_makeup(m, 500, background="#ffffff")[..., :3].astype(int)  # 0.5 px/unit
     dark = np.array(parse_hex(DEFAULT_CONTOUR))
     assert np.abs(img[620, 250] - dark).max() < 40      # the chin's contour, (500, 1240)

@@ -6,9 +6,9 @@ import math
 import pytest
 
 import lianpu
-from lianpu.__main__ import main
+from lianpu.cli.main import main
+from lianpu.comparison.sweep import COLUMNS, REGION_COLUMNS, compare, equal_tables, read_csv
 from lianpu.errors import InputError
-from lianpu.sweep import COLUMNS, REGION_COLUMNS, compare, equal_tables, read_csv
 
 SMALL = dict(zooms=(1, 4))
 CASE = ("guan_yu", ["angry", "neutral"], [0.5, 1.0], ["nearest", "bilinear", "tps"], 64)

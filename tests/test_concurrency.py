@@ -289,9 +289,9 @@ WORKER = textwrap.dedent("""
     import json, sys, time
     from pathlib import Path
     import lianpu
-    from lianpu._files import write_atomic
+    from lianpu._util.files import write_atomic
     from lianpu.errors import InputError
-    from lianpu.render import write_render
+    from lianpu.render.files import write_render
 
     folder, me, go = Path(sys.argv[1]), int(sys.argv[2]), Path(sys.argv[3])
     makeup = lianpu.PatternBank(sys.argv[4], bundled=False).makeup("test_face")

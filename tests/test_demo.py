@@ -4,10 +4,10 @@ import csv
 
 import pytest
 
-from lianpu.__main__ import main
-from lianpu.demo import render_demo
+from lianpu.au.expression import presets
+from lianpu.cli.demo import render_demo
+from lianpu.cli.main import main
 from lianpu.errors import InputError
-from lianpu.expression import presets
 
 
 def test_demo_writes_every_file_and_refuses_to_overwrite(tmp_path):

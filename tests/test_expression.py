@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from lianpu.aubank import AUBank
+from lianpu.au.aubank import AUBank
+from lianpu.au.expression import Expression, parse_expression, preset, presets
 from lianpu.errors import AUBankError, InputError
-from lianpu.expression import Expression, parse_expression, preset, presets
 
 
 @pytest.fixture(scope="module")

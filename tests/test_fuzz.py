@@ -21,12 +21,12 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import lianpu
-from lianpu._toml import read_toml
-from lianpu.aubank import AUBank, au_bank_path
-from lianpu.aulattice import load_lattices
-from lianpu.canvas import load_canvas
+from lianpu._util.toml import read_toml
+from lianpu.au.aubank import AUBank, au_bank_path
+from lianpu.au.lattices import load_lattices
+from lianpu.bank.canvas import load_canvas
+from lianpu.bank.palette import load_palette
 from lianpu.errors import AUBankError, InputError, PatternError
-from lianpu.palette import load_palette
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "fuzz"))

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 import lianpu
-from lianpu import _progress
-from lianpu._optional import EXTRAS, require
-from lianpu.colour import CSS_COLOURS, opaque_hex, parse_colour
+from lianpu._util import progress as _progress
+from lianpu._util.optional import EXTRAS, require
+from lianpu.bank.colour import CSS_COLOURS, opaque_hex, parse_colour
 from lianpu.errors import InputError, LianpuError, MissingExtraError, MissingFileError
-from lianpu.render import rasterize_makeup
+from lianpu.render.files import rasterize_makeup
 
 # -- colours --------------------------------------------------------------------------------
 
@@ -85,13 +85,13 @@ def test_a_missing_extra_names_its_pip_line(monkeypatch, module):
 
 
 def test_the_plot_and_the_video_export_name_their_extras(monkeypatch, tmp_path):
-    import lianpu.plot
+    import lianpu.render.plot
 
     makeup = lianpu.PatternBank().makeup("guan_yu")
     for name in ("matplotlib", "matplotlib.pyplot", "imageio_ffmpeg"):
         monkeypatch.setitem(sys.modules, name, None)
     with pytest.raises(ImportError, match=r'lianpu\[plot\]'):
-        lianpu.plot.plot(makeup)
+        lianpu.render.plot.plot(makeup)
     rig = lianpu.MakeupRig(makeup, lianpu.AUBank())
     anim = lianpu.Animation.from_keyframes(rig, [(0, "neutral"), (0.1, "happy")], fps=10)
     with pytest.raises(MissingExtraError, match=r'lianpu\[video\]'):
@@ -102,7 +102,7 @@ def test_the_plot_and_the_video_export_name_their_extras(monkeypatch, tmp_path):
 # -- shipped data ---------------------------------------------------------------------------
 
 def test_the_example_data_ships_with_the_package(tmp_path, capsys):
-    from lianpu.__main__ import main
+    from lianpu.cli.main import main
 
     track = lianpu.read_au_file(lianpu.data.sample_track_file())
     assert track.source == "openface1" and len(track) == 100
@@ -118,7 +118,7 @@ def test_the_example_data_ships_with_the_package(tmp_path, capsys):
 
 
 def test_version_is_single_sourced(capsys):
-    from lianpu.__main__ import main
+    from lianpu.cli.main import main
 
     root = lianpu.data.HERE.parents[2]
     with pytest.raises(SystemExit) as done:
@@ -218,7 +218,7 @@ def test_long_work_shows_its_progress_when_asked(rig, tmp_path, capsys):
 
 
 def test_the_command_line_takes_progress_options(tmp_path, capsys):
-    from lianpu.__main__ import main
+    from lianpu.cli.main import main
 
     keys = str(lianpu.data.keyframes_file())
     assert main(["animate", "--keyframes", keys, "-o", str(tmp_path / "k.gif"), "--size", "16",
@@ -242,8 +242,8 @@ def test_recolouring_takes_palette_names_and_any_colour_form():
 
 @pytest.mark.parametrize("font", ["found", "missing"])
 def test_sheets_take_column_headings(monkeypatch, font):
-    from lianpu import _labels
-    from lianpu.render import contact_sheet
+    from lianpu.render import labels as _labels
+    from lianpu.render.files import contact_sheet
 
     if font == "missing":
         monkeypatch.setattr(_labels, "cjk_font", lambda: None)  # the ASCII fallback

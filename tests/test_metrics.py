@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 from scipy.ndimage import gaussian_filter
 
-from lianpu.errors import InputError
-from lianpu.metrics import (
+from lianpu.comparison.metrics import (
     Reference,
     contour_deviation,
     edge_width,
@@ -18,6 +17,7 @@ from lianpu.metrics import (
     psnr,
     ssim,
 )
+from lianpu.errors import InputError
 
 RED, WHITE, BLACK = "#c00000", "#ffffff", "#000000"
 
@@ -129,7 +129,7 @@ def test_measure_identical_and_blurred():
 
 
 def test_ambiguous_colours():
-    from lianpu.metrics import ambiguous_colours
+    from lianpu.comparison.metrics import ambiguous_colours
 
     pal = palette_rgb(["#000000", "#c00000", "#600000", "#ffffff"])
     assert ambiguous_colours(pal) == {2}

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from lianpu.__main__ import main
+from lianpu.cli.main import main
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 TEXT = README.read_text(encoding="utf-8")

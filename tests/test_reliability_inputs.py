@@ -33,14 +33,18 @@ import pytest
 
 import lianpu
 from lianpu import errors
-from lianpu.__main__ import main
-from lianpu.animation import read_keyframes
-from lianpu.aubank import AUBank, au_bank_path
-from lianpu.aulattice import load_lattices
-from lianpu.aumap import load_channel_map, smooth, to_expressions
-from lianpu.aureaders import read_au_file, read_openface, read_pyfeat
-from lianpu.bank import PatternBank
-from lianpu.canvas import load_canvas
+from lianpu.animate.clip import read_keyframes
+from lianpu.au.aubank import AUBank, au_bank_path
+from lianpu.au.channel_map import load_channel_map, smooth, to_expressions
+from lianpu.au.expression import Expression, parse_expression, presets
+from lianpu.au.lattices import load_lattices
+from lianpu.au.tracks import read_au_file, read_openface, read_pyfeat
+from lianpu.bank.canvas import load_canvas
+from lianpu.bank.palette import load_palette
+from lianpu.bank.patternbank import PatternBank
+from lianpu.bank.svgfile import MAX_BYTES, parse_pattern_svg, read_pattern_svg
+from lianpu.bank.svgpath import arc_to_cubics, parse_path
+from lianpu.cli.main import main
 from lianpu.errors import (
     AUBankError,
     AUDataError,
@@ -50,13 +54,9 @@ from lianpu.errors import (
     SvgError,
     WriteError,
 )
-from lianpu.express import MakeupRig, express
-from lianpu.expression import Expression, parse_expression, presets
-from lianpu.palette import load_palette
-from lianpu.raster import rasterize_makeup, shape_coverage
-from lianpu.render import write_render
-from lianpu.svgfile import MAX_BYTES, parse_pattern_svg, read_pattern_svg
-from lianpu.svgpath import arc_to_cubics, parse_path
+from lianpu.render.files import write_render
+from lianpu.render.raster import rasterize_makeup, shape_coverage
+from lianpu.rig.express import MakeupRig, express
 
 HERE = Path(__file__).parent
 TABLE = HERE / "BAD_INPUT.md"
@@ -818,7 +818,7 @@ def _wide_openface(tmp: Path, rows: int = 300) -> Path:
 def _csv_memory(tmp: Path):
     import tracemalloc
 
-    from lianpu import aureaders
+    from lianpu.au import tracks as aureaders
 
     path = _wide_openface(tmp)
     with mock.patch.object(aureaders.csv, "reader", wraps=aureaders.csv.reader) as reader:
@@ -968,7 +968,7 @@ case("pattern-class", "Pattern", "class 'eyebrow'", PatternError, "class: expect
 case("pattern-shape", "Pattern", "a sub-path of shape (3, 2)", PatternError,
      "sub-path: expected shape (S, 4, 2)",
      lambda tmp: lianpu.Pattern("p", "brow", "brow", "brow", "right", "black", "眉", "brow",
-                                (lianpu.pattern.Shape((np.zeros((3, 2)),)),)))
+                                (lianpu.bank.pattern.Shape((np.zeros((3, 2)),)),)))
 case("makeup-role", "Makeup", "a colour for the role 'hair'", PatternError,
      "colours.hair: expected a role",
      lambda tmp: lianpu.Makeup("m", "脸", "face", {"hair": "#000000"}))
@@ -1018,7 +1018,7 @@ case("compare-repeat", "compare", "expressions ['happy', 'happy']", InputError,
 
 def _failed_then_rerun(tmp: Path):
     out = tmp / "c"
-    with mock.patch("lianpu.sweep_figures.intensity_figure", side_effect=RuntimeError("x")), \
+    with mock.patch("lianpu.comparison.figures.intensity_figure", side_effect=RuntimeError("x")), \
             pytest.raises(RuntimeError):
         lianpu.compare(**SWEEP, out=out)
     left = sorted(p.name for p in tmp.iterdir())
@@ -1036,7 +1036,7 @@ case("compare-fail-rerun", "compare", "a failure while the report is written, th
 def _killed_then_rerun(tmp: Path):
     out = tmp / "c"
     code = ("import os, unittest.mock as m, lianpu\n"
-            "with m.patch('lianpu.sweep_figures.intensity_figure', "
+            "with m.patch('lianpu.comparison.figures.intensity_figure', "
             "side_effect=lambda rows: os._exit(9)):\n"
             f"    lianpu.compare(**{SWEEP!r}, out={str(out)!r})\n")
     status = subprocess.run([sys.executable, "-c", code], timeout=300).returncode
@@ -1329,8 +1329,44 @@ case("raster-max-layers", "rasterize_makeup", "a makeup of more layers than max_
      "raise it with max_layers=", lambda tmp: rasterize_makeup(MAKE, 16, max_layers=1))
 case("render-max-pixels", "write_render", "size 32768 (1.3 billion pixels)", InputError,
      "size 32768 (32768 x 40960 px): 1,342,177,280 pixels, " + BUDGET,
-     isolated_in("__import__('lianpu.render').render.write_render(lianpu.PatternBank({bank}, "
+     isolated_in("lianpu.write_render(lianpu.PatternBank({bank}, "
                  "bundled=False).makeup('test_face'), {tmp} + '/x.png', size=32768)"))
+SQUARE = np.array([[0, 0], [10, 0], [10, 10], [0, 10]], float)
+
+
+def _shape(**kw):
+    base = {"id": "sq", "label": "a square", "group": "g", "fill": "#d23a22", "opacity": 1.0,
+            "fill_rule": "nonzero", "polylines": (SQUARE,)}
+    return lianpu.FilledShape(**{**base, **kw})
+
+
+case("drawing-fill-rule", "FilledShape", "fill_rule 'winding'", InputError,
+     "fill_rule: expected one of ('nonzero', 'evenodd'), got 'winding'",
+     lambda tmp: lianpu.Drawing.from_shapes([_shape(fill_rule="winding")]))
+case("drawing-mixed-geometry", "Drawing.from_shapes", "a polyline shape after a cubic one",
+     InputError, "shape 'sq': expected subpaths only (a drawing is all cubics or all polylines)",
+     lambda tmp: lianpu.Drawing.from_shapes([_shape(polylines=None,
+                                                    subpaths=(np.zeros((1, 4, 2)),)),
+                                             _shape()]))
+case("drawing-opacity", "Drawing.from_shapes", "opacity 1.5", InputError,
+     "opacities: expected one value in [0, 1] per shape",
+     lambda tmp: lianpu.Drawing.from_shapes([_shape(opacity=1.5)]))
+case("drawing-points", "Drawing.with_points", "points of another layout", InputError,
+     "points: expected shape (4, 2), got (5, 2)",
+     lambda tmp: lianpu.Drawing.from_shapes([_shape()]).with_points(np.zeros((5, 2))))
+case("drawing-nan", "Drawing.with_points", "a NaN point", InputError,
+     "points: expected finite coordinates",
+     lambda tmp: lianpu.Drawing.from_shapes([_shape()]).with_points(
+         np.where(np.eye(4, 2, dtype=bool), np.nan, SQUARE)))
+case("frames-points", "Frames", "(4, 2) points, not (F, 4, 2)", InputError,
+     "points: expected shape (F, 4, 2), got (4, 2)",
+     lambda tmp: lianpu.Frames(lianpu.Drawing.from_shapes([_shape()]), SQUARE))
+case("makeup-svg-type", "makeup_svg", "a pattern", InputError,
+     "expected a Makeup or a Drawing, got Pattern",
+     lambda tmp: lianpu.makeup_svg(PatternBank().pattern("zheng_lian")))
+case("plot-type", "plot", "a string", InputError,
+     "obj: expected a Pattern, a Makeup or a Drawing, got str",
+     lambda tmp: lianpu.plot("guan_yu"))
 case("compare-max-cases", "compare", "2 jobs with max_cases=1", InputError,
      "2 jobs (makeups x expressions x intensities x resolutions): 2 jobs, " + BUDGET,
      lambda tmp: lianpu.compare(**{**SWEEP, "intensities": [0.5, 1.0]}, max_cases=1))
@@ -1415,7 +1451,7 @@ case("cli-dask-not-address", "lianpu compare --dask", "'not a url'", 2,
 
 def _raising(error: BaseException, *extra: str):
     def run(tmp: Path):
-        with mock.patch("lianpu.__main__._cmd_aus", side_effect=error):
+        with mock.patch("lianpu.cli.main._cmd_aus", side_effect=error):
             return cli(*extra, "aus")
     return run
 
@@ -1575,9 +1611,9 @@ def test_every_public_name_is_tried():
     tried = {re.split(r"[ .]", c.entry)[0] for c in CASES}
     names = [n for n in lianpu.__all__ if callable(getattr(lianpu, n)) and not (
         isinstance(getattr(lianpu, n), type) and issubclass(getattr(lianpu, n), Exception))]
-    # lianpu.animation is another worker's module, with its own bad-input and kill tests.
+    # lianpu.animate.clip is another worker's module, with its own bad-input and kill tests.
     names = [n for n in names if getattr(getattr(lianpu, n), "__module__", "") !=
-             "lianpu.animation"]
+             "lianpu.animate.clip"]
     untried = sorted(set(names) - tried - NOT_FED)
     assert not untried, f"public names without a bad-input case: {untried}"
     assert "lianpu" in tried  # and the command line

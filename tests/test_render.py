@@ -13,10 +13,11 @@ import numpy as np
 import pytest
 
 import lianpu
-from lianpu.bank import PatternBank
-from lianpu.face import over, under
-from lianpu.pattern import Pattern, Shape
-from lianpu.render import (
+from lianpu.bank.face import over, under
+from lianpu.bank.pattern import Pattern, Shape
+from lianpu.bank.patternbank import PatternBank
+from lianpu.bank.svgpath import parse_path
+from lianpu.render.files import (
     composite,
     contact_sheet,
     encode_png,
@@ -30,7 +31,6 @@ from lianpu.render import (
     shape_coverage,
     write_render,
 )
-from lianpu.svgpath import parse_path
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -85,7 +85,7 @@ def test_makeup_svg_structure(bank):
 def test_svg_output_of_every_makeup_is_well_formed(bank, real):
     for m in all_makeups(bank, real):
         root = ET.fromstring(makeup_svg(m).encode("utf-8"))
-        face = (len(under(m)) + len(over(m))) if m.canvas is not None else 0
+        face = (len(under(m.canvas)) + len(over(m.canvas))) if m.canvas is not None else 0
         assert len(root.findall(f"{NS}g")) == len(m.layers) + face
         assert m._repr_svg_().lstrip().startswith("<?xml")
 
@@ -257,7 +257,7 @@ def test_cairosvg_matches_our_raster_layer_by_layer(bank, real, which):
     for m in makeups:
         root = ET.fromstring(makeup_svg(m).encode("utf-8"))
         covs = layer_coverages(m, size)
-        face = [g[0] for g in under(m)], [g[0] for g in over(m)]
+        face = [g[0] for g in under(m.canvas)], [g[0] for g in over(m.canvas)]
         assert [c[0] for c in covs] == face[0] + [m.layer_id(i) for i in
                                                   range(len(m.layers))] + face[1]
         for k, (layer_id, _, ours) in enumerate(covs):
@@ -303,14 +303,14 @@ def test_golden_fixture_makeup(bank, golden):
 
 def test_golden_fixture_patterns(bank, golden, monkeypatch):
     # ASCII labels, so the image does not depend on the fonts of the machine
-    monkeypatch.setattr("lianpu._labels.cjk_font", lambda: None)
+    monkeypatch.setattr("lianpu.render.labels.cjk_font", lambda: None)
     sheet = contact_sheet(bank.patterns(), cell=64, columns=4)
     assert sheet.shape == (2 * 80, 256, 3)
     golden("fixture_sheet_64", sheet)
 
 
 def test_sheet_labels_in_chinese_with_an_ascii_fallback(monkeypatch):
-    from lianpu._labels import cjk_font, draw_label
+    from lianpu.render.labels import cjk_font, draw_label
 
     def label(text, fallback):
         tile = np.full((200, 160, 3), 141, np.uint8)
@@ -320,7 +320,7 @@ def test_sheet_labels_in_chinese_with_an_ascii_fallback(monkeypatch):
     if cjk_font() is None:
         pytest.skip("no CJK font (Debian: fonts-noto-cjk)")
     zh = label("关羽 Guan Yu", "guan_yu")
-    monkeypatch.setattr("lianpu._labels.cjk_font", lambda: None)
+    monkeypatch.setattr("lianpu.render.labels.cjk_font", lambda: None)
     ascii_ = label("关羽 Guan Yu", "guan_yu")
     for t in (zh, ascii_):
         assert (t[:181] == 141).all()              # only the band at the foot changes
@@ -378,7 +378,7 @@ def test_golden_classic_makeups(makeup, golden):
 
 def _composite_everywhere(layers, shape, background):
     # "over" on every pixel, the plain formula that composite() restricts to each layer's box.
-    from lianpu.palette import parse_hex
+    from lianpu.bank.palette import parse_hex
 
     rgb, alpha = np.zeros((*shape, 3)), np.zeros(shape)
     if background is not None:
@@ -395,7 +395,7 @@ def _composite_everywhere(layers, shape, background):
 
 @pytest.mark.parametrize("background", [None, "#f4efe6"])
 def test_composite_over_layer_boxes_is_composite_everywhere_bit_for_bit(background):
-    from lianpu.raster import composite
+    from lianpu.render.raster import composite
 
     rng = np.random.default_rng(3)
     shape = (40, 32)

@@ -50,3 +50,20 @@ def test_rig_at_zero_intensity_is_the_identity():
     rest = np.concatenate([c[3] for c in classes])
     np.testing.assert_array_equal(rig.evaluate(np.zeros(5)), rest)
     np.testing.assert_array_equal(rig.evaluate(np.ones(5), gain=0.0), rest)
+
+
+@pytest.mark.parametrize("frames", [None, 4])
+def test_rig_twin_equals_the_compiled_rig(frames):
+    rng = np.random.default_rng(11)
+    classes = make_classes(rng)
+    rig, twin = lianpu.Rig(5), ref.Rig(5)
+    for b, d, w, p, D in classes:
+        assert rig.add(lianpu.Lattice(b, d, w).bind(p), D) == \
+            twin.add(ref.Lattice(b, d, w).bind(p), D)
+    assert (twin.size, twin.classes, twin.offsets) == (rig.size, rig.classes, rig.offsets)
+    alpha = rng.uniform(0, 1, 5 if frames is None else (frames, 5))
+    np.testing.assert_allclose(twin.evaluate(alpha, 0.4), rig.evaluate(alpha, 0.4),
+                               rtol=0, atol=1e-9)
+    assert twin.frozen and rig.frozen
+    with pytest.raises(ValueError, match="frozen"):
+        twin.add(ref.Lattice(*classes[0][:3]).bind(classes[0][3]), classes[0][4])

@@ -5,8 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from lianpu.bank.svgfile import parse_pattern_svg, read_pattern_svg
 from lianpu.errors import PatternError, SvgError
-from lianpu.svgfile import parse_pattern_svg, read_pattern_svg
 
 DATA = Path(__file__).parent / "data" / "bank"
 

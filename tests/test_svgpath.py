@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from lianpu.bank.svgpath import arc_error_bound, arc_to_cubics, line_cubics, parse_path, path_data
 from lianpu.errors import SvgError
-from lianpu.svgpath import arc_error_bound, arc_to_cubics, line_cubics, parse_path, path_data
 
 
 def line(p, q):
@@ -312,16 +312,3 @@ def test_malformed(d, position, expected):
 def test_not_a_string():
     with pytest.raises(SvgError, match="expected a string"):
         parse_path(None)
-
-
-# -- docstring examples of the bank's modules ---------------------------------------------------
-
-@pytest.mark.parametrize("name", ["svgpath", "schema", "palette", "canvas", "pattern", "raster",
-                                  "bank"])
-def test_docstring_examples(name):
-    import doctest
-    import importlib
-
-    module = importlib.import_module(f"lianpu.{name}")
-    result = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE, verbose=False)
-    assert result.failed == 0

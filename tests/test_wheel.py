@@ -66,22 +66,22 @@ def test_wheel_installs_light_and_renders_outside_the_repository(wheel, tmp_path
     env = {k: v for k, v in os.environ.items() if not k.startswith(("LIANPU_", "PYTHON"))}
     script = """
 import importlib.util, lianpu
-from lianpu.render import rasterize_makeup, write_render
+from lianpu.render.files import rasterize_makeup, write_render
 assert "site-packages" in lianpu.__file__, lianpu.__file__
 makeup = lianpu.PatternBank().makeup("guan_yu")
-image = rasterize_makeup(lianpu.express(makeup, "angry"), 96)
+image = rasterize_makeup(lianpu.rig.express(makeup, "angry"), 96)
 assert image.shape == (120, 96, 4) and image[..., 3].max() == 255
 write_render(makeup, "guan_yu.svg")
 assert len(lianpu.read_au_file(lianpu.data.sample_track_file())) == 100
 for module in ("matplotlib", "ipywidgets", "imageio_ffmpeg", "tqdm", "pandas", "distributed"):
     assert importlib.util.find_spec(module) is None, module + " came without an extra"
 try:
-    import lianpu.plot
-    lianpu.plot.plot(makeup)
+    import lianpu.render.plot
+    lianpu.render.plot.plot(makeup)
 except lianpu.MissingExtraError as e:
     assert 'pip install "lianpu[plot]"' in str(e), e
 else:
-    raise AssertionError("lianpu.plot worked without matplotlib")
+    raise AssertionError("lianpu.render.plot worked without matplotlib")
 print(lianpu.__version__)
 """
     version = _run(python, "-c", script, cwd=elsewhere, env=env).strip()

@@ -10,19 +10,19 @@ import ipywidgets
 import numpy as np
 import pytest
 
-import lianpu.widgets
-from lianpu.aubank import AUBank
-from lianpu.bank import PatternBank
-from lianpu.errors import AUBankError, InputError, PatternError
-from lianpu.expression import preset
-from lianpu.svgpath import parse_path
-from lianpu.widgets import (
+import lianpu.editor.widget
+from lianpu.au.aubank import AUBank
+from lianpu.au.expression import preset
+from lianpu.bank.patternbank import PatternBank
+from lianpu.bank.svgpath import parse_path
+from lianpu.editor.widget import (
     GROUPS,
     EditorModel,
     ExpressionEditor,
     au_groups,
     free_path,
 )
+from lianpu.errors import AUBankError, InputError, PatternError
 
 NS = "{http://www.w3.org/2000/svg}"
 
@@ -66,7 +66,7 @@ def counting(monkeypatch, model) -> list[int]:
 
 
 def test_docstring_examples():
-    result = doctest.testmod(lianpu.widgets, optionflags=doctest.NORMALIZE_WHITESPACE)
+    result = doctest.testmod(lianpu.editor.widget, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.attempted >= 6 and result.failed == 0
 
 
@@ -274,14 +274,14 @@ def test_svg_export_round_trips(model, tmp_path):
     assert text == model.svg()
     groups = groups_by_id(text)
     deformed = model.deformed()
-    for i, layer in enumerate(deformed.layers):
-        paths = groups[deformed.layer_id(i)].findall(f"{NS}path")
-        shapes = [s for p in layer.painted for s in p.shapes]
+    for group in deformed.layout.groups:
+        paths = groups[group.id].findall(f"{NS}path")
+        shapes = [s for s in deformed.shapes if s.group == group.id]
         assert len(paths) == len(shapes)
         for el, shape in zip(paths, shapes, strict=True):
             back = parse_path(el.get("d"))
-            for a, b in zip(back, shape.subpaths, strict=True):
-                assert np.array_equal(a, b)  # the deformed geometry, bit for bit
+            for a, b in zip(back, shape.polylines, strict=True):
+                assert np.array_equal(a[:, 0], b)  # the deformed geometry, bit for bit
 
 
 def test_export_replaces_unless_told_not_to(model, tmp_path):

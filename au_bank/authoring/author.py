@@ -25,8 +25,8 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "python"))
 
 import lianpu  # noqa: E402
-from lianpu.aubank import mirror_displacement  # noqa: E402
-from lianpu.aulattice import load_lattices  # noqa: E402
+from lianpu.au.aubank import mirror_displacement  # noqa: E402
+from lianpu.au.lattices import load_lattices  # noqa: E402
 
 MID = 500.0
 LIP = (998.0, 1012.0)  # the lip line band (upper lip above, lower lip below)
@@ -272,7 +272,7 @@ def write(name, au, actions, folder):
 def main():
     bank = lianpu.PatternBank()
     specs = load_lattices(ROOT / "au_bank" / "lattices.toml")
-    from lianpu.aubank import _catalogue
+    from lianpu.au.aubank import _catalogue
     cat = _catalogue(ROOT / "au_bank" / "action_units.toml")
     points = {c: [pts for p in bank.patterns(class_=c) for pts in p.flatten(1.0)]
               for c in specs}

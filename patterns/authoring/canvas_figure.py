@@ -18,7 +18,7 @@ from matplotlib.patches import PathPatch, Rectangle  # noqa: E402
 from matplotlib.path import Path as MPath  # noqa: E402
 
 import lianpu  # noqa: E402
-from lianpu.face import DEFAULT_CONTOUR, DEFAULT_HAIR, DEFAULT_SKIN  # noqa: E402
+from lianpu.bank.face import DEFAULT_CONTOUR, DEFAULT_HAIR, DEFAULT_SKIN  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 COLOURS = ["#8e44ad", "#c0392b", "#7f8c8d", "#2c3e50", "#2980b9", "#16a085", "#d35400",

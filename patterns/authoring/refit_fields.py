@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from lianpu._core import flatten_cubics
-from lianpu.svgpath import parse_path
+from lianpu.bank.svgpath import parse_path
 
 ROOT = Path(__file__).resolve().parents[1]
 CENTRE = np.array([500.0, 625.0])

@@ -7,7 +7,7 @@ Coordinates are face-canvas user units (SVG, y down) throughout.
 """
 
 from lianpu import data
-from lianpu._core import (
+from lianpu._kernels import (
     BoundPoints,
     InverseStatus,
     Lattice,
@@ -16,11 +16,16 @@ from lianpu._core import (
     flatten_cubics,
 )
 from lianpu._version import __version__
-from lianpu.animation import Animation, Keyframe, read_keyframes
-from lianpu.aubank import ActionUnit, AUBank
-from lianpu.aumap import ExpressionTrack, load_channel_map, to_expressions
-from lianpu.aureaders import AUTrack, read_au_file, read_openface, read_pyfeat
-from lianpu.bank import PatternBank
+from lianpu.animate.clip import Animation, Keyframe, read_keyframes
+from lianpu.au.aubank import ActionUnit, AUBank
+from lianpu.au.channel_map import ExpressionTrack, load_channel_map, to_expressions
+from lianpu.au.expression import Expression, parse_expression, preset, presets
+from lianpu.au.tracks import AUTrack, read_au_file, read_openface, read_pyfeat
+from lianpu.bank.drawing import Drawing, FilledShape, Frames
+from lianpu.bank.makeup import Layer, Makeup
+from lianpu.bank.pattern import Pattern
+from lianpu.bank.patternbank import PatternBank
+from lianpu.comparison.sweep import compare
 from lianpu.errors import (
     AUBankError,
     AUDataError,
@@ -33,11 +38,22 @@ from lianpu.errors import (
     SvgError,
     WriteError,
 )
-from lianpu.express import MakeupRig, express
-from lianpu.expression import Expression, parse_expression, preset, presets
-from lianpu.makeup import Layer, Makeup
-from lianpu.pattern import Pattern
-from lianpu.sweep import compare
+from lianpu.render.files import write_render
+from lianpu.render.plot import plot
+from lianpu.render.raster import rasterize_makeup
+from lianpu.render.svg import makeup_svg
+from lianpu.rig.express import MakeupRig, express
+
+
+def __getattr__(name: str):
+    # The editor needs ipywidgets (lianpu[jupyter]): imported when it is asked for, so that
+    # `import lianpu` stays light.
+    if name in ("EditorModel", "ExpressionEditor"):
+        from lianpu.editor import widget
+
+        return getattr(widget, name)
+    raise AttributeError(f"module 'lianpu' has no attribute {name!r}")
+
 
 __all__ = [
     "__version__",
@@ -76,6 +92,13 @@ __all__ = [
     "WriteError",
     "accumulate",
     "compare",
+    "Drawing",
+    "FilledShape",
+    "Frames",
+    "makeup_svg",
+    "plot",
+    "rasterize_makeup",
+    "write_render",
     "express",
     "flatten_cubics",
     "parse_expression",

@@ -12,7 +12,7 @@ __all__ = ["AUBankError", "AUDataError", "InputError", "LianpuError", "LianpuWar
 
 
 #: Longest message an error keeps, characters. Values are quoted as excerpts
-#: (:func:`lianpu._files.excerpt`); this bounds any that is not, since a value from a file
+#: (:func:`lianpu._util.files.excerpt`); this bounds any that is not, since a value from a file
 #: can be megabytes long.
 MAX_MESSAGE = 2000
 

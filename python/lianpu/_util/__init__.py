@@ -1,0 +1,1 @@
+"""Plumbing every stage shares: files, TOML, budgets, optional extras, progress, checks."""

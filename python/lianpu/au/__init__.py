@@ -1,0 +1,1 @@
+"""What moves: the AU bank (lattices, actions, presets), expressions and tracker files."""

@@ -1,0 +1,344 @@
+"""The FFD lattice of each pattern class (``au_bank/lattices.toml``).
+
+One lattice per pattern class (Cai & Yu §3.1): its box is the bounding box of *all* bank
+patterns of the class, padded by ``pad`` canvas units, so that one action fits every
+pattern of the class; its degree ``(l, m)`` says how finely the class moves (4 x 3 control
+points, degree ``(3, 2)``, for the eye socket as in the paper); optional positive weights.
+
+A ``right`` class (authored on the subject's right, X < 500) has two instances: the stored
+lattice for the right patterns and its mirror image ``X -> 1000 - X`` for their mirrored
+left copies. A ``centre`` class has one lattice whose box is symmetric about the midline
+(``x0 + x1 == 1000``), so that a left action is the mirror of a right one within it.
+The boxes are computed by :func:`compute_lattices` (``lianpu au-bank lattices``), stored,
+and checked against the pattern bank by :func:`check_lattices`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+
+from lianpu._kernels import Lattice
+from lianpu._util.toml import check_fields, read_toml
+from lianpu._util.validate import is_int, is_number
+from lianpu.bank.schema import CLASSES, MIDLINE
+from lianpu.errors import AUBankError, PatternError
+
+__all__ = [
+    "DEFAULT_DEGREES",
+    "DEFAULT_PAD",
+    "INSTANCES",
+    "LatticeSpec",
+    "check_lattices",
+    "compute_lattices",
+    "format_lattices",
+    "load_lattices",
+]
+
+#: The instances of a class lattice: ``right`` and ``left`` for bilateral classes,
+#: ``centre`` for the midline ones.
+INSTANCES: tuple[str, ...] = ("right", "left", "centre")
+
+#: Degrees ``(l, m)`` per class, chosen by how much and how locally the class moves.
+#: Midline classes have an even ``l`` so that a control column sits on the midline.
+DEFAULT_DEGREES: dict[str, tuple[int, int]] = {
+    "field": (4, 6),
+    "brow_ground": (3, 2),
+    "eye_ground": (3, 2),
+    "nose_ground": (2, 3),
+    "brow": (3, 2),
+    "socket": (3, 2),
+    "forehead": (2, 4),
+    "nose": (4, 2),
+    "mouth_corner": (3, 3),
+    "cheek": (3, 3),
+    "eyeball": (3, 2),
+    "pupil": (2, 2),
+    "lid": (3, 2),
+    "teeth": (4, 2),
+    "interior": (4, 3),
+}
+
+#: Padding of the boxes around the patterns, canvas units.
+DEFAULT_PAD = 8.0
+
+_FIELDS = {"side", "degree", "pad", "box", "weights"}
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class LatticeSpec:
+    """The lattice of one pattern class.
+
+    Attributes
+    ----------
+    class_ : str
+        Pattern class (a folder name of the bank, e.g. ``"socket"``).
+    side : str
+        ``"right"`` (two mirrored instances) or ``"centre"`` (one, symmetric box).
+    degree : tuple of 2 ints
+        ``(l, m)``; ``(l+1) x (m+1)`` control points.
+    box : tuple of 4 floats
+        ``(x0, y0, x1, y1)`` of the authored (right or centre) instance, canvas units.
+    pad : float
+        Units of padding around the union of the class's patterns when it was computed.
+    weights : ndarray of shape (l+1, m+1) or None
+        Positive weights; all ones when None.
+    """
+
+    class_: str
+    side: str
+    degree: tuple[int, int]
+    box: tuple[float, float, float, float]
+    pad: float = DEFAULT_PAD
+    weights: np.ndarray | None = None
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(l+1, m+1)``."""
+        return (self.degree[0] + 1, self.degree[1] + 1)
+
+    @property
+    def size(self) -> tuple[float, float]:
+        """``(W, H)`` of the box, canvas units."""
+        x0, y0, x1, y1 = self.box
+        return (x1 - x0, y1 - y0)
+
+    @property
+    def instances(self) -> tuple[str, ...]:
+        """``("right", "left")`` or ``("centre",)``."""
+        return ("right", "left") if self.side == "right" else ("centre",)
+
+    def instance_box(self, instance: str) -> tuple[float, float, float, float]:
+        """The box of one instance: the left one is the mirror image of the right one.
+
+        Parameters
+        ----------
+        instance : str
+            ``"right"``, ``"left"`` or ``"centre"``.
+
+        Returns
+        -------
+        tuple of 4 floats
+            ``(x0, y0, x1, y1)``, canvas units.
+        """
+        self._check_instance(instance)
+        x0, y0, x1, y1 = self.box
+        if instance == "left":
+            return (2.0 * MIDLINE - x1, y0, 2.0 * MIDLINE - x0, y1)
+        return self.box
+
+    def lattice(self, instance: str | None = None) -> Lattice:
+        """The :class:`lianpu.Lattice` of one instance (the authored one by default).
+
+        Parameters
+        ----------
+        instance : str, optional
+            ``"right"``, ``"left"`` or ``"centre"``.
+
+        Returns
+        -------
+        Lattice
+            Mirrored box and weights for ``"left"``.
+        """
+        instance = instance or self.instances[0]
+        w = self.weights
+        if w is not None and instance == "left":
+            w = w[::-1].copy()
+        return Lattice(self.instance_box(instance), self.degree, w)
+
+    def _check_instance(self, instance: str) -> None:
+        if instance not in self.instances:
+            raise AUBankError(f"class {self.class_!r}: instance: expected one of "
+                              f"{list(self.instances)}, got {instance!r}")
+
+
+def compute_lattices(pattern_bank, previous: Mapping[str, LatticeSpec] | None = None,
+                     *, pad: float = DEFAULT_PAD) -> dict[str, LatticeSpec]:
+    """The lattice of every class of a pattern bank, boxes computed from its patterns.
+
+    Parameters
+    ----------
+    pattern_bank : PatternBank
+        The bank whose patterns the boxes must hold.
+    previous : mapping of str to LatticeSpec, optional
+        Stored lattices: their degree, padding and weights are kept (only the box is
+        recomputed).
+    pad : float, default 8.0
+        Padding of new classes, canvas units.
+
+    Returns
+    -------
+    dict of str to LatticeSpec
+        By class, in the order of :data:`lianpu.bank.schema.CLASSES`.
+    """
+    previous = previous or {}
+    present = pattern_bank.classes()
+    out: dict[str, LatticeSpec] = {}
+    for cls in CLASSES:
+        if cls not in present:
+            continue
+        old = previous.get(cls)
+        p = old.pad if old is not None else pad
+        x0, y0, x1, y1 = pattern_bank.class_box(cls)
+        sides = {pattern_bank.pattern(k).side for k in present[cls]}
+        side = "centre" if sides == {"centre"} else "right"
+        if side == "right" and "centre" in sides:
+            raise PatternError(f"class {cls!r}: mixes right and centre patterns; one lattice "
+                               "box cannot hold both")
+        x0, y0, x1, y1 = (math.floor(x0 - p), math.floor(y0 - p), math.ceil(x1 + p),
+                          math.ceil(y1 + p))
+        if side == "centre":
+            half = max(MIDLINE - x0, x1 - MIDLINE)
+            x0, x1 = MIDLINE - half, MIDLINE + half
+        degree = old.degree if old is not None else DEFAULT_DEGREES.get(cls, (3, 3))
+        weights = old.weights if old is not None else None
+        out[cls] = LatticeSpec(cls, side, degree, (float(x0), float(y0), float(x1),
+                                                   float(y1)), p, weights)
+    return out
+
+
+def format_lattices(specs: Mapping[str, LatticeSpec]) -> str:
+    """``lattices.toml`` text for some lattices.
+
+    Parameters
+    ----------
+    specs : mapping of str to LatticeSpec
+        By class.
+
+    Returns
+    -------
+    str
+        The TOML document, one table per class.
+    """
+    lines = [
+        "# The FFD lattice of every pattern class (Cai & Yu §3.1). Written by",
+        "# `lianpu au-bank lattices`, which recomputes the boxes from the pattern bank and keeps",
+        "# degree, pad and weights; edit those here. box = [x0, y0, x1, y1] canvas units: the",
+        "# bounding box of every bank pattern of the class, padded by `pad` (centre classes:",
+        "# widened to be symmetric about X = 500). side = right: the left instance is the mirror",
+        "# image X -> 1000 - X. degree = [l, m]: (l+1) x (m+1) control points. weights: optional",
+        "# (l+1) rows of (m+1) positive numbers.",
+        "",
+    ]
+    for cls, s in specs.items():
+        lines += [f"[{cls}]", f'side = "{s.side}"', f"degree = [{s.degree[0]}, {s.degree[1]}]",
+                  f"pad = {s.pad:g}", "box = [" + ", ".join(f"{v:g}" for v in s.box) + "]"]
+        if s.weights is not None:
+            rows = ", ".join("[" + ", ".join(f"{w:g}" for w in row) + "]" for row in s.weights)
+            lines.append(f"weights = [{rows}]")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def _number(v, where: str) -> float:
+    if not is_number(v) or not math.isfinite(v):
+        raise AUBankError(f"{where}: expected a finite number, got {v!r}")
+    return float(v)
+
+
+def load_lattices(path: str | os.PathLike) -> dict[str, LatticeSpec]:
+    """Read and validate ``lattices.toml``.
+
+    Parameters
+    ----------
+    path : path-like
+        The file.
+
+    Returns
+    -------
+    dict of str to LatticeSpec
+        By class.
+
+    Raises
+    ------
+    AUBankError
+        Unknown class or field, a missing field, a degree outside 1..12, a box that is not
+        finite or has no area, a centre box that is not symmetric, non-positive weights. The
+        message names the file and the field.
+    """
+    path = Path(path)
+    doc = read_toml(path, error=AUBankError)
+    out: dict[str, LatticeSpec] = {}
+    for cls, table in doc.items():
+        where = f"{path}: [{cls}]"
+        if cls not in CLASSES:
+            raise AUBankError(f"{where}: unknown class: expected one of {sorted(CLASSES)}")
+        if not isinstance(table, dict):
+            raise AUBankError(f"{where}: expected a table, got {table!r}")
+        check_fields(table, where, _FIELDS, ("side", "degree", "box"), AUBankError)
+        side = table["side"]
+        if side not in ("right", "centre"):
+            raise AUBankError(f"{where}.side: expected 'right' or 'centre', got {side!r}")
+        deg = table["degree"]
+        if (not isinstance(deg, list) or len(deg) != 2
+                or not all(is_int(d) and 1 <= d <= 12
+                           for d in deg)):
+            raise AUBankError(f"{where}.degree: expected [l, m], integers 1..12, got {deg!r}")
+        box = table["box"]
+        if not isinstance(box, list) or len(box) != 4:
+            raise AUBankError(f"{where}.box: expected [x0, y0, x1, y1], got {box!r}")
+        box = tuple(_number(v, f"{where}.box") for v in box)
+        if not (box[2] > box[0] and box[3] > box[1]):
+            raise AUBankError(f"{where}.box: expected x1 > x0 and y1 > y0, got {list(box)}")
+        if side == "centre" and box[0] + box[2] != 2.0 * MIDLINE:
+            raise AUBankError(f"{where}.box: a centre class needs a box symmetric about "
+                              f"X = {MIDLINE:g} (x0 + x1 = {2 * MIDLINE:g}), got {list(box)}")
+        pad = _number(table.get("pad", DEFAULT_PAD), f"{where}.pad")
+        weights = None
+        if "weights" in table:
+            try:
+                weights = np.array(table["weights"], dtype=np.float64)
+            except (TypeError, ValueError):
+                raise AUBankError(f"{where}.weights: expected rows of numbers") from None
+            shape = (deg[0] + 1, deg[1] + 1)
+            if weights.shape != shape:
+                raise AUBankError(f"{where}.weights: expected {shape[0]} rows of {shape[1]}, "
+                                  f"got shape {weights.shape}")
+            if not np.all(np.isfinite(weights)) or np.any(weights <= 0):
+                raise AUBankError(f"{where}.weights: expected finite positive numbers")
+            if side == "centre" and not np.array_equal(weights, weights[::-1]):
+                raise AUBankError(f"{where}.weights: a centre class needs weights symmetric "
+                                  "about the midline (row i equal to row l - i)")
+        out[cls] = LatticeSpec(cls, side, (deg[0], deg[1]), box, pad, weights)
+    return out
+
+
+def check_lattices(specs: Mapping[str, LatticeSpec], pattern_bank) -> list[str]:
+    """Every problem between stored lattices and a pattern bank.
+
+    Parameters
+    ----------
+    specs : mapping of str to LatticeSpec
+        The lattices.
+    pattern_bank : PatternBank
+        The bank.
+
+    Returns
+    -------
+    list of str
+        One message per class without a lattice, pattern outside its class's box, or side
+        mismatch; empty when they agree.
+    """
+    problems = []
+    for cls, keys in pattern_bank.classes().items():
+        spec = specs.get(cls)
+        if spec is None:
+            problems.append(f"class {cls!r}: no lattice (run `lianpu au-bank lattices`)")
+            continue
+        x0, y0, x1, y1 = spec.box
+        for key in keys:
+            p = pattern_bank.pattern(key)
+            if (p.side == "centre") != (spec.side == "centre"):
+                problems.append(f"{key}: side {p.side!r} on a {spec.side} lattice")
+            bx0, by0, bx1, by1 = p.bounds
+            if bx0 < x0 or by0 < y0 or bx1 > x1 or by1 > y1:
+                problems.append(
+                    f"{key}: outside the {cls} lattice box {list(spec.box)}: its bounds are "
+                    f"[{bx0:.1f}, {by0:.1f}, {bx1:.1f}, {by1:.1f}] (run `lianpu au-bank "
+                    "lattices`)")
+    return problems

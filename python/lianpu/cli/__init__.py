@@ -1,0 +1,1 @@
+"""The ``lianpu`` command line and the demo job."""

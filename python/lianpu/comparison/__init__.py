@@ -1,0 +1,1 @@
+"""FFD against bitmap warping: the baselines, the metrics, the sweep and its figures."""

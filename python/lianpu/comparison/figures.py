@@ -1,0 +1,100 @@
+"""Figures of a comparison sweep (:func:`lianpu.compare`), as PNG bytes."""
+
+from __future__ import annotations
+
+import io
+import math
+from collections.abc import Mapping
+
+import numpy as np
+
+from lianpu._util.optional import require
+
+__all__ = ["crops_figure", "intensity_figure"]
+
+_METRICS = (("psnr", "PSNR, dB"), ("ssim", "SSIM"), ("contour_mean", "contour deviation, px"),
+            ("edge_width", "edge width, px"), ("off_palette", "off-palette share"))
+
+
+def _png(fig) -> bytes:
+    plt = require("matplotlib.pyplot", "comparison figures")
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100, metadata={"Software": None})
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def crops_figure(images: Mapping[str, tuple[np.ndarray, np.ndarray]], *, title: str = ""
+                 ) -> bytes:
+    """Side-by-side crops: per method the truth, the bitmap warp and their difference.
+
+    Parameters
+    ----------
+    images : mapping of str to (ndarray, ndarray)
+        Method -> (truth, bitmap), uint8 RGB of one shape.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    bytes
+        PNG.
+    """
+    Figure = require("matplotlib.figure", "comparison figures").Figure
+
+    n = len(images)
+    fig = Figure(figsize=(7.5, 2.5 * n + 0.4), layout="constrained")
+    axes = fig.subplots(n, 3, squeeze=False)
+    for row, (method, (truth, test)) in zip(axes, images.items(), strict=True):
+        diff = np.abs(truth.astype(np.int16) - test.astype(np.int16)).max(axis=2)
+        for ax, img, name in ((row[0], truth, "vector (FFD)"), (row[1], test, method),
+                              (row[2], diff, "|difference|")):
+            if img.ndim == 2:
+                ax.imshow(img, cmap="magma", vmin=0, vmax=255, interpolation="nearest")
+            else:
+                ax.imshow(img, interpolation="nearest")
+            ax.set_title(name, fontsize=9)
+            ax.set_axis_off()
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return _png(fig)
+
+
+def intensity_figure(rows: list[dict]) -> bytes:
+    """Metrics against intensity, one line per method and resolution (whole images).
+
+    Parameters
+    ----------
+    rows : list of dict
+        The sweep table; rows with ``zoom == 1`` are averaged over makeups and expressions
+        (infinite PSNR of exact results left out of the mean).
+
+    Returns
+    -------
+    bytes
+        PNG.
+    """
+    Figure = require("matplotlib.figure", "comparison figures").Figure
+
+    rows = [r for r in rows if r["zoom"] == 1]
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    resolutions = sorted({r["resolution"] for r in rows})
+    fig = Figure(figsize=(4.0 * len(_METRICS), 3.4), layout="constrained")
+    axes = fig.subplots(1, len(_METRICS), squeeze=False)[0]
+    styles = ["-", "--", ":", "-."]
+    for ax, (key, label) in zip(axes, _METRICS, strict=True):
+        for mi, method in enumerate(methods):
+            for ri, res in enumerate(resolutions):
+                sel = [r for r in rows if r["method"] == method and r["resolution"] == res]
+                xs = sorted({r["intensity"] for r in sel})
+                ys = []
+                for x in xs:
+                    v = [r[key] for r in sel if r["intensity"] == x and math.isfinite(r[key])]
+                    ys.append(float(np.mean(v)) if v else math.nan)
+                ax.plot(xs, ys, styles[ri % len(styles)], marker="o", color=f"C{mi}",
+                        label=f"{method} {res}px" if len(resolutions) > 1 else method)
+        ax.set_xlabel("intensity")
+        ax.set_title(label, fontsize=10)
+    axes[0].legend(fontsize=7)
+    return _png(fig)

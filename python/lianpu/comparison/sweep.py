@@ -1,0 +1,531 @@
+"""FFD versus bitmap deformation, measured: sweeps, the tidy table and its figures.
+
+A sweep is makeups x expressions x intensities x resolutions (one *job* each, run serially,
+in local processes or on Dask) x methods x zooms (one *row* each). A job renders the
+neutral makeup once (:class:`lianpu.comparison.bitmap.Scene`), deforms the vector makeup and
+renders the ground truth with the reference rasteriser, then warps the neutral raster by
+every method and measures it (:mod:`lianpu.comparison.metrics`):
+
+- ``zoom = 1``: the whole image.
+- ``zoom = z > 1``: a crop around the right eye and brow (:data:`CROP`, canvas units,
+  snapped to whole pixels): the vector makeup re-rendered at ``z`` times the resolution over
+  that window, against the bitmap's crop upscaled ``z`` times (bicubic, as a viewer zooms).
+
+Columns of the table (:data:`COLUMNS`): the case, the metrics, ``seconds`` (the warp: map
+building and resampling, the neutral raster excluded) and ``vector_seconds`` (deforming the
+vector makeup and rendering it). Every value but the two timings is deterministic, whatever
+the backend.
+"""
+
+from __future__ import annotations
+
+import csv
+import functools
+import io
+import math
+import os
+import time
+from collections.abc import Iterable, Iterator, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from lianpu._util import budget as _budget
+from lianpu._util.budget import MAX_CASES, MAX_PIXELS
+from lianpu._util.files import excerpt
+from lianpu._util.optional import available, require
+from lianpu._util.progress import bar
+from lianpu._util.validate import is_int, is_number
+from lianpu.errors import InputError
+
+__all__ = ["COLUMNS", "CROP", "REGION_COLUMNS", "compare", "equal_tables", "read_csv", "run_job"]
+
+COLUMNS = ("makeup", "expression", "intensity", "method", "resolution", "zoom", "psnr",
+           "ssim", "off_palette", "off_palette_truth", "edge_width", "edge_width_truth",
+           "contour_mean", "contour_hausdorff", "seconds", "vector_seconds")
+REGION_COLUMNS = ("makeup", "expression", "intensity", "method", "resolution", "zoom",
+                  "colour", "length", "edge_width", "edge_width_truth", "contour_mean",
+                  "contour_hausdorff")
+#: Zoom-test window ``(x0, y0, width, height)``, canvas units: the right brow and eye.
+CROP = (200.0, 450.0, 250.0, 250.0)
+DEFAULT_INTENSITIES = (0.5, 1.0)
+DEFAULT_RESOLUTIONS = (256,)
+DEFAULT_ZOOMS = (1, 4, 8)
+_TIMING = ("seconds", "vector_seconds")
+#: Seconds to wait for a Dask scheduler to answer before the address is refused.
+DASK_CONNECT_TIMEOUT = 5.0
+
+
+@functools.lru_cache(maxsize=4)
+def _banks(bank: str | None, au_bank: str | None):
+    from lianpu.au.aubank import AUBank
+    from lianpu.bank.patternbank import PatternBank
+
+    return (PatternBank(bank) if bank else PatternBank()), AUBank(au_bank)
+
+
+@functools.lru_cache(maxsize=8)
+def _scene(makeup: str, resolution: int, bank: str | None, au_bank: str | None):
+    from lianpu.comparison.bitmap import Scene
+
+    pb, ab = _banks(bank, au_bank)
+    return Scene(pb.makeup(makeup), resolution, au_bank=ab)
+
+
+def _render_view(drawing, size: int, view, background: str) -> np.ndarray:
+    from lianpu.render.raster import rasterize_makeup
+
+    return rasterize_makeup(drawing, size, view=view, tol=0.01 * view[2] / size,
+                            background=background)[..., :3]
+
+
+def _crop_box(resolution: int) -> tuple[int, int, int, int]:
+    s = resolution / 1000.0
+    x0, y0, w, h = CROP
+    c0, r0 = round(x0 * s), round(y0 * s)
+    return r0, r0 + max(4, round(h * s)), c0, c0 + max(4, round(w * s))
+
+
+def run_job(makeup: str, expression: str, intensity: float, resolution: int,
+            methods: Sequence[str], zooms: Sequence[int], bank: str | None = None,
+            au_bank: str | None = None, figure: bool = False) -> dict:
+    """One job of a sweep: every method and zoom of one makeup, expression, intensity, size.
+
+    Parameters
+    ----------
+    makeup : str
+        Makeup id.
+    expression : str
+        A preset name or AU spec (:func:`lianpu.au.expression.parse_expression`).
+    intensity : float
+        Global intensity 0..1.
+    resolution : int
+        Image width, px.
+    methods : sequence of str
+        Bitmap methods (:data:`lianpu.comparison.bitmap.METHODS`).
+    zooms : sequence of int
+        1 for the whole image, larger for the zoom test.
+    bank, au_bank : str, optional
+        Folders; the bundled banks by default.
+    figure : bool, default False
+        Also return the images of the side-by-side figure.
+
+    Returns
+    -------
+    dict
+        ``rows`` and ``regions`` (lists of dicts, :data:`COLUMNS`, :data:`REGION_COLUMNS`;
+        a region is named by its palette colour, ``"#rrggbb"``)
+        and, with ``figure``, ``images``: method -> (truth crop, bitmap crop) at the first
+        zoom above 1 (or the whole image).
+    """
+    import cv2
+
+    from lianpu.au.expression import parse_expression
+    from lianpu.comparison.bitmap import warp
+    from lianpu.comparison.metrics import Reference, measure, palette_rgb
+    from lianpu.render.raster import rasterize_makeup
+
+    _, ab = _banks(bank, au_bank)
+    scene = _scene(makeup, resolution, bank, au_bank)
+    expr = parse_expression(expression, ab, intensity)
+    t0 = time.perf_counter()
+    deformed = scene.rig.drawing(expr)
+    truth = rasterize_makeup(deformed, resolution, background=scene.background)[..., :3]
+    vector_seconds = time.perf_counter() - t0
+    colours = [scene.background, *scene.rig.layout.fills]
+    palette = palette_rgb(list(dict.fromkeys(colours)))
+    r0, r1, c0, c1 = _crop_box(resolution)
+    s = resolution / 1000.0
+    view = (c0 / s, r0 / s, (c1 - c0) / s, (r1 - r0) / s)
+    truths = {1: truth}
+    for z in zooms:
+        if z != 1:
+            truths[z] = _render_view(deformed, (c1 - c0) * z, view, scene.background)
+    refs = {z: Reference(t, palette) for z, t in truths.items()}
+    fig_zoom = next((z for z in zooms if z != 1), 1)
+    rows: list[dict] = []
+    regions: list[dict] = []
+    images: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    case: dict[str, object] = {"makeup": makeup, "expression": expression,
+                               "intensity": float(intensity), "resolution": int(resolution)}
+    for method in methods:
+        t0 = time.perf_counter()
+        image = warp(scene, expr, method)
+        seconds = time.perf_counter() - t0
+        for z in zooms:
+            if z == 1:
+                test = image
+            else:
+                test = cv2.resize(image[r0:r1, c0:c1], truths[z].shape[1::-1],
+                                  interpolation=cv2.INTER_CUBIC)
+            overall, per = measure(truths[z], test, palette, refs[z])
+            key = dict(case, method=method, zoom=int(z))
+            rows.append({**key, **overall, "seconds": seconds,
+                         "vector_seconds": vector_seconds})
+            regions.extend({**key, **r, "colour": _hex(palette[int(r["colour"])])} for r in per)
+            if figure and z == fig_zoom:
+                images[method] = (truths[z], test)
+    out: dict[str, object] = {"rows": rows, "regions": regions}
+    if figure:
+        out["images"] = images
+    return out
+
+
+def _hex(rgb) -> str:
+    return "#" + "".join(f"{int(v):02x}" for v in rgb)
+
+
+def _names(kind: str, given, allowed: Iterable[str]) -> list[str]:
+    allowed = list(allowed)
+    if given is None:
+        return allowed
+    given = [given] if isinstance(given, str) else list(given)
+    if not given:
+        raise InputError(f"{kind}: expected at least one value, got none")
+    return given
+
+
+def _check_in(kind: str, values: Sequence[str], allowed: Sequence[str]) -> None:
+    for v in values:
+        if v not in allowed:
+            raise InputError(f"{kind}: expected one of {list(allowed)}, got {v!r}")
+
+
+def _numbers(kind: str, given, default, kind_type):
+    if given is None:
+        return list(default)
+    vals = [given] if isinstance(given, (int, float)) else list(given)
+    if not vals:
+        raise InputError(f"{kind}: expected at least one value, got none")
+    out = []
+    for v in vals:
+        ok = is_number(v)
+        if kind_type is int:
+            ok = ok and float(v).is_integer() and v >= 1
+            if ok:
+                v = int(v)
+        else:
+            ok = ok and math.isfinite(v) and 0 <= v <= 1
+            if ok:
+                v = float(v)
+        if not ok:
+            what = "a positive integer" if kind_type is int else "a number 0..1"
+            raise InputError(f"{kind}: expected {what}, got {v!r}")
+        out.append(v)
+    return out
+
+
+def _format(v) -> str:
+    if isinstance(v, float):
+        return repr(v) if math.isfinite(v) else ("inf" if v > 0 else "-inf" if v < 0 else "nan")
+    return str(v)
+
+
+def _csv(rows: list[dict], columns: Sequence[str]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(columns)
+    for r in rows:
+        w.writerow([_format(r[c]) for c in columns])
+    return buf.getvalue()
+
+
+def read_csv(path) -> list[dict]:
+    """A table written by :func:`compare`, numbers parsed.
+
+    Parameters
+    ----------
+    path : path-like
+        ``compare.csv`` or ``regions.csv``.
+
+    Returns
+    -------
+    list of dict
+        One dict per row.
+    """
+    with open(path, newline="", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    text = {"makeup", "expression", "method", "colour"}
+    for r in rows:
+        for k, v in r.items():
+            if k not in text:
+                r[k] = int(v) if k in ("resolution", "zoom") else float(v)
+    return rows
+
+
+def compare(makeups=None, expressions=None, intensities=None, methods=None,
+            resolutions=None, *, zooms=DEFAULT_ZOOMS, out=None, overwrite: bool = True,
+            jobs: int = 1, dask=None, bank=None, au_bank=None, figures: bool | None = None,
+            max_pixels: int = MAX_PIXELS, max_cases: int = MAX_CASES, progress=None
+            ) -> list[dict]:
+    """Run a sweep of bitmap warps against the vector deformation and tabulate it.
+
+    Parameters
+    ----------
+    makeups : str or sequence of str, optional
+        Makeup ids; every makeup of the bank by default.
+    expressions : str or sequence of str, optional
+        Presets or AU specs; every preset by default.
+    intensities : float or sequence of float, optional
+        Global intensities 0..1; ``(0.5, 1.0)`` by default.
+    methods : str or sequence of str, optional
+        :data:`lianpu.comparison.bitmap.METHODS` by default (all of them).
+    resolutions : int or sequence of int, optional
+        Widths, px; ``(256,)`` by default.
+    zooms : sequence of int, default (1, 4, 8)
+        1 for the whole image, larger for the zoom test.
+    out : path-like, optional
+        Folder for ``compare.csv``, ``regions.csv`` and ``figures/``; nothing written when
+        None. It is written whole: the report goes to a hidden folder beside it that takes
+        its name when complete, so a failed or killed sweep leaves the previous folder (or
+        none).
+    overwrite : bool, default True
+        Replace an existing report in ``out`` (a folder holding only ``compare.csv``,
+        ``regions.csv`` and ``figures/*.png``) as a whole; False refuses a non-empty
+        ``out``, before anything is computed.
+    jobs : int, default 1
+        Local worker processes (``concurrent.futures``); ignored with ``dask``.
+    dask : bool, str or distributed.Client, optional
+        Run the jobs on Dask: True for a ``LocalCluster``, a scheduler address
+        (``"tcp://host:8786"``) for a real cluster, or a ``Client``.
+    bank, au_bank : str, optional
+        Pattern and AU bank folders; the bundled ones by default.
+    figures : bool, optional
+        Write the figures (with ``out``); by default when matplotlib (``lianpu[plot]``) is
+        installed. True without it raises :class:`~lianpu.errors.MissingExtraError` before
+        any work; the tables never need it.
+    max_pixels : int, default :data:`lianpu._util.budget.MAX_PIXELS`
+        Budget of one image: a resolution, or a zoom of the crop, that makes a larger one is
+        refused before any work.
+    max_cases : int, default :data:`lianpu._util.budget.MAX_CASES`
+        Budget of jobs (makeups x expressions x intensities x resolutions).
+    progress : bool, optional
+        A progress bar of the jobs with a count and an ETA: by default on a terminal or in
+        Jupyter when tqdm (``lianpu[progress]``) is installed, never into a file or pipe.
+
+    Returns
+    -------
+    list of dict
+        The table, one dict per row in sweep order (keys :data:`COLUMNS`).
+
+    Examples
+    --------
+    >>> rows = compare("guan_yu", "angry", 1.0, "bilinear", 128, zooms=(1,))  # doctest: +SKIP
+    """
+    from lianpu.au.expression import presets
+    from lianpu.comparison.bitmap import METHODS
+
+    bank = None if bank is None else str(bank)
+    au_bank = None if au_bank is None else str(au_bank)
+    pb, ab = _banks(bank, au_bank)
+    makeups = _names("makeups", makeups, pb.makeup_ids())
+    _check_in("makeups", makeups, pb.makeup_ids())
+    expressions = _names("expressions", expressions, presets(ab))
+    from lianpu.au.expression import parse_expression
+
+    for e in expressions:
+        parse_expression(e, ab)  # a bad spec fails here, named, before any work
+    methods = _names("methods", methods, METHODS)
+    _check_in("methods", methods, METHODS)
+    intensities = _numbers("intensities", intensities, DEFAULT_INTENSITIES, float)
+    resolutions = _numbers("resolutions", resolutions, DEFAULT_RESOLUTIONS, int)
+    zooms = _numbers("zooms", zooms, DEFAULT_ZOOMS, int)
+    if not is_int(jobs) or jobs < 1:
+        raise InputError(f"jobs: expected a positive integer, got {jobs!r}")
+    _check_budget(len(makeups) * len(expressions) * len(intensities) * len(resolutions),
+                  resolutions, zooms, max_pixels, max_cases)
+    if figures is None:
+        figures = available("matplotlib")
+    elif figures:
+        require("matplotlib", "comparison figures")
+    top = max(intensities)
+    cases = [(m, e, i, r) for m in makeups for e in expressions for i in intensities
+             for r in resolutions]
+    kwargs = [dict(makeup=m, expression=e, intensity=i, resolution=r, methods=tuple(methods),
+                   zooms=tuple(zooms), bank=bank, au_bank=au_bank,
+                   figure=bool(out is not None and figures and i == top
+                               and r == resolutions[0]))
+              for m, e, i, r in cases]
+    for kind, values in (("makeups", makeups), ("expressions", expressions),
+                         ("methods", methods), ("intensities", intensities),
+                         ("resolutions", resolutions), ("zooms", zooms)):
+        _refuse_repeats(kind, values)
+    crops = [_crops_name(kw) for kw in kwargs if kw["figure"]]
+    _refuse_repeats("expressions (as figure names)", crops)
+    if out is not None:
+        out = Path(out)
+        _check_out(out, overwrite)  # before any work: a sweep is refused whole or written whole
+    results = _run(kwargs, jobs, dask, progress)
+    rows = [row for res in results for row in res["rows"]]
+    if out is not None:
+        _publish(out, kwargs, results, rows, figures)
+    return rows
+
+
+def _check_budget(cases: int, resolutions, zooms, max_pixels: int, max_cases: int) -> None:
+    """Refuse a sweep over its budgets before any job starts."""
+    from lianpu.render.raster import image_shape
+
+    _budget.check(f"{cases} jobs (makeups x expressions x intensities x resolutions)", cases,
+                  _budget.limit(max_cases, "max_cases"), "max_cases", "jobs")
+    max_pixels = _budget.limit(max_pixels, "max_pixels")
+    for r in resolutions:
+        rows, cols = image_shape(r)
+        _budget.check(f"resolutions: {r} ({cols} x {rows} px)", rows * cols, max_pixels,
+                      "max_pixels", "pixels")
+        r0, r1, c0, c1 = _crop_box(r)
+        for z in zooms:
+            # The zoom test renders the crop z times larger.
+            w, h = (c1 - c0) * z, (r1 - r0) * z
+            _budget.check(f"zooms: {z} at resolution {r} (a crop of {w} x {h} px)", w * h,
+                          max_pixels, "max_pixels", "pixels")
+
+
+def _refuse_repeats(kind: str, values: Sequence) -> None:
+    seen = set()
+    for v in values:
+        if v in seen:
+            # A case twice is a typo: it would cost a job and, with figures, take one name.
+            raise InputError(f"{kind}: {excerpt(v)} given twice: expected each once")
+        seen.add(v)
+
+
+#: What a comparison folder holds: the tables and the figures folder.
+_OURS = ("compare.csv", "regions.csv", "figures")
+
+
+def _check_out(out: Path, overwrite: bool) -> None:
+    """Refuse an ``out`` that a sweep may not replace as a whole."""
+    if not os.path.lexists(out):
+        return
+    if not out.is_dir():
+        raise InputError(f"{out}: exists and is not a folder: expected a folder for "
+                         "compare.csv, regions.csv and figures/")
+    held = sorted(e.name for e in out.iterdir())
+    if not held:
+        return  # an empty folder: nothing to replace
+    if not overwrite:
+        figures = out / "figures"
+        ours = [out / n for n in _OURS[:2] if n in held]
+        ours += sorted(figures.iterdir()) if figures.is_dir() else []
+        shown = ours[0] if ours else out  # the file that would be replaced, if any
+        raise InputError(f"{shown}: exists; pass overwrite=True (or --force) to replace it")
+    other = [n for n in held if n not in _OURS]
+    other += [f"figures/{e.name}" for e in ((out / "figures").iterdir()
+                                            if (out / "figures").is_dir() else ())
+              if not e.name.endswith(".png")]
+    if other:
+        # The folder is replaced as a whole: never one holding what a sweep did not make.
+        raise InputError(f"{out}: not replacing a folder that holds more than compare.csv, "
+                         f"regions.csv and figures/*.png (it has {other[0]!r})")
+
+
+def _publish(out: Path, kwargs: list[dict], results: list[dict], rows: list[dict],
+             figures: bool) -> None:
+    """Write the tables and figures into a hidden folder, then give it ``out``'s name.
+
+    A failure or a kill leaves the previous folder (or none) and a hidden temporary that
+    the next sweep to ``out`` removes, never half a report.
+    """
+    from lianpu._util.files import staged_folder, write_atomic
+
+    regions = [r for res in results for r in res["regions"]]
+    with staged_folder(out, overwrite=True) as tmp:
+        write_atomic(tmp / "compare.csv", _csv(rows, COLUMNS))
+        write_atomic(tmp / "regions.csv", _csv(regions, REGION_COLUMNS))
+        if figures:
+            from lianpu.comparison.figures import crops_figure, intensity_figure
+
+            for kw, res in zip(kwargs, results, strict=True):
+                if "images" in res:
+                    write_atomic(tmp / "figures" / _crops_name(kw),
+                                 crops_figure(res["images"], title=f"{kw['makeup']}, "
+                                              f"{kw['expression']} at {kw['intensity']:g}, "
+                                              f"{kw['resolution']} px"))
+            write_atomic(tmp / "figures" / "metrics-vs-intensity.png", intensity_figure(rows))
+
+
+def _slug(s: str) -> str:
+    return "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in s)
+
+
+def _crops_name(kw: dict) -> str:
+    return f"crops-{kw['makeup']}-{_slug(kw['expression'])}.png"
+
+
+def _call(kw: dict) -> dict:
+    return run_job(**kw)
+
+
+def _run(kwargs: list[dict], jobs: int, dask, progress=None) -> list[dict]:
+    """Every job's result, in order; a progress bar counts them as they finish."""
+    with bar(len(kwargs), "compare", progress, unit="job") as counter:
+        if dask is not None and dask is not False:
+            return _run_dask(kwargs, jobs, dask, counter)
+        if jobs == 1 or len(kwargs) <= 1:
+            return list(_counted(map(_call, kwargs), counter))
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+            return list(_counted(pool.map(_call, kwargs), counter))
+
+
+def _counted(results: Iterable[dict], counter) -> Iterator[dict]:
+    """The results as they come, each counted on the progress bar."""
+    for result in results:
+        yield result
+        counter.update()
+
+
+def _run_dask(kwargs: list[dict], jobs: int, dask, counter) -> list[dict]:
+    distributed = require("distributed", "compare(dask=...)")
+    Client, LocalCluster = distributed.Client, distributed.LocalCluster
+
+    def gather(client) -> list[dict]:
+        futures = client.map(_call, kwargs, pure=False)
+        for _ in distributed.as_completed(futures):
+            counter.update()
+        return client.gather(futures)
+
+    if isinstance(dask, Client):
+        return gather(dask)
+    if dask is True:
+        with LocalCluster(n_workers=jobs if jobs > 1 else None, threads_per_worker=1,
+                          processes=True, dashboard_address=None) as cluster, \
+                Client(cluster) as client:
+            return gather(client)
+    if isinstance(dask, str):
+        with _connect(Client, dask) as client:
+            return gather(client)
+    raise InputError(f"dask: expected True, a scheduler address or a Client, got {dask!r}")
+
+
+def _connect(client_class, address: str):
+    """A client of the scheduler at ``address``, or an error naming it (not a traceback)."""
+    try:
+        # A short connect timeout: Dask's own (30 s) keeps a mistyped address silent.
+        return client_class(address, timeout=DASK_CONNECT_TIMEOUT)
+    except ValueError as e:  # no scheme or port
+        raise InputError(f"dask: expected a scheduler address like tcp://host:8786, got "
+                         f"{excerpt(address)} ({e})") from None
+    except OSError as e:  # refused, unreachable, timed out
+        raise InputError(f"dask: cannot connect to the scheduler at {excerpt(address)} within "
+                         f"{DASK_CONNECT_TIMEOUT:g} s: {e}") from None
+
+
+def equal_tables(a: list[dict], b: list[dict]) -> bool:
+    """Whether two tables agree in every column but the timings (NaN equals NaN)."""
+    if len(a) != len(b):
+        return False
+    for ra, rb in zip(a, b, strict=True):
+        for k in COLUMNS:
+            if k in _TIMING:
+                continue
+            x, y = ra[k], rb[k]
+            if isinstance(x, float) and isinstance(y, float) and math.isnan(x) and math.isnan(y):
+                continue
+            if x != y:
+                return False
+    return True

@@ -1,0 +1,1 @@
+"""Drawings to pictures: rasters, SVG documents, matplotlib plots and files."""

@@ -1,0 +1,389 @@
+"""Expressions applied to a makeup: bind once, then deform in the C++ core.
+
+:class:`MakeupRig` flattens every painted part of a makeup (:meth:`lianpu.Makeup.parts`: the
+right patterns, their mirrored left copies, the midline ones, and the face's skin, hair and
+contour on the field lattice) and binds the points of each class instance to its lattice
+(:func:`lianpu.rig.bind.bound_instance`), once, in a :class:`lianpu.Rig`. Every expression
+after that is one call into the core (any number of frames at once), and the rig's output
+is gathered into a :class:`~lianpu.bank.drawing.Drawing` over one shared layout: the
+deformed polylines as they come out of the core, drawn by every renderer as they are.
+
+Deformation-aware flattening. FFD does not map a cubic to a cubic, so the deformed
+*polyline* is what is drawn, and a large deformation stretches its chords. For one edge of
+the polyline and a curve point at parameter ``u`` between its ends, the gap between the
+deformed curve point and the deformed chord point is affine in the intensities (the
+deformation is linear in the displacements), ``e = e0 + g * sum_a alpha_a e_a``. Binding
+refines every edge until ``|e0| + sum_a |e_a| <= tol`` at ``u = 1/4, 1/2, 3/4``, so the
+bound holds for *every* expression with intensities in [0, 1] and global intensity <= 1.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections import OrderedDict
+from collections.abc import Sequence
+from typing import ClassVar
+
+import numpy as np
+
+from lianpu._kernels import Lattice, Rig, accumulate, flatten_cubics
+from lianpu._util.budget import MAX_LAYERS, check_layers
+from lianpu.au.aubank import AUBank
+from lianpu.au.expression import Expression, parse_expression
+from lianpu.bank.drawing import Drawing, Frames
+from lianpu.bank.makeup import Makeup, drawing_of
+from lianpu.bank.svgpath import line_cubics
+from lianpu.errors import AUBankError, InputError
+from lianpu.rig.bind import bound_instance
+
+__all__ = ["DEFAULT_TOL", "MakeupRig", "express", "polyline_cubics", "refine_polyline"]
+
+#: Default flattening tolerance of deformed output, canvas units (0.05 px at 512 px wide).
+DEFAULT_TOL = 0.1
+_SAMPLES = (0.25, 0.5, 0.75)
+_MAX_ROUNDS = 12
+
+
+def _bezier(ctrl: np.ndarray, seg: np.ndarray, t: np.ndarray) -> np.ndarray:
+    c = ctrl[seg]
+    u = (1.0 - t)[:, None]
+    t = t[:, None]
+    return (u**3 * c[:, 0] + 3 * u * u * t * c[:, 1] + 3 * u * t * t * c[:, 2]
+            + t**3 * c[:, 3])
+
+
+def refine_polyline(ctrl, lattice, dP: np.ndarray, tol: float):
+    """Flatten one closed sub-path so that it stays within ``tol`` under any expression.
+
+    Parameters
+    ----------
+    ctrl : array-like of shape (S, 4, 2)
+        A closed sub-path of cubic segments, canvas units.
+    lattice : Lattice
+        The lattice the points will be bound to.
+    dP : ndarray of shape (A, l+1, m+1, 2)
+        Absolute control-point displacements of every AU at full intensity, canvas units.
+    tol : float
+        Largest distance between the deformed polyline and the exactly deformed curve, for
+        every expression with intensities in [0, 1] and global intensity <= 1; canvas units.
+
+    Returns
+    -------
+    ndarray of shape (P, 2)
+        Polyline vertices (each on the curve), closed implicitly.
+    """
+    ctrl = np.ascontiguousarray(ctrl, dtype=np.float64)
+    _, seg, t = flatten_cubics(ctrl, tol / 2)
+    K = dP.shape[1] * dP.shape[2]
+    moving = dP.reshape(len(dP), K, 2)
+    moving = moving[np.abs(moving).reshape(len(dP), -1).max(axis=1) > 0]
+    for _ in range(_MAX_ROUNDS):
+        nxt_seg, nxt_t = np.roll(seg, -1), np.roll(t, -1)
+        t_end = np.where(nxt_seg == seg, nxt_t, 1.0)
+        a = _bezier(ctrl, seg, t)
+        b = _bezier(ctrl, seg, t_end)
+        bad = np.zeros(len(seg), bool)
+        Ra, Rb = lattice.weights_matrix(a), lattice.weights_matrix(b)
+        for u in _SAMPLES:
+            tm = t + u * (t_end - t)
+            c = _bezier(ctrl, seg, tm)
+            e0 = np.linalg.norm(c - ((1 - u) * a + u * b), axis=1)
+            bound = e0
+            if len(moving):
+                delta = lattice.weights_matrix(c) - ((1 - u) * Ra + u * Rb)  # (N, K)
+                e = np.einsum("nk,akc->anc", delta, moving)
+                bound = e0 + np.linalg.norm(e, axis=2).sum(axis=0)
+            bad |= bound > tol
+        if not bad.any():
+            break
+        seg = np.concatenate([seg, seg[bad]])
+        t = np.concatenate([t, 0.5 * (t[bad] + t_end[bad])])
+        order = np.lexsort((t, seg))
+        seg, t = seg[order], t[order]
+    return _bezier(ctrl, seg, t)
+
+
+def polyline_cubics(points: np.ndarray) -> np.ndarray:
+    """A closed polyline as straight cubic segments ``(P, 4, 2)``, closing exactly.
+
+    The same as :func:`lianpu.bank.svgpath.line_cubics`: the handles sit where the SVG parser
+    puts those of an ``L`` command, so the SVG of a deformed makeup is written with ``L``
+    commands and reads back bit for bit.
+
+    Parameters
+    ----------
+    points : ndarray of shape (P, 2)
+        Vertices; the closing edge is implicit.
+
+    Returns
+    -------
+    ndarray of shape (P, 4, 2)
+        Segment ``k`` runs from vertex ``k`` to vertex ``k + 1`` (the last one back to
+        vertex 0, bit for bit).
+    """
+    return line_cubics(points)
+
+
+class MakeupRig:
+    """A makeup bound to the AU bank's lattices, ready to deform under any expression.
+
+    Parameters
+    ----------
+    makeup : Makeup
+        The makeup (its layers, mirrored copies and canvas outline).
+    au_bank : AUBank, optional
+        The action units; the bundled bank by default.
+    tol : float, default 0.1
+        Flattening tolerance of the deformed output, canvas units (see the module notes).
+    max_layers : int, default :data:`lianpu._util.budget.MAX_LAYERS`
+        Budget: a makeup of more layers is refused before any is bound (binding, and every
+        frame drawn from the rig, costs work per layer).
+
+    Attributes
+    ----------
+    makeup : Makeup
+        The neutral makeup.
+    au_bank : AUBank
+        The bank.
+    names : list of str
+        The AU order of intensity vectors.
+    rig : Rig
+        The compiled rig: every class instance bound once.
+    layout : Layout
+        The structure of every drawing the rig makes (groups, shapes, rings).
+    instances : list of (str, str)
+        The bound class instances ``(class, "left" | "right" | "centre")``.
+
+    A rig is immutable once bound, and binding is the slow step, so constructing one again
+    for the same makeup, bank and tolerance (the same objects) returns the rig already bound
+    (the :attr:`CACHE_SIZE` most recent are kept).
+
+    Examples
+    --------
+    >>> rig = MakeupRig(PatternBank().makeup("guan_yu"))
+    >>> rig is MakeupRig(PatternBank().makeup("guan_yu"))
+    True
+    >>> angry = rig.drawing(preset("angry").at(0.6))
+    >>> angry.layout is rig.layout, angry.cubic
+    (True, False)
+    """
+
+    # Binding is the slow step (tens to hundreds of ms), and a bound rig never changes
+    # (makeups and banks are immutable, the compiled Rig is frozen by its first evaluation),
+    # so the rigs of recent (makeup, bank, tol) are kept and handed out again.
+    _cache: ClassVar[OrderedDict[tuple, MakeupRig]] = OrderedDict()
+    _lock: ClassVar[threading.Lock] = threading.Lock()
+    CACHE_SIZE: ClassVar[int] = 16
+    _key: tuple
+
+    def __new__(cls, makeup: Makeup, au_bank: AUBank | None = None, *,
+                tol: float = DEFAULT_TOL, max_layers: int = MAX_LAYERS):
+        """The rig already bound for these objects, or a new one (see the class notes)."""
+        bank = au_bank if au_bank is not None else AUBank.bundled()
+        key = (id(makeup), id(bank), tol if isinstance(tol, float) else repr(tol))
+        with cls._lock:
+            hit = cls._cache.get(key)
+            if hit is not None and hit.makeup is makeup and hit.au_bank is bank:
+                cls._cache.move_to_end(key)
+                return hit
+        self = super().__new__(cls)
+        self._key = key
+        return self
+
+    def __init__(self, makeup: Makeup, au_bank: AUBank | None = None, *,
+                 tol: float = DEFAULT_TOL, max_layers: int = MAX_LAYERS):
+        if "rig" in self.__dict__:  # handed out again: bound already
+            check_layers(makeup, max_layers)
+            return
+        if isinstance(tol, bool) or not (isinstance(tol, (int, float)) and tol > 0):
+            raise InputError(f"tol: expected a positive number (canvas units), got {tol!r}")
+        check_layers(makeup, max_layers)
+        self.makeup = makeup
+        self.au_bank = au_bank if au_bank is not None else AUBank.bundled()
+        self.names = self.au_bank.names
+        self.tol = float(tol)
+        parts = makeup.parts(face=True)
+        # Every ring in painting order: its neutral polyline, and the class instance it is
+        # bound to (None: drawn as it is, a pattern no lattice moves).
+        rest: list[list[list[np.ndarray]]] = []
+        keys: list[tuple[str, str] | None] = []
+        lattices: dict[tuple[str, str], Lattice] = {}
+        stacks: dict[tuple[str, str], np.ndarray] = {}
+        for part in parts:
+            key = bound_instance(part.pattern, self.au_bank.lattices)
+            if key is not None and key not in lattices:
+                cls, instance = key
+                lattices[key] = self.au_bank.lattices[cls].lattice(instance)
+                stacks[key] = self.au_bank.stack(cls, instance, self.names)
+            shapes = []
+            for shape in part.shapes:
+                rings = []
+                for sub in shape.subpaths:
+                    if key is None:
+                        rings.append(flatten_cubics(np.ascontiguousarray(sub), self.tol)[0])
+                    else:
+                        dP = stacks[key] * np.array(self.au_bank.lattices[key[0]].size)
+                        rings.append(refine_polyline(sub, lattices[key], dP, self.tol))
+                    keys.append(key)
+                shapes.append(rings)
+            rest.append(shapes)
+        self._template = drawing_of(makeup, parts, rest)
+        self.layout = self._template.layout
+        # The rig's output is the drawing's points as they are: one Rig set per run of
+        # consecutive rings on the same class instance, in painting order. A run no lattice
+        # moves is bound to a still lattice (degree 1, all displacements zero), which gives
+        # its points back bit for bit.
+        rings = [r for part in rest for shape in part for r in shape]
+        self.rig = Rig(len(self.names))
+        #: The class instance of each Rig set (None: a still run), in output order.
+        self.sets: list[tuple[str, str] | None] = []
+        #: The lattice and displacement stack of each Rig set (for the NumPy twin).
+        self.set_lattices: list[tuple[Lattice, np.ndarray]] = []
+        start = 0
+        while start < len(rings):
+            key, stop = keys[start], start + 1
+            while stop < len(rings) and keys[stop] == key:
+                stop += 1
+            pts = np.concatenate(rings[start:stop])
+            if key is None:
+                lo, hi = pts.min(axis=0) - 1.0, pts.max(axis=0) + 1.0
+                lattice = Lattice((lo[0], lo[1], hi[0], hi[1]), (1, 1))
+                D = np.zeros((len(self.names), 2, 2, 2))
+            else:
+                lattice, D = lattices[key], stacks[key]
+            self.rig.add(lattice.bind(pts), D)
+            self.sets.append(key)
+            self.set_lattices.append((lattice, D))
+            start = stop
+        #: The bound class instances ``(class, side)``, each once.
+        self.instances: list[tuple[str, str]] = list(lattices)
+        self.rig.evaluate(np.zeros(len(self.names)))  # freezes it: the rig is complete
+        self._stacks = stacks
+        with self._lock:
+            self._cache[self._key] = self
+            while len(self._cache) > self.CACHE_SIZE:
+                self._cache.popitem(last=False)
+
+    # -- evaluation -------------------------------------------------------------------------
+    def alpha(self, expression: Expression) -> np.ndarray:
+        """The effective intensity vector ``(A,)`` of an expression, in :attr:`names` order."""
+        return expression.vector(self.names)
+
+    def points(self, expressions: Expression | Sequence[Expression]) -> np.ndarray:
+        """Every bound point under one expression ``(N, 2)`` or many ``(F, N, 2)``.
+
+        Parameters
+        ----------
+        expressions : Expression or sequence of Expression
+            One expression, or the frames of an animation (one call into the core).
+
+        Returns
+        -------
+        ndarray
+            Canvas units: the points of :attr:`layout`, in painting order (the drawing's
+            own points, :meth:`drawing_at`).
+        """
+        if isinstance(expressions, Expression):
+            return self.rig.evaluate(self.alpha(expressions))
+        expressions = list(expressions)
+        bad = next((e for e in expressions if not isinstance(e, Expression)), None)
+        if bad is not None or not expressions:
+            got = type(bad).__name__ if bad is not None else "none"
+            raise InputError(f"expressions: expected one or more Expression objects, got {got}")
+        alpha = np.stack([self.alpha(e) for e in expressions])
+        return self.rig.evaluate(alpha)
+
+    def displacements(self, expression: Expression) -> dict[tuple[str, str], np.ndarray]:
+        """The control-point displacements of every bound class instance, canvas units.
+
+        The accumulation the core does inside :meth:`points` (eq. 3 of the design: the
+        intensity-weighted sum of the actions, times the lattice size), for the consumers
+        that need the lattices themselves (the bitmap baselines, the editor's overlay).
+
+        Parameters
+        ----------
+        expression : Expression
+            Intensities and global intensity.
+
+        Returns
+        -------
+        dict of (str, str) to ndarray of shape (l+1, m+1, 2)
+            Keyed by :attr:`instances`.
+        """
+        alpha = self.alpha(expression)
+        return {key: np.asarray(accumulate(D, alpha, self.au_bank.lattices[key[0]].size))
+                for key, D in self._stacks.items()}
+
+    def drawing_at(self, points: np.ndarray) -> Drawing:
+        """The drawing of the rig's output ``(N, 2)`` (see :meth:`points`): no copy."""
+        return self._template.with_points(points)
+
+    def drawing(self, expression: Expression) -> Drawing:
+        """The makeup under one expression.
+
+        Parameters
+        ----------
+        expression : Expression
+            Intensities and global intensity.
+
+        Returns
+        -------
+        Drawing
+            Polylines over :attr:`layout`: the layers (a mirrored layer's copy deformed on
+            its own), the face's skin, hair and contour moved by the field lattice.
+        """
+        return self._template.with_points(self.points(expression))
+
+    def frames(self, expressions: Sequence[Expression]) -> Frames:
+        """The drawings of many expressions, evaluated in one call, over one layout."""
+        return Frames(self._template, self.points(expressions))
+
+    def __repr__(self) -> str:
+        return (f"<MakeupRig {self.makeup.id}: {self.rig.size} points in "
+                f"{len(self.instances)} class instances, {len(self.names)} AUs>")
+
+
+def express(makeup: Makeup, expression: Expression | str, *, au_bank: AUBank | None = None,
+            intensity: float | None = None, tol: float = DEFAULT_TOL) -> Drawing:
+    """A makeup under an expression, in one call.
+
+    The makeup's :class:`MakeupRig` is bound on the first call and kept (the rig of recent
+    makeups is handed out again), so the next expressions of the same makeup cost one
+    evaluation in the core.
+
+    Parameters
+    ----------
+    makeup : Makeup
+        The neutral makeup.
+    expression : Expression or str
+        An expression, or a spec for :func:`lianpu.parse_expression` (a preset name,
+        ``"AU12R=0.8,AU6=0.5"``, or both mixed).
+    au_bank : AUBank, optional
+        The bundled bank by default.
+    intensity : float, optional
+        Global intensity 0..1 replacing the expression's.
+    tol : float, default 0.1
+        Flattening tolerance, canvas units.
+
+    Returns
+    -------
+    Drawing
+        The deformed makeup, polylines in canvas units.
+
+    Examples
+    --------
+    >>> angry = express(PatternBank().makeup("guan_yu"), "angry", intensity=0.6)
+    >>> angry.title
+    '关羽 Guan Yu'
+    """
+    if not isinstance(makeup, Makeup):
+        raise InputError(f"makeup: expected a Makeup, got {type(makeup).__name__}")
+    bank = au_bank if au_bank is not None else AUBank.bundled()
+    if isinstance(expression, str):
+        expression = parse_expression(expression, bank)
+    if not isinstance(expression, Expression):
+        raise AUBankError(f"expression: expected an Expression or a string, got "
+                          f"{type(expression).__name__}")
+    if intensity is not None:
+        expression = expression.at(intensity)
+    return MakeupRig(makeup, bank, tol=tol).drawing(expression)

@@ -30,7 +30,8 @@ if TYPE_CHECKING:
 __all__ = ["Layer", "Makeup", "load_makeup"]
 
 _HEX = re.compile(r"#[0-9a-fA-F]{6}")
-_TOP_FIELDS = {"id", "name_zh", "name_en", "face_type", "credits", "colours", "layers"}
+_TOP_FIELDS = {"id", "name_zh", "name_en", "face_type", "credits", "follows", "marks", "colours",
+               "layers"}
 _LAYER_FIELDS = {"pattern", "mirror", "role"}
 
 
@@ -352,7 +353,7 @@ def load_makeup(
     for field in ("id", "name_zh", "name_en"):
         if not isinstance(doc.get(field), str) or not doc[field].strip():
             raise fail(field, f"expected a non-empty string, got {excerpt(doc.get(field))}")
-    for field in ("face_type", "credits"):
+    for field in ("face_type", "credits", "follows"):
         if field in doc and not isinstance(doc[field], str):
             raise fail(field, f"expected a string, got {excerpt(doc[field])}")
     if not is_snake_case(doc["id"]) or doc["id"] != path.stem:
@@ -400,6 +401,11 @@ def load_makeup(
             raise fail(f"{where}.role", f"role {role!r} of {key} has no colour: expected it "
                                         f"in [colours] (which has {sorted(colours)})")
         layers.append(Layer(pattern, role, mirror))
+    marks = doc.get("marks", {})  # mark name -> the pattern key that draws it (FORMAT.md)
+    drawn = {layer.pattern.key for layer in layers}
+    for name, key in (marks.items() if isinstance(marks, dict) else [("", marks)]):
+        if key not in drawn:
+            raise fail(f"marks.{name}", f"expected a pattern key of one of the layers, got {key!r}")
     return Makeup(
         id=doc["id"], name_zh=doc["name_zh"].strip(), name_en=doc["name_en"].strip(),
         colours=dict(colours), layers=tuple(layers), face_type=doc.get("face_type", ""),

@@ -402,10 +402,12 @@ def load_makeup(
                                         f"in [colours] (which has {sorted(colours)})")
         layers.append(Layer(pattern, role, mirror))
     marks = doc.get("marks", {})  # mark name -> the pattern key that draws it (FORMAT.md)
+    if not isinstance(marks, dict):
+        raise fail("marks", f"expected a table mark name = pattern key, got {excerpt(marks)}")
     drawn = {layer.pattern.key for layer in layers}
-    for name, key in (marks.items() if isinstance(marks, dict) else [("", marks)]):
-        if key not in drawn:
-            raise fail(f"marks.{name}", f"expected a pattern key of one of the layers, got {key!r}")
+    for name, key in marks.items():
+        if not isinstance(key, str) or key not in drawn:
+            raise fail(f"marks.{name}", f"expected the key of a layer's pattern, got {key!r}")
     return Makeup(
         id=doc["id"], name_zh=doc["name_zh"].strip(), name_en=doc["name_en"].strip(),
         colours=dict(colours), layers=tuple(layers), face_type=doc.get("face_type", ""),

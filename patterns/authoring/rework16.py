@@ -257,15 +257,14 @@ P("brow", "brow", "shao_zi_mei_wen", "right", "black", "勺子眉皱纹", "wrink
 # the white above the brows is two enlarged white brows either side of the red 通天 strip;
 # the field draws them, the brow ground repeats their lower edge so that it moves with the brows
 LIU_W = [(468, 24), (470, 160), (472, 300), (476, 420), (478, 470), (440, 482), (380, 490),
-         (306, 504), (236, 528), (180, 562), E(610, 3), E(540, 3), E(470, 3), E(400, 3), E(330, 3),
-         (128, 250), (176, 150), (250, 80), (350, 38), (430, 24)]
+         (306, 504), (236, 528), (180, 562)] + [E(y, -1.5) for y in range(610, 190, -35)] + [(176, 150), (250, 80), (350, 38), (430, 24)]
 P("field", "field", "liu_fen_lian", "centre", "white", "六分脸", "six-tenths face (white brows)",
-  [orient(smooth(LIU_W, corners=[0, 4, 10])), orient(mirror(smooth(LIU_W, corners=[0, 4, 10])))],
+  [orient(smooth(LIU_W, corners=[0, 4, 10, 22])), orient(mirror(smooth(LIU_W, corners=[0, 4, 10, 22])))],
   "Layout after 翁偶虹《脸谱概谈》 via classic-makeups.md §1 and §4 黄盖 [PN10][T45][TWT]; drawn for lianpu")
 P("ground", "brow_ground", "lao_mei_di", "right", "white", "老眉白底", "old drooping brow ground",
   [orient(smooth([(476, 440), (478, 480), (446, 500), (382, 510), (306, 524), (234, 550),
-                  (176, 590), E(650, 3), E(600, 3), E(520, 3), (170, 470), (250, 440),
-                  (350, 432), (430, 430)], corners=[0, 7, 9]))],
+                  (176, 590), E(650, -1.5), E(610, -1.5), E(570, -1.5), E(530, -1.5), E(490, -1.5), (170, 470), (250, 440),
+                  (350, 432), (430, 430)], corners=[0, 7, 11]))],
   "Layout after classic-makeups.md §4 黄盖 [PN10][T45]; the tail runs to the face edge")
 
 # ------------------------------------------------------------------ 鲁智深
@@ -303,13 +302,17 @@ P("forehead", "forehead", "jin_dou_yun_wen", "centre", "black", "筋斗云纹", 
    orient(stroke([(420, 306), (500, 312), (580, 310), (620, 318)], [0, 7, 6, 0], n=9))],
   SRC_F + " [TCMB]")
 P("nose", "nose", "fan_bi_kong", "centre", "black", "翻鼻孔", "up-turned nostrils (猴)",
-  both(ellipse(474, 836, 14, 11, rot=-20)) +
-  both(stroke([(462, 842), (452, 820), (456, 796), (470, 782)], [18, 12, 7, 0], n=9,
+  both(ellipse(472, 840, 17, 14, rot=-20)) +
+  both(stroke([(458, 846), (444, 820), (446, 790), (462, 770)], [24, 16, 9, 0], n=9,
               caps=("round", "point"))),
   "classic-makeups.md §4 孙悟空 [T45]: commas opening upward")
 P("mouth", "mouth_corner", "jian_zui", "right", "black", "尖嘴", "pointed mouth (猴)",
-  [stroke([(432, 952), (424, 988), (444, 1030), (472, 1060), (494, 1074)], [0, 16, 18, 14, 0],
-          n=13)], "classic-makeups.md §4 孙悟空 [T45]: a beak closing to a point")
+  [stroke([(470, 962), (436, 976), (424, 1000), (440, 1024), (466, 1046), (494, 1060)],
+          [0, 14, 18, 16, 14, 0], n=13)],
+  "classic-makeups.md §4 孙悟空 [T45]: a beak closing to a point below the mouth")
+P("mouth", "mouth_corner", "jian_zui_hong", "right", "main", "尖嘴红唇", "red beak of the pointed mouth",
+  [orient(smooth([(500, 980), (456, 982), (432, 998), (450, 1022), (476, 1042), (500, 1054)],
+                 corners=[0, 5]))], "classic-makeups.md §4 孙悟空 [I]: a short red-and-black beak")
 
 # ------------------------------------------------------------------ 项羽
 GANG = [(500, 176), (490, 236), (486, 316), (478, 338), (450, 324), (424, 284), (400, 218),

@@ -219,10 +219,10 @@ P("eye", "socket", "dan_feng_yan", "right", "black", "丹凤眼", "phoenix eye o
                   (226, 574), (264, 604), (292, 622), (350, 638), (408, 646)],
                  corners=[0, 5]))],
   SRC_S + " [HXSK][JJBK] 关羽: long lines, the tail swept to the temple")
-KIDNEY = [(466, 606), (480, 660), (456, 716), (392, 748), (300, 752), (222, 724), (180, 668),
-          (178, 606), (206, 566), (244, 570), (280, 600), (330, 612), (392, 596), (436, 592)]
+KIDNEY = [(462, 598), (480, 656), (460, 718), (398, 756), (312, 762), (238, 736), (196, 684),
+          (190, 614), (212, 562), (256, 548), (292, 590), (340, 612), (394, 594), (434, 584)]
 P("eye", "socket", "yao_zi_yan_wo", "right", "black", "腰子眼窝", "kidney socket",
-  [orient(smooth(KIDNEY, corners=[]))],
+  [orient(smooth(KIDNEY, corners=[10]))],
   SRC_S + " [CRI1] 僧脸: a bean, the concave edge toward the brow")
 
 # ------------------------------------------------------------------ brows of the white faces

@@ -244,13 +244,13 @@ P("brow", "brow", "tang_lang_mei", "right", "black", "螳螂眉", "mantis brow",
 # handle sweeping out and slightly down; black wrinkle knots in each bowl
 P("brow", "brow", "shao_zi_mei", "right", "white", "勺子眉", "ladle brow (包拯, knitted)",
   [orient(ellipse(426, 462, 46, 58, rot=-30)),
-   orient(stroke([(440, 488), (380, 482), (310, 486), (246, 496), (196, 510)], [64, 56, 46, 34, 0],
+   orient(stroke([(440, 488), (380, 484), (310, 490), (246, 500), (192, 514)], [70, 66, 58, 44, 0],
                  n=13, caps=("round", "point")))],
   "classic-makeups.md §4 包拯 [PN2][NANTO][KATO]")
 P("brow", "brow", "shao_zi_mei_wen", "right", "black", "勺子眉皱纹", "wrinkle knots in the ladle brow",
-  [orient(stroke([(452, 430), (430, 450), (418, 480)], [0, 9, 0], n=7)),
-   orient(stroke([(432, 420), (410, 444), (398, 474)], [0, 8, 0], n=7)),
-   orient(stroke([(466, 452), (448, 470), (440, 496)], [0, 8, 0], n=7))],
+  [orient(stroke([(452, 428), (430, 450), (418, 482)], [0, 12, 0], n=7)),
+   orient(stroke([(430, 416), (406, 442), (394, 476)], [0, 11, 0], n=7)),
+   orient(stroke([(468, 450), (450, 470), (442, 500)], [0, 11, 0], n=7))],
   "classic-makeups.md §4 包拯 [KATO]: wrinkled brow-knots")
 
 # ------------------------------------------------------------------ 黄盖: 六分脸
@@ -290,11 +290,12 @@ P("forehead", "forehead", "jin_dou_yun", "centre", "accent", "筋斗云", "somer
   [orient(smooth(CLOUD, corners=[0, 3, 8, 13]))], SRC_F + " [TCMB]")
 
 
-def curl(cx, cy, r, turns=1.3, sgn=1):
+def curl(cx, cy, r, turns=1.3, sgn=1, w=8.0):
+    """A scroll (卷云): a tapered spiral stroke of about ``turns`` turns, width up to ``w``."""
     pts = [(cx + sgn * r * (1 - t / (turns * 2 * math.pi)) * math.cos(t + math.pi / 2 * sgn),
             cy - r * (1 - t / (turns * 2 * math.pi)) * math.sin(t + math.pi / 2 * sgn))
            for t in np.linspace(0, turns * 2 * math.pi * 0.8, 9)]
-    return orient(stroke(pts, [0, 7, 8, 8, 7, 6, 5, 4, 0], n=17))
+    return orient(stroke(pts, [w * k for k in (0, .9, 1, 1, .9, .75, .6, .5, 0)], n=17))
 
 
 P("forehead", "forehead", "jin_dou_yun_wen", "centre", "black", "筋斗云纹", "scroll lines of the cloud",
@@ -328,14 +329,15 @@ P("eye", "socket", "ku_sang_yan_wo", "right", "black", "哭丧眼窝", "weeping 
 
 # ------------------------------------------------------------------ 程咬金: 碎花 (broken ornament)
 P("cheek", "cheek", "sui_hua_wen", "right", "black", "碎花腮纹", "broken-flower cheek scrolls",
-  [curl(292, 812, 24), curl(248, 900, 20, sgn=-1),
-   orient(stroke([(330, 850), (352, 900), (346, 950)], [0, 9, 0], n=7)),
-   orient(ellipse(214, 824, 8, 8)), orient(ellipse(360, 800, 7, 7))],
+  [curl(300, 820, 38, w=14), curl(246, 918, 30, sgn=-1, w=12),
+   orient(stroke([(352, 846), (372, 900), (362, 960)], [0, 14, 0], n=7)),
+   orient(ellipse(222, 820, 11, 11)), orient(ellipse(372, 790, 10, 10))],
   "classic-makeups.md §1 碎花脸 [PN12][HOW] and §4 程咬金 [I]: small motifs under 0.15 face units")
 P("forehead", "forehead", "sui_hua_e", "centre", "black", "碎花脑门", "broken-flower forehead scrolls",
-  [curl(464, 300, 26), curl(536, 300, 26, sgn=-1),
-   orient(stroke([(500, 236), (500, 270), (500, 340), (500, 392)], [0, 10, 12, 0], n=9)),
-   orient(ellipse(500, 214, 9, 9)), orient(ellipse(430, 380, 8, 8)), orient(ellipse(570, 380, 8, 8))],
+  [curl(450, 300, 38, w=14), curl(550, 300, 38, sgn=-1, w=14),
+   orient(stroke([(500, 226), (500, 270), (500, 350), (500, 420)], [0, 16, 18, 0], n=9)),
+   orient(ellipse(500, 200, 12, 12)), orient(ellipse(418, 392, 11, 11)),
+   orient(ellipse(582, 392, 11, 11))],
   "classic-makeups.md §1 碎花脸 [PN12][HOW] and §4 程咬金 [I]: no weapon, no taiji")
 
 # ------------------------------------------------------------------ 项羽's 寿 brows

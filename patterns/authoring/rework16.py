@@ -317,8 +317,8 @@ P("mouth", "mouth_corner", "jian_zui_hong", "right", "main", "尖嘴红唇", "re
 
 # ------------------------------------------------------------------ 项羽
 GANG = [(500, 176), (490, 236), (486, 316), (478, 338), (450, 324), (424, 284), (400, 218),
-        (392, 290), (410, 344), (444, 378), (474, 394), (482, 428), (456, 448), (420, 458),
-        (452, 520), (476, 580), (490, 636), (500, 690)]
+        (392, 290), (410, 344), (444, 378), (474, 394), (482, 426), (462, 446), (440, 458),
+        (466, 520), (482, 580), (492, 636), (500, 690)]
 P("field", "field", "gang_cha_lian", "centre", "main", "钢叉脸", "trident cross face (项羽)",
   [gen.symsmooth(GANG, corners_half=[0, 3, 6, 13, 17])],
   "classic-makeups.md §4 项羽 [XQ2]; shapes drawn for lianpu")
@@ -361,7 +361,7 @@ def shou_brow():
         n = np.array([-t[1], t[0]]) * w / 2
         out.append(orient(gen.polygon([a + n, b + n, b - n, a - n])))
     # root at the 印堂 and flick to the temple, both along the glyph's long bar
-    out.append(orient(stroke([(472, 556), (452, 538), T(0.62, -0.06)], [34, 28, 22], n=7,
+    out.append(orient(stroke([(448, 552), (434, 540), T(0.62, -0.06)], [30, 26, 22], n=7,
                              caps=("round", "round"))))
     out.append(orient(stroke([T(-0.56, -0.06), (208, 420), (168, 392)], [22, 16, 0], n=7,
                              caps=("round", "point"))))

@@ -19,7 +19,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import gen  # noqa: E402  (registers the egg-era bank; cleared below)
-from geom import arc_pts, ellipse, mirror, orient, reverse, smooth, stroke  # noqa: E402
+from geom import arc_pts, ellipse, mirror, orient, smooth, stroke  # noqa: E402
 
 gen.BANK.clear()
 P = gen.P
@@ -31,7 +31,6 @@ def _face_edge():
     d = re.search(r'<path d="([^"]*)"',
                   (ROOT / "field/field/zheng_lian.svg").read_text("utf-8")).group(1)
     nums = [tuple(map(float, t.split(","))) for t in re.findall(r"-?[\d.]+,-?[\d.]+", d)]
-    segs = [nums[0:1] + nums[1:4]]
     pts, cur = [], nums[0]
     for i in range(1, len(nums) - 2, 3):
         a, b, c, e = map(np.array, (cur, nums[i], nums[i + 1], nums[i + 2]))
@@ -134,8 +133,10 @@ P("nose", "nose", "hua_bi_wo_hong_xin", "centre", "accent", "花鼻窝红点", "
 
 # ------------------------------------------------------------------ the weapons, in the 印堂
 def halberds():
-    """双戟 standing in the 印堂: two halberds crossed high, the butts on the 印堂 pillar, each
-    with a leaf spear point, a crescent blade (月牙) on the outer side and a red tassel."""
+    """双戟 standing in the 印堂: two halberds splayed in a V from the 印堂 pillar.
+
+    Each has a leaf spear point, a crescent blade (月牙) on the outer side and a cross-guard.
+    """
     out = []
     for sgn in (-1, 1):
         a = np.array([500 + sgn * 12, 516.0])          # butt, in the 印堂
@@ -342,8 +343,11 @@ P("forehead", "forehead", "sui_hua_e", "centre", "black", "碎花脑门", "broke
 
 # ------------------------------------------------------------------ 项羽's 寿 brows
 def shou_brow():
-    """寿字眉: an upright 寿 glyph (三横, the stem, the 寸 below), tilted up toward the temple
-    along the brow line, with a rounded root at the 印堂 and a pointed flick at the temple."""
+    """寿字眉: an upright 寿 glyph tilted up toward the temple along the brow line.
+
+    三横, the stem and the 寸 below, with a rounded root at the 印堂 and a pointed flick at
+    the temple.
+    """
     cx, cy, s, w, rot = 326.0, 470.0, 176.0, 23.0, math.radians(-27)
     c, sn = math.cos(rot), math.sin(rot)
 

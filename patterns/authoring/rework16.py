@@ -231,7 +231,7 @@ P("brow", "brow", "liu_ye_mei", "right", "black", "柳叶眉", "willow-leaf brow
   [stroke([(458, 536), (412, 500), (352, 470), (292, 450), (236, 440)], [0, 20, 24, 16, 0])],
   SRC_B + " [ECB][DYJ] 曹操: rising from the head to the tail")
 P("brow", "brow", "xi_zhi_mei", "right", "black", "细直眉", "thin level brow",
-  [stroke([(458, 546), (410, 530), (342, 516), (276, 512), (226, 520)], [16, 22, 20, 14, 0],
+  [stroke([(460, 546), (410, 530), (340, 516), (270, 512), (214, 522)], [18, 26, 24, 16, 0],
           caps=("round", "point"))],
   SRC_B + " 司馬懿 [I] (classic-makeups.md §4: lower and straighter than 曹操's)")
 P("brow", "brow", "wo_can_mei", "right", "black", "卧蚕眉", "sleeping-silkworm brow",
@@ -378,6 +378,14 @@ P("ground", "brow_ground", "shou_mei_di", "right", "white", "寿字眉白底", "
   [orient(smooth([(476, 590), (470, 520), (420, 450), (340, 392), (250, 356), (176, 356),
                   (146, 392), (170, 452), (226, 512), (296, 570), (380, 608), (446, 618)]))],
   "classic-makeups.md §4 项羽 [XQ2]")
+
+# ------------------------------------------------------------------ 司马懿's own lines
+P("forehead", "forehead", "e_wen", "centre", "black", "额纹", "forehead age lines (司马懿)",
+  [orient(stroke(arc_pts(500, 560 + 60 * k, 150 - 14 * k, 236, 304, 9), [0, 7, 8, 9, 9, 9, 8, 7, 0],
+                 n=13)) for k in (-2, -1, 0)] +
+  [orient(stroke([(486, 520), (482, 486), (486, 452)], [0, 7, 0], n=7)),
+   orient(stroke([(514, 520), (518, 486), (514, 452)], [0, 7, 0], n=7))],
+  SRC_F + " 司马懿 [I]: age lines across the forehead (not 曹操's fan of 印堂 lines)")
 
 if __name__ == "__main__":
     print(gen.write_all(), "patterns written")

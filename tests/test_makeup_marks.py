@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from lianpu.bank import PatternBank
+from lianpu import PatternBank
 from lianpu.errors import PatternError
 
 DATA = Path(__file__).parent / "data" / "bank"

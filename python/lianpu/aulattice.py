@@ -334,7 +334,7 @@ def check_lattices(specs: Mapping[str, LatticeSpec], pattern_bank) -> list[str]:
             p = pattern_bank.pattern(key)
             if (p.side == "centre") != (spec.side == "centre"):
                 problems.append(f"{key}: side {p.side!r} on a {spec.side} lattice")
-            bx0, by0, bx1, by1 = p.bounds
+            bx0, by0, bx1, by1 = p.right_bounds
             if bx0 < x0 or by0 < y0 or bx1 > x1 or by1 > y1:
                 problems.append(
                     f"{key}: outside the {cls} lattice box {list(spec.box)}: its bounds are "

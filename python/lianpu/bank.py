@@ -19,7 +19,7 @@ from lianpu.canvas import Canvas, load_canvas
 from lianpu.errors import LianpuError, PatternError, missing_file_error
 from lianpu.makeup import Layer, Makeup, load_makeup
 from lianpu.palette import Colour, load_palette
-from lianpu.pattern import Pattern, Shape, cubic_bounds
+from lianpu.pattern import Pattern, Shape
 from lianpu.schema import CLASSES, LAYERS
 from lianpu.svgfile import read_pattern_svg
 
@@ -293,7 +293,7 @@ class PatternBank:
         members = self.patterns(class_=class_)
         if not members:
             raise PatternError(f"class {class_!r}: no patterns in the bank")
-        boxes = [cubic_bounds(p.cubics) for p in members]
+        boxes = [p.right_bounds for p in members]
         return (min(b[0] for b in boxes), min(b[1] for b in boxes),
                 max(b[2] for b in boxes), max(b[3] for b in boxes))
 

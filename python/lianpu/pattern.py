@@ -115,7 +115,8 @@ class Pattern:
         Painting layer (``"field"``, ``"ground"``, ``"brow"``, ...).
     side : str
         ``"right"`` (authored on the subject's right, X < 500, mirrored for the left),
-        ``"centre"``, or ``"left"`` for a mirrored copy.
+        ``"centre"``, or ``"left"``: a mirrored copy, or a pattern drawn on the subject's
+        left only (X > 500, ``data-side="left"``), bound to the left lattice instance.
     role : str
         Colour role the makeup fills it with (``"main"``, ``"black"``, ...).
     name_zh, name_en : str
@@ -200,6 +201,17 @@ class Pattern:
     def bounds(self) -> tuple[float, float, float, float]:
         """Exact bounding box of the curves ``(x0, y0, x1, y1)``, canvas units."""
         return cubic_bounds(self.cubics)
+
+    @property
+    def right_bounds(self) -> tuple[float, float, float, float]:
+        """:attr:`bounds` on the subject's right: mirrored for a ``left`` pattern.
+
+        The box a class lattice's authored (right or centre) instance must hold.
+        """
+        x0, y0, x1, y1 = self.bounds
+        if self.side == "left":
+            return (2.0 * MIDLINE - x1, y0, 2.0 * MIDLINE - x0, y1)
+        return (x0, y0, x1, y1)
 
     def mirrored(self) -> Pattern:
         """The mirror image about the face's midline.

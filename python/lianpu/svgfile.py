@@ -308,8 +308,9 @@ def _root_metadata(root, name: str, stem: str | None) -> dict:
             raise SvgError(f"{where}: {attr}: expected {want!r} for class {cls!r}, "
                            f"got {root.get(attr)!r}")
     side = root.get("data-side")
-    if side not in spec.sides:
-        raise SvgError(f"{where}: data-side: expected {' or '.join(map(repr, spec.sides))} "
+    sides = (*spec.sides, "left") if "right" in spec.sides else spec.sides
+    if side not in sides:
+        raise SvgError(f"{where}: data-side: expected {' or '.join(map(repr, sides))} "
                        f"for class {cls!r}, got {side!r}")
     role = root.get("data-role")
     if role not in ROLES:
@@ -355,3 +356,6 @@ def _check_placement(pattern: Pattern, name: str, spec) -> None:
     if pattern.side == "right" and x1 > MIDLINE + 1e-9:
         raise SvgError(f"{name}: <path>: geometry: a 'right' pattern lies on the subject's "
                        f"right (X <= 500, the viewer's left), got X up to {x1:g}")
+    if pattern.side == "left" and x0 < MIDLINE - 1e-9:
+        raise SvgError(f"{name}: <path>: geometry: a 'left' pattern lies on the subject's "
+                       f"left (X >= 500, the viewer's right), got X down to {x0:g}")

@@ -121,21 +121,21 @@ SRC = "classic-makeups.md §4"
 # the subject's left (+x, the viewer's right) is the scarred side.
 S_Z = SRC + " 郑子明 [PN15][JUDUO]; left-vs-right [I]; shapes drawn for lianpu"
 P("brow_ground", "wai_mei_di", "right", "white", "歪脸右眉白底", "slanting face right brow ground",
-  [smooth([(478, 604), (474, 548), (446, 504), (396, 464), (330, 428), (258, 398), (196, 380),
-           (148, 378), (130, 400), (150, 440), (204, 480), (272, 518), (350, 554), (420, 584)],
+  [smooth([(478, 604), (474, 540), (446, 492), (396, 448), (330, 410), (258, 380), (196, 364),
+           (146, 364), (130, 392), (150, 440), (204, 480), (272, 518), (350, 554), (420, 584)],
           corners=[0, 7])], S_Z)
 P("brow_ground", "wai_mei_di_zuo", "left", "white", "歪脸左眉白底", "slanting face left (scarred) brow ground",
-  [smooth([(524, 612), (526, 556), (560, 528), (620, 508), (700, 496), (780, 494), (842, 506),
-           (872, 530), (852, 560), (790, 572), (720, 584), (640, 602), (570, 620)],
+  [smooth([(524, 614), (526, 552), (560, 520), (620, 496), (700, 480), (780, 476), (846, 488),
+           (878, 520), (856, 562), (790, 578), (720, 590), (640, 606), (570, 622)],
           corners=[0, 7])], S_Z)
 SPINE_R = [(466, 560), (400, 520), (320, 478), (240, 440), (168, 402)]
 P("brow", "sui_hua_mei", "right", "black", "碎花眉", "broken-flower brow",
-  [stroke(SPINE_R, [30, 38, 34, 24, 0], n=11, caps=("round", "point")),
+  [stroke(SPINE_R, [22, 28, 26, 18, 0], n=11, caps=("round", "point")),
    stroke([(380, 470), (360, 452), (362, 432)], [0, 12, 0], n=7),
    stroke([(300, 432), (282, 414), (286, 394)], [0, 11, 0], n=7),
    orient(ellipse(440, 494, 9, 8))], S_Z)
 P("brow", "sui_hua_mei_hong", "right", "accent", "碎花眉红心", "broken-flower brow red core",
-  [stroke([(444, 546), (400, 520), (320, 478), (250, 444)], [8, 12, 10, 0], n=9,
+  [stroke([(444, 546), (400, 520), (320, 478), (250, 444)], [6, 9, 8, 0], n=9,
           caps=("round", "point"))], S_Z)
 BROW_L1 = [(532, 584), (562, 574), (588, 566)]
 BROW_L2 = [(632, 556), (700, 546), (760, 540), (812, 532)]
@@ -159,14 +159,14 @@ P("socket", "wai_yan_wo_zuo", "left", "black", "歪脸左眼窝", "slanting face
            (872, 786), (822, 772), (740, 764), (660, 752), (590, 730), (540, 700)],
           corners=[7])], S_Z)
 P("nose_ground", "wai_bi_di", "centre", "white", "歪鼻白底", "leaning nose ground",
-  [smooth([(500, 630), (472, 664), (464, 760), (434, 820), (410, 872), (430, 918), (482, 932),
-           (536, 942), (592, 934), (612, 890), (592, 832), (556, 762), (530, 664)], corners=[0])],
+  [smooth([(500, 630), (474, 664), (468, 760), (446, 818), (420, 866), (436, 906), (482, 920),
+           (536, 930), (586, 922), (600, 886), (582, 832), (552, 762), (528, 664)], corners=[0])],
   S_Z)
 P("nose", "wai_bi_wo", "centre", "black", "歪鼻窝", "leaning nose socket",
   [ellipse(444, 860, 22, 15, rot=-20), ellipse(566, 880, 31, 20, rot=24),
    stroke([(502, 730), (506, 780), (520, 826), (540, 856)], [0, 9, 9, 0], n=9)], S_Z)
 P("mouth_corner", "wai_zui", "right", "white", "歪嘴右", "slanting mouth right corner",
-  [stroke([(430, 1006), (394, 998), (368, 982), (358, 958)], [0, 18, 15, 0], n=11)], S_Z)
+  [stroke([(432, 1004), (398, 1000), (374, 990), (360, 972)], [0, 16, 12, 0], n=11)], S_Z)
 P("mouth_corner", "wai_zui_zuo", "left", "white", "歪嘴左", "slanting mouth left corner (pulled down)",
   [stroke([(566, 1010), (600, 1020), (622, 1044), (628, 1070)], [0, 18, 15, 0], n=11)], S_Z)
 
@@ -189,9 +189,9 @@ P("cheek", "zhua_hen", "left", "accent", "爪痕", "claw scar",
 # ================================================================ 蒋干 (文丑, 豆腐块)
 S_J = SRC + " 蒋干 [GEBD][KATO2][CRIROLE]; shapes drawn for lianpu"
 P("nose_ground", "fang_dou_fu", "centre", "white", "方豆腐块", "square tofu patch (文丑)",
-  [rounded_rect(420, 578, 580, 874, 14)], S_J + " (square patch x = ±0.2)")
+  [rounded_rect(412, 576, 588, 806, 18)], S_J + " (square patch x = ±0.22)")
 P("socket", "chou_san_jiao_wo", "right", "black", "丑三角眼窝", "clown triangle socket",
-  [smooth([(454, 548), (458, 650), (360, 650), (262, 640), (300, 612), (380, 578)],
+  [smooth([(456, 560), (460, 652), (360, 656), (258, 644), (300, 622), (384, 590)],
           corners=[0, 1, 3])], S_J + " (base on the lower lid, apex at the inner brow)")
 P("brow", "chou_mei", "right", "black", "丑眉", "clown brow (short, thin)",
   [stroke([(450, 530), (404, 504), (344, 500), (298, 516)], [6, 13, 11, 0], n=9,
@@ -265,9 +265,9 @@ S_L = SRC + " 刘瑾 [HOW][CRI2][LFASC][SOHU]; shapes drawn for lianpu"
 P("forehead", "xiao_yuan_guang", "centre", "white", "太监圆光", "eunuch's halo disc",
   [ellipse(500, 246, 52)], S_L + " (圆光 at (0, +0.62))")
 P("forehead", "yuan_guang_quan", "centre", "black", "圆光墨圈", "halo rim",
-  ring(500, 246, 58, 52), S_L, rule="evenodd")
+  ring(500, 246, 60, 51), S_L, rule="evenodd")
 P("forehead", "e_pang_wen", "centre", "black", "额胖纹", "forehead fat lines",
-  [arc_stroke(424, 470, 50, 205, 335, 7), arc_stroke(576, 470, 50, 205, 335, 7)],
+  [arc_stroke(cx, 478, r, 212, 328, 7) for cx in (420, 580) for r in (44, 66)],
   S_L + " (胖纹 above the brows)")
 P("cheek", "tai_jian_pang_wen", "right", "black", "腮胖纹", "cheek fat lines (太监)",
   [arc_stroke(300, 800, r, 200, 340, 7) for r in (34, 56, 78)], S_L + " (胖纹 on the cheeks)")
@@ -366,7 +366,7 @@ def commas(spine_pts, size, width):
 
 
 P("brow", "sui_mei", "right", "black", "碎眉", "broken brow (small pieces)",
-  commas([(444, 540, 205), (384, 506, 208), (318, 470, 208), (252, 436, 208)], 34, 26)
+  commas([(446, 542, 205), (384, 506, 208), (318, 470, 208), (252, 436, 208)], 40, 32)
   + [stroke([(220, 420), (190, 402), (166, 392)], [16, 10, 0], n=7, caps=("round", "point"))],
   S_M)
 P("brow", "sui_mei_hong", "right", "accent", "碎眉红点", "broken brow red pieces",

@@ -181,6 +181,16 @@ def claws(w):
     return out
 
 
+def claws_up(w):
+    """The claws' upper ends: through the gap of the left brow, down onto the socket."""
+    return [stroke([(548 + 32 * i, 522 - 5 * i), (566 + 32 * i, 566 - 5 * i),
+                    (582 + 32 * i, 604 - 5 * i)], [0, w, 0], n=9) for i in range(3)]
+
+
+P("brow", "zhua_hen_shang_di", "left", "white", "眉上爪痕白边", "claw scar through the brow, white edge",
+  claws_up(15), S_Z + " (the left brow cut in two by the scar)")
+P("brow", "zhua_hen_shang", "left", "accent", "眉上爪痕", "claw scar through the brow",
+  claws_up(7), S_Z + " (the left brow cut in two by the scar)")
 P("cheek", "zhua_hen_di", "left", "white", "爪痕白边", "claw scar white edge",
   claws(17), S_Z + " (the orang-utan's claws)")
 P("cheek", "zhua_hen", "left", "accent", "爪痕", "claw scar",
@@ -250,6 +260,11 @@ def coin(cx, cy):
 
 P("cheek", "jin_qian", "right", "black", "金钱", "coin (金钱)", coin(300, 818),
   S_B + " (coin figures on the cheeks)", rule="evenodd")
+P("cheek", "bao_ban", "right", "black", "豹斑", "leopard spots",
+  [ellipse(x, y, r) for (x, y, r) in ((226, 724, 8), (250, 904, 9), (232, 862, 7),
+                                      (286, 950, 8), (372, 900, 8), (396, 760, 7),
+                                      (246, 770, 6), (340, 744, 6))],
+  S_B + " (his complex, ferocious pattern [WDDH]; spots [I])")
 P("nose", "bao_bi", "centre", "black", "豹鼻", "leopard nose",
   [smooth([(456, 818), (544, 818), (526, 856), (500, 872), (474, 856)], corners=[0, 1]),
    stroke([(500, 866), (500, 908)], [10, 7], n=5, caps=("round", "round")),

@@ -400,9 +400,14 @@ P("socket", "sui_yan_wo_hong", "right", "accent", "碎眼窝红线", "broken soc
   [stroke([(452, 672), (380, 690), (300, 682), (234, 652), (196, 606)], [0, 8, 8, 7, 0], n=11)],
   S_M)
 P("cheek", "sui_hua_wen", "right", "black", "碎花纹", "broken-flower cheek scrolls",
-  commas([(252, 800, 60), (300, 862, 40), (360, 800, 120), (250, 920, 20)], 30, 16), S_M)
+  commas([(240, 790, 60), (296, 850, 40), (352, 790, 120), (244, 912, 20), (312, 948, 150),
+          (372, 870, 100), (290, 760, 170)], 28, 15)
+  + [stroke([(396, 800), (390, 823), (384, 846)], [0, 9, 0], n=7),
+     stroke([(376, 880), (370, 903), (364, 926)], [0, 9, 0], n=7),
+     stroke([(356, 956), (347, 973), (338, 990)], [0, 9, 0], n=7)], S_M)
 P("cheek", "sui_hua_dian", "right", "accent", "碎花红点", "broken-flower red dots",
-  [ellipse(300, 790, 10, 9), ellipse(318, 920, 9, 8), ellipse(230, 860, 8, 8)], S_M)
+  [ellipse(300, 800, 10, 9), ellipse(334, 904, 9, 8), ellipse(226, 850, 8, 8),
+   ellipse(270, 980, 8, 7), ellipse(382, 760, 7, 7)], S_M)
 P("nose", "sui_bi_wo", "centre", "black", "碎鼻窝", "broken nose socket",
   commas([(440, 860, 250), (560, 860, 290)], 30, 22)
   + [smooth([(500, 730), (516, 760), (500, 790), (484, 760)], corners=range(4)),
@@ -413,7 +418,7 @@ P("forehead", "tong_tian_zhu", "centre", "black", "通天柱", "heaven-reaching 
 P("forehead", "hu_wei_wen", "centre", "white", "虎尾纹", "tiger-tail lines",
   [stroke([(470, 244), (500, 232), (528, 240), (546, 262), (540, 290), (524, 298)],
           [0, 10, 10, 9, 8, 0], n=13)]
-  + [stroke([(472, y + 8), (500, y), (528, y + 8)], [0, 10, 0], n=9) for y in (312, 378, 444)],
+  + [stroke([(468, y + 10), (500, y), (532, y + 10)], [0, 13, 0], n=9) for y in (314, 380, 446)],
   S_M + " (four white lines, the top one curling down like a tiger tail)")
 
 

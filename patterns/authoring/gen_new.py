@@ -149,14 +149,14 @@ P("eye_ground", "wai_yan_di", "right", "white", "歪脸右眼白底", "slanting 
            (138, 540), (160, 612), (212, 682), (292, 732), (382, 746), (452, 730), (488, 700)],
           corners=[6])], S_Z)
 P("eye_ground", "wai_yan_di_zuo", "left", "white", "歪脸左眼白底", "slanting face left socket ground",
-  [smooth([(512, 644), (530, 596), (590, 568), (680, 556), (770, 566), (842, 598), (884, 650),
-           (886, 720), (850, 748), (740, 750), (640, 746), (560, 726), (520, 692)])], S_Z)
+  [smooth([(512, 644), (530, 596), (590, 568), (680, 556), (770, 566), (842, 598), (876, 650),
+           (876, 714), (844, 738), (740, 740), (640, 736), (560, 726), (520, 692)])], S_Z)
 P("socket", "wai_yan_wo", "right", "black", "歪脸右眼窝", "slanting face right socket",
   [smooth([(480, 662), (455, 702), (380, 716), (300, 706), (230, 670), (185, 614), (160, 536),
            (214, 562), (282, 578), (360, 586), (430, 600), (470, 628)], corners=[0, 6])], S_Z)
 P("socket", "wai_yan_wo_zuo", "left", "black", "歪脸左眼窝", "slanting face left socket (larger, drooping)",
-  [smooth([(520, 660), (538, 616), (598, 588), (680, 580), (760, 592), (826, 628), (862, 690),
-           (872, 786), (822, 772), (740, 764), (660, 752), (590, 730), (540, 700)],
+  [smooth([(520, 660), (538, 616), (598, 588), (680, 580), (760, 592), (826, 628), (856, 690),
+           (864, 780), (822, 772), (740, 764), (660, 752), (590, 730), (540, 700)],
           corners=[7])], S_Z)
 P("nose_ground", "wai_bi_di", "centre", "white", "歪鼻白底", "leaning nose ground",
   [smooth([(500, 630), (474, 664), (468, 760), (446, 818), (420, 866), (436, 906), (482, 920),
@@ -175,7 +175,7 @@ def claws(w):
     out = []
     for i in range(3):
         dx = 32 * i
-        out.append(stroke([(602 + dx, 698 - 5 * i), (640 + dx, 800 - 5 * i),
+        out.append(stroke([(602 + dx, 706 - 5 * i), (640 + dx, 800 - 5 * i),
                            (672 + dx, 890 - 6 * i), (694 + dx, 972 - 8 * i)],
                           [0, w, w * 0.9, 0], n=11))
     return out
@@ -184,7 +184,7 @@ def claws(w):
 def claws_up(w):
     """The claws' upper ends: through the gap of the left brow, down onto the socket."""
     return [stroke([(548 + 32 * i, 522 - 5 * i), (566 + 32 * i, 566 - 5 * i),
-                    (582 + 32 * i, 604 - 5 * i)], [0, w, 0], n=9) for i in range(3)]
+                    (580 + 32 * i, 596 - 5 * i)], [0, w, 0], n=9) for i in range(3)]
 
 
 P("brow", "zhua_hen_shang_di", "left", "white", "眉上爪痕白边", "claw scar through the brow, white edge",
@@ -199,7 +199,7 @@ P("cheek", "zhua_hen", "left", "accent", "爪痕", "claw scar",
 # ================================================================ 蒋干 (文丑, 豆腐块)
 S_J = SRC + " 蒋干 [GEBD][KATO2][CRIROLE]; shapes drawn for lianpu"
 P("nose_ground", "fang_dou_fu", "centre", "white", "方豆腐块", "square tofu patch (文丑)",
-  [rounded_rect(412, 576, 588, 806, 18)], S_J + " (square patch x = ±0.22)")
+  [rounded_rect(412, 584, 588, 810, 18)], S_J + " (square patch x = ±0.22)")
 P("socket", "chou_san_jiao_wo", "right", "black", "丑三角眼窝", "clown triangle socket",
   [smooth([(456, 560), (460, 652), (360, 656), (258, 644), (300, 622), (384, 590)],
           corners=[0, 1, 3])], S_J + " (base on the lower lid, apex at the inner brow)")
@@ -207,7 +207,7 @@ P("brow", "chou_mei", "right", "black", "丑眉", "clown brow (short, thin)",
   [stroke([(450, 530), (404, 504), (344, 500), (298, 516)], [6, 13, 11, 0], n=9,
           caps=("round", "point"))], S_J)
 P("cheek", "xiao_wen", "right", "black", "笑纹", "laugh lines",
-  [stroke([(416, 846), (376, 878), (350, 936), (346, 1006)], [0, 10, 9, 0], n=11)],
+  [stroke([(412, 848), (374, 880), (350, 936), (346, 1006)], [0, 10, 9, 0], n=11)],
   S_J + " (two curved lines on the laugh lines)")
 
 # ================================================================ 金钱豹 (金象形脸)
@@ -216,7 +216,7 @@ P("eye_ground", "bao_yan_di", "right", "white", "豹眼白底", "leopard eye gro
   [ellipse(352, 624, 124, 92, rot=-8)], S_B)
 P("socket", "bao_yan_wo", "right", "black", "豹眼窝", "leopard socket with tear line",
   [smooth([(472, 642), (450, 600), (400, 576), (340, 570), (280, 578), (230, 602), (204, 632),
-           (238, 652), (292, 670), (350, 676), (408, 674), (444, 704), (452, 760), (442, 794),
+           (238, 652), (292, 670), (350, 676), (408, 674), (444, 704), (452, 756), (442, 786),
            (466, 760), (478, 700)], corners=[6, 13])], S_B + " (cat tear lines [I])")
 P("brow", "bao_mei", "right", "black", "豹眉", "leopard bristle brow",
   [smooth([(486, 572), (470, 532), (442, 508), (424, 466), (408, 500), (372, 482), (352, 436),
@@ -267,7 +267,7 @@ P("cheek", "bao_ban", "right", "black", "豹斑", "leopard spots",
   S_B + " (his complex, ferocious pattern [WDDH]; spots [I])")
 P("nose", "bao_bi", "centre", "black", "豹鼻", "leopard nose",
   [smooth([(456, 818), (544, 818), (526, 856), (500, 872), (474, 856)], corners=[0, 1]),
-   stroke([(500, 866), (500, 908)], [10, 7], n=5, caps=("round", "round")),
+   stroke([(500, 866), (500, 900)], [10, 7], n=5, caps=("round", "round")),
    ellipse(436, 884, 7, 7), ellipse(416, 866, 6, 6), ellipse(420, 900, 6, 6),
    ellipse(564, 884, 7, 7), ellipse(584, 866, 6, 6), ellipse(580, 900, 6, 6)], S_B)
 P("mouth_corner", "bao_zui", "right", "black", "豹嘴叉", "leopard mouth corner",
@@ -316,7 +316,7 @@ P("forehead", "tian_yan_bai", "centre", "white", "天眼白", "third-eye white",
 P("forehead", "tian_yan_tong", "centre", "black", "天眼瞳", "third-eye pupil",
   [ellipse(500, 314, 14, 20)], S_Y + " (black pupil)")
 P("brow_ground", "shen_mei_di", "right", "white", "神眉白底", "god's brow ground",
-  [smooth([(480, 600), (476, 540), (440, 490), (380, 440), (300, 392), (220, 352), (160, 330),
+  [smooth([(477, 600), (475, 540), (440, 490), (380, 440), (300, 392), (220, 352), (160, 330),
            (136, 350), (160, 396), (230, 446), (310, 500), (390, 548), (444, 580)],
           corners=[0, 7])], S_Y)
 P("brow", "shen_mei", "right", "black", "神眉", "god's rising brow",
@@ -336,10 +336,10 @@ P("socket", "shen_yan_wo", "right", "black", "神眼窝", "god's pointed socket"
 # ================================================================ 廉颇 (老脸)
 S_P = SRC + " 廉颇 [T45b][PN-LP]; old-face traits [PN7][QJF]; shapes drawn for lianpu"
 P("brow", "chang_shou_mei", "right", "black", "寿眉", "old long-haired drooping brow",
-  [stroke([(464, 546), (400, 508), (318, 498), (246, 526), (204, 572), (192, 604)],
+  [stroke([(464, 546), (400, 508), (318, 498), (246, 526), (206, 566), (196, 594)],
           [14, 20, 18, 13, 8, 0], n=13, caps=("round", "point")),
    stroke([(446, 528), (384, 494), (306, 482), (240, 498), (204, 526)], [0, 9, 9, 7, 0], n=11),
-   stroke([(430, 560), (370, 532), (300, 530), (250, 556), (226, 596)], [0, 8, 8, 6, 0], n=11)],
+   stroke([(430, 560), (370, 532), (300, 530), (250, 554), (230, 588)], [0, 8, 8, 6, 0], n=11)],
   S_P + " (老眉: drooping brows [QJF])")
 P("socket", "chui_yun_yan_wo", "right", "black", "垂云眼窝", "old socket with cloud eye-bags",
   [smooth([(474, 612), (478, 670), (454, 704), (420, 714), (408, 752), (374, 772), (346, 748),
@@ -413,7 +413,7 @@ P("nose", "sui_bi_wo", "centre", "black", "碎鼻窝", "broken nose socket",
   + [smooth([(500, 730), (516, 760), (500, 790), (484, 760)], corners=range(4)),
      ellipse(500, 812, 9, 9)], S_M)
 P("forehead", "tong_tian_zhu", "centre", "black", "通天柱", "heaven-reaching pillar",
-  [sym([(500, 120), (462, 124), (462, 300), (468, 460), (482, 560), (500, 596)],
+  [sym([(500, 120), (462, 124), (462, 300), (468, 460), (482, 554), (500, 588)],
        corners=[0, 1, 5])], S_M + " (black 通天 pillar on the forehead)")
 P("forehead", "hu_wei_wen", "centre", "white", "虎尾纹", "tiger-tail lines",
   [stroke([(470, 244), (500, 232), (528, 240), (546, 262), (540, 290), (524, 298)],

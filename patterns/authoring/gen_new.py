@@ -346,6 +346,10 @@ P("socket", "chui_yun_yan_wo", "right", "black", "垂云眼窝", "old socket wit
            (322, 730), (302, 758), (266, 774), (236, 752), (226, 716), (196, 690), (174, 640),
            (180, 592), (214, 564), (290, 566), (380, 580), (440, 590)], corners=[3, 7, 11])],
   S_P + " (lower lids like low-hanging clouds [PN7])")
+P("socket", "chui_yun_xian", "right", "accent2", "垂云眼窝花线", "cloud socket ornament line",
+  [stroke([(446, 690), (410, 700), (384, 736), (350, 748), (318, 716), (292, 744), (256, 752),
+           (228, 700), (196, 660), (190, 612)], [0, 7, 7, 7, 7, 7, 7, 7, 6, 0], n=21)],
+  S_P + " (花三块瓦老脸: an ornament line inside the socket [I])")
 P("forehead", "tai_tou_wen", "centre", "black", "抬头纹", "forehead wrinkles",
   [stroke(arc_pts(500, 560, r, 243, 297, 7), [0, 6, 8, 8, 8, 6, 0], n=13)
    for r in (190, 236, 282)], S_P + " (wrinkles [I])")

@@ -158,6 +158,16 @@ P("socket", "wai_yan_wo_zuo", "left", "black", "歪脸左眼窝", "slanting face
   [smooth([(520, 660), (538, 616), (598, 588), (680, 580), (760, 592), (826, 628), (856, 690),
            (864, 780), (822, 772), (740, 764), (660, 752), (590, 730), (540, 700)],
           corners=[7])], S_Z)
+# the 碎花 of the black face: a white scroll at the 印堂, leaning toward the scarred side,
+# with two small white commas on the forehead and a red bead
+P("forehead", "wai_yin_tang", "centre", "white", "歪印堂花", "leaning 印堂 scroll",
+  [stroke([(488, 540), (494, 490), (510, 446), (532, 418), (552, 420), (552, 444), (536, 450)],
+          [0, 24, 28, 24, 19, 14, 0], n=17),
+   stroke([(440, 420), (424, 394), (432, 366), (452, 362)], [0, 17, 14, 0], n=9),
+   stroke([(566, 384), (584, 362), (606, 362), (614, 382)], [0, 16, 13, 0], n=9)],
+  S_Z + " (碎花 ornament [PN15]; shape [I])")
+P("forehead", "wai_yin_tang_hong", "centre", "accent", "歪印堂红珠", "red bead on the 印堂 scroll",
+  [ellipse(502, 472, 9, 9)], S_Z + " [I]")
 P("nose_ground", "wai_bi_di", "centre", "white", "歪鼻白底", "leaning nose ground",
   [smooth([(500, 630), (474, 664), (468, 760), (446, 818), (420, 866), (436, 906), (482, 920),
            (536, 930), (586, 922), (600, 886), (582, 832), (552, 762), (528, 664)], corners=[0])],

@@ -20,7 +20,7 @@ from lianpu._util.files import bundled_folder, folder_stamp
 from lianpu.bank.canvas import Canvas, load_canvas
 from lianpu.bank.makeup import Layer, Makeup, load_makeup
 from lianpu.bank.palette import Colour, load_palette
-from lianpu.bank.pattern import Pattern, Shape, cubic_bounds
+from lianpu.bank.pattern import Pattern, Shape
 from lianpu.bank.schema import CLASSES, LAYERS
 from lianpu.bank.svgfile import read_pattern_svg
 from lianpu.errors import LianpuError, PatternError, missing_file_error
@@ -329,7 +329,7 @@ class PatternBank:
         members = self.patterns(class_=class_)
         if not members:
             raise PatternError(f"class {class_!r}: no patterns in the bank")
-        boxes = [cubic_bounds(p.cubics) for p in members]
+        boxes = [p.right_bounds for p in members]
         return (min(b[0] for b in boxes), min(b[1] for b in boxes),
                 max(b[2] for b in boxes), max(b[3] for b in boxes))
 

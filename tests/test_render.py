@@ -31,6 +31,7 @@ from lianpu.render.files import (
     shape_coverage,
     write_render,
 )
+from lianpu.render.labels import cjk_font
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -336,7 +337,8 @@ def test_plot(bank):
     m = bank.makeup("test_face")
     boxes = {c: bank.class_box(c) for c in bank.classes()}
     ax = plot(m, curves=True, control=True, points=0.5, boxes=boxes, size=100)
-    assert ax.get_title() == "Test face"
+    # Chinese and English with a CJK font (fonts-noto-cjk, installed for the tests).
+    assert ax.get_title() == ("测试 Test face" if cjk_font() else "Test face")
     assert len(ax.patches) == sum(1 + (bank.patterns(class_=c)[0].side == "right")
                                   for c in boxes)
     plt.close(ax.figure)

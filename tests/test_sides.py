@@ -6,14 +6,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lianpu.aubank import AUBank
-from lianpu.aulattice import check_lattices, load_lattices
-from lianpu.bank import PatternBank
+from lianpu.au.aubank import AUBank
+from lianpu.au.expression import parse_expression
+from lianpu.au.lattices import check_lattices, load_lattices
+from lianpu.bank.patternbank import PatternBank
+from lianpu.bank.svgfile import parse_pattern_svg
 from lianpu.errors import SvgError
-from lianpu.express import MakeupRig
-from lianpu.expression import parse_expression
-from lianpu.render import rasterize_makeup
-from lianpu.svgfile import parse_pattern_svg
+from lianpu.render.files import rasterize_makeup
+from lianpu.rig.express import MakeupRig
 
 REPO = Path(__file__).resolve().parents[1]
 DATA = Path(__file__).parent / "data" / "bank"
@@ -81,6 +81,12 @@ def test_a_left_pattern_is_painted_once(left_brow, real):
     assert m.layers[0].painted == (left_brow,)
 
 
+def _rings(rig, expression):
+    """The deformed rings of the makeup's first layer (both copies of a mirrored one)."""
+    layer = rig.makeup.layer_id(0)
+    return [r for s in rig.drawing(expression).shapes if s.group == layer for r in s.polylines]
+
+
 @pytest.mark.parametrize("spec", ["AU1L", "AU4L,AU2L=0.5", "AU1R", "angry", "contempt"])
 def test_a_left_pattern_moves_as_the_mirrored_copy(left_brow, real, aus, spec):
     """Bound to the left lattice instance and moved by the left AUs: exactly as the mirror
@@ -89,8 +95,8 @@ def test_a_left_pattern_moves_as_the_mirrored_copy(left_brow, real, aus, spec):
     one_sided = real.new_makeup("a", "甲", "a", colours).add(left_brow)
     mirrored = real.new_makeup("b", "乙", "b", colours).add("brow/brow/zhi_mei", mirror=True)
     e = parse_expression(spec, aus)
-    got = MakeupRig(one_sided, aus).deform(e).layers[0].pattern.subpaths
-    want = MakeupRig(mirrored, aus).deform(e).layers[0].pattern.subpaths[1:]
+    got = _rings(MakeupRig(one_sided, aus), e)
+    want = _rings(MakeupRig(mirrored, aus), e)[1:]
     assert len(got) == len(want)
     for g, w in zip(got, want, strict=True):
         assert g.shape == w.shape
@@ -101,9 +107,8 @@ def test_only_the_left_aus_move_it(left_brow, real, aus):
     m = real.new_makeup("a", "甲", "a", {"black": "mo_hei"}).add(left_brow)
     rig = MakeupRig(m, aus)
     assert ("brow", "left") in rig.instances and ("brow", "right") not in rig.instances
-    rest = rig.deform(parse_expression("neutral", aus)).layers[0].pattern.cubics
-    right = rig.deform(parse_expression("AU1R,AU4R", aus)).layers[0].pattern.cubics
-    left = rig.deform(parse_expression("AU1L,AU4L", aus)).layers[0].pattern.cubics
+    rest, right, left = (np.concatenate(_rings(rig, parse_expression(s, aus)))
+                         for s in ("neutral", "AU1R,AU4R", "AU1L,AU4L"))
     assert np.abs(right - rest).max() < 1e-9
     assert np.abs(left - rest).max() > 2
 
@@ -136,5 +141,5 @@ def test_the_slanting_face_has_its_own_left_side(real, aus):
     rig = MakeupRig(m, aus)
     for cls in ("brow", "socket", "brow_ground", "eye_ground", "mouth_corner", "cheek"):
         assert (cls, "left") in rig.instances, cls
-    image = rasterize_makeup(rig.deform(parse_expression("angry", aus)), 64)
+    image = rasterize_makeup(rig.drawing(parse_expression("angry", aus)), 64)
     assert image.shape[1] == 64

@@ -170,10 +170,10 @@ def test_broken_unknown_class(copy):
 def test_broken_wrong_number_of_control_points(copy):
     path = copy / "actions" / "AU1R.toml"
     text = path.read_text()
-    start = text.index('class = "brow"')
+    start = text.index('class = "socket"')
     row = text.index("\n  [", start)
     path.write_text(text[:row] + text[text.index("\n", row + 1):])  # drop one row of dx
-    with pytest.raises(AUBankError, match=r"AU1R\.toml.*\(brow\)\.dx: expected 4 rows .*12 "
+    with pytest.raises(AUBankError, match=r"AU1R\.toml.*\(socket\)\.dx: expected 4 rows .*12 "
                                           r"control points"):
         AUBank(copy)
 
@@ -231,10 +231,10 @@ def test_lattice_box_too_small_is_reported(copy, patterns):
 
 def test_left_override_file_replaces_the_mirror(copy):
     (copy / "actions" / "AU2L.toml").write_text(
-        'au = "AU2L"\n[[action]]\nclass = "brow"\n'
+        'au = "AU2L"\n[[action]]\nclass = "socket"\n'
         "dx = [[0, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0, 0]]\n"
         "dy = [[0, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0, -0.1]]\n")
     bank = AUBank(copy)
-    assert bank.displacement("AU2L", "brow", "left")[3, 2, 1] == -0.1
-    mirrored = mirror_displacement(bank.displacement("AU2R", "socket", "right"))
-    assert np.array_equal(bank.displacement("AU2L", "socket", "left"), mirrored)
+    assert bank.displacement("AU2L", "socket", "left")[3, 2, 1] == -0.1
+    mirrored = mirror_displacement(bank.displacement("AU2R", "brow", "right"))
+    assert np.array_equal(bank.displacement("AU2L", "brow", "left"), mirrored)

@@ -135,6 +135,30 @@ def _cmd_au_lattices(args) -> int:
     return 0
 
 
+def _cmd_au_fit(args) -> int:
+    if not args.report:
+        raise LianpuError("au-bank fit: the fit itself is au_bank/authoring/fit_facekit.py "
+                          "(it needs the ICT FaceKit); pass --report for the fidelity table")
+    from pathlib import Path
+
+    from lianpu._files import write_atomic
+    from lianpu.aufit import fit_table, format_fit_table, load_fit, summary
+
+    au_bank = _au_bank(args.au_bank)
+    if args.out is not None and Path(args.out).exists() and not args.force:
+        raise LianpuError(f"{args.out}: exists; pass --force to replace it")
+    rows = fit_table(au_bank)
+    text = format_fit_table(rows, load_fit(au_bank.folder)[0])
+    if args.out is None:
+        print(text, end="")
+        return 0
+    write_atomic(args.out, text, overwrite=args.force)
+    s = summary(rows)
+    print(f"wrote {args.out}: {s['rows']} actions, median cosine {s['median']:.3f}, least "
+          f"{s['min']:.3f}, {s['below']} moved actions below 0.8")
+    return 0
+
+
 def _cmd_bank_check(args) -> int:
     if args.sheet != "-" and not args.sheet.lower().endswith(".png"):
         # The sheet is always PNG: PNG bytes under another suffix would mislead every viewer.
@@ -364,6 +388,15 @@ def main(argv: list[str] | None = None) -> int:
     lat.add_argument("--force", action="store_true",
                      help="replace lattices.toml when the recomputed boxes differ")
     lat.set_defaults(run=_cmd_au_lattices)
+    fit = au_cmds.add_parser("fit", help="the fit of the actions to the measured face: "
+                                         "--report prints the fidelity table (au_bank/FIT.md)")
+    fit.add_argument("--report", action="store_true",
+                     help="per (AU, class instance): cosine and relative residual of the "
+                          "fitted lattice motion against the measured field")
+    fit.add_argument("--au-bank", metavar="DIR", help="an AU bank folder (default: bundled)")
+    fit.add_argument("-o", "--out", metavar="FILE", help="write the table here (Markdown)")
+    fit.add_argument("--force", action="store_true", help="replace an existing file")
+    fit.set_defaults(run=_cmd_au_fit)
 
     bank = commands.add_parser("bank", help="the pattern bank")
     bank_cmds = bank.add_subparsers(dest="bank_command", required=True)

@@ -43,24 +43,26 @@ __all__ = [
 #: ``centre`` for the midline ones.
 INSTANCES: tuple[str, ...] = ("right", "left", "centre")
 
-#: Degrees ``(l, m)`` per class, chosen by how much and how locally the class moves.
+#: Degrees ``(l, m)`` per class, chosen by how much and how locally the class moves (the
+#: large classes finer since the actions were fitted to measured faces, whose motions are
+#: local; the eye socket keeps the paper's 4 x 3).
 #: Midline classes have an even ``l`` so that a control column sits on the midline.
 DEFAULT_DEGREES: dict[str, tuple[int, int]] = {
-    "field": (4, 6),
-    "brow_ground": (3, 2),
-    "eye_ground": (3, 2),
-    "nose_ground": (2, 3),
-    "brow": (3, 2),
+    "field": (8, 10),
+    "brow_ground": (5, 4),
+    "eye_ground": (5, 4),
+    "nose_ground": (4, 5),
+    "brow": (5, 3),
     "socket": (3, 2),
     "forehead": (2, 4),
-    "nose": (4, 2),
+    "nose": (6, 4),
     "mouth_corner": (3, 3),
     "cheek": (3, 3),
     "eyeball": (3, 2),
     "pupil": (2, 2),
     "lid": (3, 2),
     "teeth": (4, 2),
-    "interior": (4, 3),
+    "interior": (6, 4),
 }
 
 #: Padding of the boxes around the patterns, canvas units.

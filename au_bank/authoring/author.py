@@ -1,8 +1,11 @@
 """Author the actions of the AU bank: muscle pulls on the face, fitted to each class lattice.
 
-Run from the repository root (it rewrites ``au_bank/actions/*.toml``):
+The pulls of the AUs the ICT FaceKit does not measure are used by ``fit_facekit.py fit``,
+which fits them on the current lattices; the others are fitted to the measured face there.
+Run alone (from the repository root) it rewrites every file of ``au_bank/actions/`` from the
+pulls, the bank as it was before the fit:
 
-    .venv/bin/python au_bank/authoring/author.py
+    .venv/bin/python au_bank/authoring/author.py --pulls-only
 
 Each AU is a displacement field on the face canvas, a sum of a few *pulls* placed where
 its muscle acts (a smooth compact bump around a centre, moving points by a vector, or
@@ -270,6 +273,10 @@ def write(name, au, actions, folder):
 
 
 def main():
+    if "--pulls-only" not in sys.argv[1:]:
+        raise SystemExit("author.py writes every action from its pulls, replacing the ones "
+                         "fitted to the measured face; run fit_facekit.py fit (which refits "
+                         "the hand-authored AUs from these pulls), or pass --pulls-only")
     bank = lianpu.PatternBank()
     specs = load_lattices(ROOT / "au_bank" / "lattices.toml")
     from lianpu.aubank import _catalogue

@@ -13,9 +13,12 @@ import pytest
 
 import lianpu._reference as reference
 from curves import bezier, distance_to_polyline, subpaths
+from lianpu._core import InverseStatus
 
-# Status codes of Lattice.invert, as numbered in the spec.
-INSIDE, OUTSIDE, OVERLAP, FOLD, NONE = 0, 1, 2, 3, 4
+# Status codes of Lattice.invert, as the compiled core numbers them.
+INSIDE, OUTSIDE, OVERLAP, FOLD, NONE = (int(s) for s in (
+    InverseStatus.INSIDE, InverseStatus.OUTSIDE, InverseStatus.OVERLAP, InverseStatus.FOLD,
+    InverseStatus.NONE))
 
 # Every degree 1..8 appears once along x and once along y.
 DEGREES = [(1, 3), (2, 8), (3, 1), (4, 6), (5, 2), (6, 7), (7, 5), (8, 4)]

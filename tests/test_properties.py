@@ -13,8 +13,9 @@ from hypothesis.extra import numpy as hnp
 
 import lianpu._reference as reference
 from curves import bezier, distance_to_polyline, subpaths
+from lianpu._core import InverseStatus
 
-INSIDE, OVERLAP = 0, 2  # Lattice.invert status codes (docs/core-api.md)
+INSIDE, OVERLAP = int(InverseStatus.INSIDE), int(InverseStatus.OVERLAP)  # of Lattice.invert
 
 PROPERTY = settings(max_examples=50, deadline=None, database=None)
 

@@ -18,6 +18,8 @@ import math
 
 import numpy as np
 
+from lianpu._core import InverseStatus as _InverseStatus
+
 __all__ = [
     "FOLD",
     "INSIDE",
@@ -31,15 +33,15 @@ __all__ = [
 ]
 
 #: :meth:`Lattice.invert` status: pre-image in the box with positive Jacobian determinant.
-INSIDE = 0
+INSIDE = int(_InverseStatus.INSIDE)
 #: Target outside the box and no pre-image inside: the source is the target itself.
-OUTSIDE = 1
+OUTSIDE = int(_InverseStatus.OUTSIDE)
 #: Target outside the box but also a pre-image inside: the source is the inside pre-image.
-OVERLAP = 2
+OVERLAP = int(_InverseStatus.OVERLAP)
 #: Pre-image in the box with Jacobian determinant <= 0 (the lattice folds there).
-FOLD = 3
+FOLD = int(_InverseStatus.FOLD)
 #: Target inside the box without any pre-image: the source is NaN.
-NONE = 4
+NONE = int(_InverseStatus.NONE)
 
 _MAX_DEGREE = 12
 _MAX_DEPTH = 40  # flatten_cubics: deepest bisection level of a segment

@@ -44,7 +44,7 @@ import math
 import cv2
 import numpy as np
 
-from lianpu._core import accumulate
+from lianpu._core import InverseStatus, accumulate
 from lianpu.aubank import AUBank
 from lianpu.errors import InputError
 from lianpu.express import MakeupRig
@@ -78,7 +78,7 @@ _RECT = (CANVAS[0], CANVAS[1], CANVAS[0] + CANVAS[2], CANVAS[1] + CANVAS[3])
 _OUTLINE_SAMPLES = 24
 _FIELD_STEP = 8  # px between the nodes of the dense field of ``field_remap``
 _MASK_SS = 4  # samples per pixel of the ownership masks
-_NONE = 4  # InverseStatus.NONE
+_NONE = int(InverseStatus.NONE)
 
 
 class Scene:

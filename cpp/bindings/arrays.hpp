@@ -70,8 +70,8 @@ inline Doubles as_doubles(py::handle obj, const char* name) {
     }
     const char kind = arr.dtype().kind();
     if (kind != 'f' && kind != 'i' && kind != 'u')
-        fail(name, "expected real numbers, got an array of dtype " +
-                       std::string(py::str(arr.dtype())));
+        fail(name,
+             "expected real numbers, got an array of dtype " + std::string(py::str(arr.dtype())));
     // Not Doubles::ensure: it returns a null array and clears the Python error when the
     // copy fails (a strided view too large to copy raises MemoryError), and a null array
     // crashes the first call on it.
@@ -80,28 +80,25 @@ inline Doubles as_doubles(py::handle obj, const char* name) {
     } catch (py::error_already_set& e) {
         if (!e.matches(PyExc_Exception)) throw;  // KeyboardInterrupt and the like pass
         fail(name, "expected an array that can be copied as float64, got shape " +
-                       shape_string(arr) + " of dtype " + std::string(py::str(arr.dtype())) +
-                       " (" + e.what() + ")");
+                       shape_string(arr) + " of dtype " + std::string(py::str(arr.dtype())) + " (" +
+                       e.what() + ")");
     }
 }
 
-inline std::string type_name(py::handle obj) {
-    return py::str(py::type::of(obj).attr("__name__"));
-}
+inline std::string type_name(py::handle obj) { return py::str(py::type::of(obj).attr("__name__")); }
 
 // A real number argument (Python or NumPy int or float), refused with the argument's name
 // otherwise: pybind11's own conversion would raise a TypeError that names no argument.
 // Booleans and strings are refused rather than read as 0/1 or parsed.
 inline double real_number(py::handle obj, const char* name) {
-    if (!PyBool_Check(obj.ptr()) && (PyFloat_Check(obj.ptr()) || PyIndex_Check(obj.ptr()) ||
-                                     py::isinstance(obj, py::module_::import("numpy")
-                                                             .attr("floating")))) {
+    if (!PyBool_Check(obj.ptr()) &&
+        (PyFloat_Check(obj.ptr()) || PyIndex_Check(obj.ptr()) ||
+         py::isinstance(obj, py::module_::import("numpy").attr("floating")))) {
         const double v = PyFloat_AsDouble(obj.ptr());
         if (!(v == -1.0 && PyErr_Occurred())) return v;
         PyErr_Clear();  // an int too large for a double
     }
-    fail(name, "expected a real number, got " + type_name(obj) + " " +
-                   std::string(py::repr(obj)));
+    fail(name, "expected a real number, got " + type_name(obj) + " " + std::string(py::repr(obj)));
 }
 
 // A whole-number argument (Python or NumPy int), as for real_number().
@@ -113,8 +110,7 @@ inline long long whole_number(py::handle obj, const char* name) {
         if (index && !overflow && !(v == -1 && PyErr_Occurred())) return v;
         PyErr_Clear();
     }
-    fail(name, "expected a whole number, got " + type_name(obj) + " " +
-                   std::string(py::repr(obj)));
+    fail(name, "expected a whole number, got " + type_name(obj) + " " + std::string(py::repr(obj)));
 }
 
 // Checks the shape against `expected`, where -1 accepts any length; returns the array.
@@ -159,7 +155,8 @@ inline py::array_t<double> output(py::handle obj, std::vector<py::ssize_t> shape
                         std::string(py::str(py::type::of(obj).attr("__name__"))));
     auto a = py::reinterpret_borrow<py::array>(obj);
     std::string want = "(";
-    for (std::size_t d = 0; d < shape.size(); ++d) want += (d ? ", " : "") + std::to_string(shape[d]);
+    for (std::size_t d = 0; d < shape.size(); ++d)
+        want += (d ? ", " : "") + std::to_string(shape[d]);
     want += ")";
     if (!a.dtype().is(py::dtype::of<double>()))
         fail("out", "expected dtype float64, got " + std::string(py::str(a.dtype())));

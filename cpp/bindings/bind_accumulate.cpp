@@ -16,9 +16,8 @@ std::pair<Doubles, std::size_t> intensities(py::handle obj, std::size_t aus) {
             fail("alpha", "expected at least one frame (F >= 1), got shape " + shape_string(a));
         return {a, static_cast<std::size_t>(a.shape(0))};
     }
-    fail("alpha", "expected shape (" + std::to_string(aus) + ",) or (F, " +
-                      std::to_string(aus) + "), one intensity per action, got " +
-                      shape_string(a));
+    fail("alpha", "expected shape (" + std::to_string(aus) + ",) or (F, " + std::to_string(aus) +
+                      "), one intensity per action, got " + shape_string(a));
 }
 
 }  // namespace
@@ -35,8 +34,7 @@ void bind_accumulate(py::module_& m) {
             const auto count = static_cast<std::size_t>(D.shape(1) * D.shape(2));
             const auto [alpha, frames] = intensities(alpha_obj, aus);
             const auto size = numbers<2>(box_size, "box_size", "(W, H)");
-            if (!(size[0] > 0 && size[1] > 0) || !std::isfinite(size[0]) ||
-                !std::isfinite(size[1]))
+            if (!(size[0] > 0 && size[1] > 0) || !std::isfinite(size[0]) || !std::isfinite(size[1]))
                 fail("box_size", "expected a positive finite (W, H)");
             if (!std::isfinite(gain)) fail("gain", "expected a finite number");
             std::vector<py::ssize_t> shape{D.shape(1), D.shape(2), 2};
@@ -110,10 +108,10 @@ aus : int
             [](Rig& rig, const BoundPoints& bound, ArrayLike D_obj) {
                 const Lattice& lat = bound.lattice();
                 const auto aus = static_cast<py::ssize_t>(rig.aus());
-                const Doubles D = shaped(D_obj, "D", {aus, lat.l() + 1, lat.m() + 1, 2},
-                                         "(" + std::to_string(aus) + ", " +
-                                             std::to_string(lat.l() + 1) + ", " +
-                                             std::to_string(lat.m() + 1) + ", 2)");
+                const Doubles D =
+                    shaped(D_obj, "D", {aus, lat.l() + 1, lat.m() + 1, 2},
+                           "(" + std::to_string(aus) + ", " + std::to_string(lat.l() + 1) + ", " +
+                               std::to_string(lat.m() + 1) + ", 2)");
                 // Rig::add checks that D is finite.
                 return rig.add(bound, std::vector<Vec2>(vec2s(D), vec2s(D) + D.size() / 2));
             },

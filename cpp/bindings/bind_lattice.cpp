@@ -27,9 +27,9 @@ Lattice make_lattice(py::handle box, py::handle degree, py::handle weights) {
     const int l = static_cast<int>(d[0]), m = static_cast<int>(d[1]);
     std::vector<double> w;
     if (!weights.is_none()) {
-        const Doubles a = shaped(weights, "weights", {l + 1, m + 1},
-                                 "(l+1, m+1) = (" + std::to_string(l + 1) + ", " +
-                                     std::to_string(m + 1) + ")");
+        const Doubles a =
+            shaped(weights, "weights", {l + 1, m + 1},
+                   "(l+1, m+1) = (" + std::to_string(l + 1) + ", " + std::to_string(m + 1) + ")");
         w.assign(a.data(), a.data() + a.size());
     }
     return Lattice(box_from(box, "box"), l, m, std::move(w));
@@ -40,24 +40,22 @@ std::string dp_shape(const Lattice& lat) {
 }
 
 // dP of one frame (l+1, m+1, 2) or of F frames (F, l+1, m+1, 2); returns F (0 for one).
-std::pair<Doubles, std::size_t> displacements(const Lattice& lat, py::handle obj,
-                                              bool allow_frames, const char* name = "dP") {
+std::pair<Doubles, std::size_t> displacements(const Lattice& lat, py::handle obj, bool allow_frames,
+                                              const char* name = "dP") {
     const Doubles a = as_doubles(obj, name);
     const py::ssize_t l1 = lat.l() + 1, m1 = lat.m() + 1;
-    if (a.ndim() == 3 && a.shape(0) == l1 && a.shape(1) == m1 && a.shape(2) == 2)
-        return {a, 0};
-    if (allow_frames && a.ndim() == 4 && a.shape(1) == l1 && a.shape(2) == m1 &&
-        a.shape(3) == 2) {
+    if (a.ndim() == 3 && a.shape(0) == l1 && a.shape(1) == m1 && a.shape(2) == 2) return {a, 0};
+    if (allow_frames && a.ndim() == 4 && a.shape(1) == l1 && a.shape(2) == m1 && a.shape(3) == 2) {
         // F = 0 would read as "no frame axis" (frames == 0) and the kernel read one frame.
         if (a.shape(0) == 0)
             fail(name, "expected at least one frame (F >= 1), got shape " + shape_string(a));
         return {a, static_cast<std::size_t>(a.shape(0))};
     }
-    fail(name, "expected shape " + dp_shape(lat) +
-                   (allow_frames ? " or (F, " + std::to_string(l1) + ", " +
-                                       std::to_string(m1) + ", 2)"
-                                 : std::string()) +
-                   " for this lattice, got " + shape_string(a));
+    fail(name,
+         "expected shape " + dp_shape(lat) +
+             (allow_frames ? " or (F, " + std::to_string(l1) + ", " + std::to_string(m1) + ", 2)"
+                           : std::string()) +
+             " for this lattice, got " + shape_string(a));
 }
 
 // The result array of deform/apply: new, or the caller's `out` checked for shape.
@@ -80,7 +78,8 @@ void bind_lattice(py::module_& m) {
         .value("NONE", InverseStatus::no_preimage, "no pre-image: source is NaN");
 
     // Registered before Lattice.bind, so that its signature names the Python class.
-    py::class_<BoundPoints> bound_points(m, "BoundPoints", R"doc(Points bound to a Lattice (see Lattice.bind).
+    py::class_<BoundPoints> bound_points(m, "BoundPoints",
+                                         R"doc(Points bound to a Lattice (see Lattice.bind).
 
 BoundPoints never change after binding, so any number of threads may apply them at once.
 )doc");
@@ -116,14 +115,14 @@ Examples
                  return make_lattice(box, degree, weights);
              }),
              py::arg("box"), py::arg("degree"), py::arg("weights") = py::none())
-        .def_property_readonly("box", [](const Lattice& l) { return box_tuple(l.box()); },
-                               "(x0, y0, x1, y1) in canvas units.")
-        .def_property_readonly("degree",
-                               [](const Lattice& l) { return py::make_tuple(l.l(), l.m()); },
-                               "(l, m).")
-        .def_property_readonly("shape",
-                               [](const Lattice& l) { return py::make_tuple(l.l() + 1, l.m() + 1); },
-                               "(l+1, m+1), the control grid's shape.")
+        .def_property_readonly(
+            "box", [](const Lattice& l) { return box_tuple(l.box()); },
+            "(x0, y0, x1, y1) in canvas units.")
+        .def_property_readonly(
+            "degree", [](const Lattice& l) { return py::make_tuple(l.l(), l.m()); }, "(l, m).")
+        .def_property_readonly(
+            "shape", [](const Lattice& l) { return py::make_tuple(l.l() + 1, l.m() + 1); },
+            "(l+1, m+1), the control grid's shape.")
         .def_property_readonly(
             "weights",
             [](const Lattice& l) {
@@ -275,8 +274,8 @@ status : ndarray of int8, shape (N,)
                 const auto dP = displacements(lat, dP_obj, false).first;
                 auto mx = empty<float>({rows, cols});
                 auto my = empty<float>({rows, cols});
-                auto status = return_status ? empty<std::int8_t>({rows, cols})
-                                            : py::array_t<std::int8_t>();
+                auto status =
+                    return_status ? empty<std::int8_t>({rows, cols}) : py::array_t<std::int8_t>();
                 float* x = mx.mutable_data();
                 float* y = my.mutable_data();
                 auto* st = return_status ? reinterpret_cast<InverseStatus*>(status.mutable_data())
@@ -288,8 +287,8 @@ status : ndarray of int8, shape (N,)
                 if (return_status) return py::tuple(py::make_tuple(mx, my, status));
                 return py::tuple(py::make_tuple(mx, my));
             },
-            py::arg("shape"), py::arg("dP"), py::arg("rect") = py::none(),
-            py::arg("tol") = 0.01, py::arg("return_status") = false,
+            py::arg("shape"), py::arg("dP"), py::arg("rect") = py::none(), py::arg("tol") = 0.01,
+            py::arg("return_status") = false,
             R"doc(Backward map of the deformation over a pixel grid, for ``cv2.remap``.
 
 Parameters
@@ -346,14 +345,12 @@ BoundPoints
 )doc")
         .def("__repr__", [](const Lattice& l) {
             const Box& b = l.box();
-            return "Lattice(box=(" + repr(b.x0) + ", " + repr(b.y0) + ", " + repr(b.x1) +
-                   ", " + repr(b.y1) + "), degree=(" +
-                   std::to_string(l.l()) + ", " + std::to_string(l.m()) + ")" +
-                   (l.rational() ? ", weights=..." : "") + ")";
+            return "Lattice(box=(" + repr(b.x0) + ", " + repr(b.y0) + ", " + repr(b.x1) + ", " +
+                   repr(b.y1) + "), degree=(" + std::to_string(l.l()) + ", " +
+                   std::to_string(l.m()) + ")" + (l.rational() ? ", weights=..." : "") + ")";
         });
 
-    bound_points
-        .def_property_readonly("lattice", &BoundPoints::lattice, "The Lattice (a copy).")
+    bound_points.def_property_readonly("lattice", &BoundPoints::lattice, "The Lattice (a copy).")
         .def_property_readonly(
             "points",
             [](const BoundPoints& b) {

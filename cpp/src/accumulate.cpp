@@ -53,8 +53,8 @@ struct Active {
 // apart from `rows`), stores them scaled, and returns their sum times 0: NaN exactly when
 // one of them is not finite.
 template <int N>
-LIANPU_INLINE V4 tile(const double* rows, std::size_t stride, const Active& active,
-                      std::size_t f, V4 sv, double* out) {
+LIANPU_INLINE V4 tile(const double* rows, std::size_t stride, const Active& active, std::size_t f,
+                      V4 sv, double* out) {
     V4 sum[N];
 #pragma GCC unroll 8
     for (int i = 0; i < N; ++i) sum[i] = splat4(0.0);
@@ -80,8 +80,7 @@ LIANPU_INLINE V4 tile(const double* rows, std::size_t stride, const Active& acti
 // finite, which a non-finite value in an active row of D makes sure of (w * inf and
 // w * NaN are not finite for w != 0), and so does an overflow.
 LIANPU_HOT bool weighted_sum(const double* d, std::size_t aus, std::size_t width,
-                             const Active& active, std::size_t frames, Vec2 scale,
-                             double* dP) {
+                             const Active& active, std::size_t frames, Vec2 scale, double* dP) {
     const V4 sv = V4{scale.x, scale.y, scale.x, scale.y};  // rows are x, y, x, y, ...
     V4 poison = splat4(0.0);  // x * 0 is NaN exactly when x is not finite
     const bool pack = frames >= kPackFrames;
@@ -138,15 +137,16 @@ void check_finite_displacements(const double* d, std::size_t aus, std::size_t wi
     for (std::size_t q = 0; q < aus * width; ++q)
         if (!std::isfinite(d[q]))
             fail("D", "expected finite relative displacements, got a non-finite value in "
-                      "action " + std::to_string(q / width));
+                      "action " +
+                          std::to_string(q / width));
 }
 
 void check_finite_intensities(const double* alpha, std::size_t n) {
     if (finite_run(alpha, n)) return;
     for (std::size_t q = 0; q < n; ++q)
         if (!std::isfinite(alpha[q]))
-            fail("alpha", "expected finite intensities, got " + repr(alpha[q]) +
-                              " at flat index " + std::to_string(q));
+            fail("alpha", "expected finite intensities, got " + repr(alpha[q]) + " at flat index " +
+                              std::to_string(q));
 }
 
 }  // namespace
@@ -198,9 +198,8 @@ void Rig::evaluate(const double* alpha, std::size_t frames, double gain, Vec2* o
     for (const Part& part : parts_) {
         const Lattice& lat = part.bound.lattice();
         dP.resize(frames * lat.count());
-        weighted_sum(reinterpret_cast<const double*>(part.D.data()), aus_, 2 * lat.count(),
-                     active, frames,
-                     gain * Vec2(lat.box().width(), lat.box().height()),
+        weighted_sum(reinterpret_cast<const double*>(part.D.data()), aus_, 2 * lat.count(), active,
+                     frames, gain * Vec2(lat.box().width(), lat.box().height()),
                      reinterpret_cast<double*>(dP.data()));
         // A few frames at a time: apply() keeps each chunk of points' basis for all its
         // frames and reads every frame's displacements for every chunk, so these (64 bytes

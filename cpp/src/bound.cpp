@@ -11,8 +11,7 @@ BoundPoints::BoundPoints(Lattice lattice, const Vec2* points, std::size_t n)
     check_points(points, n, "points");
 }
 
-void BoundPoints::apply(const Vec2* dP, std::size_t frames, Vec2* out,
-                        std::size_t stride) const {
+void BoundPoints::apply(const Vec2* dP, std::size_t frames, Vec2* out, std::size_t stride) const {
     check_displacements(lattice_, dP, frames, "dP");
     const int k = lattice_.count();
     std::vector<Vec2> dPw;

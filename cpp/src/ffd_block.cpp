@@ -49,8 +49,8 @@ LIANPU_INLINE void store_points(Vec2* out, int count, V4 x, V4 y) {
 // Parameters clamped to [0, 1] (so that the basis of outside points stays finite), the
 // exact box test on the coordinates (1.0 inside, 0.0 outside), and a running sum that
 // turns NaN when a coordinate is not finite (x * 0 is NaN exactly then).
-LIANPU_INLINE void setup(const Box& b, V4 inv_w, V4 inv_h, V4 x, V4 y, V4& s, V4& t,
-                         V4& inside, V4& poison) {
+LIANPU_INLINE void setup(const Box& b, V4 inv_w, V4 inv_h, V4 x, V4 y, V4& s, V4& t, V4& inside,
+                         V4& poison) {
     poison += x * 0.0 + y * 0.0;
     const I4 in = (x >= b.x0) & (x <= b.x1) & (y >= b.y0) & (y <= b.y1);  // all-ones lanes
     inside = in ? splat4(1.0) : splat4(0.0);
@@ -108,10 +108,15 @@ struct Splat {
     std::vector<double> x, y;
     Splat(const Vec2* dPw, std::size_t n) : x(kChunk * n), y(kChunk * n) {
         for (std::size_t q = 0; q < n; ++q)
-            for (int k = 0; k < kChunk; ++k) x[kChunk * q + k] = dPw[q].x, y[kChunk * q + k] = dPw[q].y;
+            for (int k = 0; k < kChunk; ++k)
+                x[kChunk * q + k] = dPw[q].x, y[kChunk * q + k] = dPw[q].y;
     }
-    const double* x_of(std::size_t frame, int count) const { return x.data() + kChunk * frame * count; }
-    const double* y_of(std::size_t frame, int count) const { return y.data() + kChunk * frame * count; }
+    const double* x_of(std::size_t frame, int count) const {
+        return x.data() + kChunk * frame * count;
+    }
+    const double* y_of(std::size_t frame, int count) const {
+        return y.data() + kChunk * frame * count;
+    }
 };
 
 // The displacement sum_i bs_i sum_j bt_j dPw_ij of a chunk (cx, cy: one frame of Splat).
@@ -154,8 +159,7 @@ LIANPU_INLINE void combine(int l, int m, const V4* bs, const V4* bt, const doubl
 
 template <int L, int M>
 LIANPU_INLINE bool deform_with(const Lattice& lat, const Vec2* points, std::size_t n,
-                               const Vec2* dPw, std::size_t frames, Vec2* out,
-                               std::size_t stride) {
+                               const Vec2* dPw, std::size_t frames, Vec2* out, std::size_t stride) {
     const Box& b = lat.box();
     const V4 inv_w = splat4(1.0 / b.width()), inv_h = splat4(1.0 / b.height());
     const int l = lat.l(), m = lat.m(), k_count = lat.count();
@@ -179,6 +183,8 @@ LIANPU_INLINE bool deform_with(const Lattice& lat, const Vec2* points, std::size
     return poison[0] == 0.0 && poison[1] == 0.0 && poison[2] == 0.0 && poison[3] == 0.0;
 }
 
+// (A table laid out by hand, so clang-format leaves it.)
+// clang-format off
 // Expands to `return FN<L, M> ARGS;` for the lattice's degree when both are at most
 // kFixedDegree, else `return FN<0, 0> ARGS;` (the generic path).
 #define LIANPU_CASE(FN, ARGS, L, M) \
@@ -191,14 +197,14 @@ LIANPU_INLINE bool deform_with(const Lattice& lat, const Vec2* points, std::size
     static_assert(kFixedDegree == 5, "the case table lists degrees 1..5");             \
     switch ((LAT).l() * 16 + (LAT).m()) {                                              \
         LIANPU_ROW(FN, ARGS, 1) LIANPU_ROW(FN, ARGS, 2) LIANPU_ROW(FN, ARGS, 3)        \
-        LIANPU_ROW(FN, ARGS, 4) LIANPU_ROW(FN, ARGS, 5) default : return FN<0, 0> ARGS; \
+        LIANPU_ROW(FN, ARGS, 4) LIANPU_ROW(FN, ARGS, 5) default: return FN<0, 0> ARGS;  \
     }
+// clang-format on
 
 }  // namespace
 
 LIANPU_HOT bool deform_points(const Lattice& lat, const Vec2* points, std::size_t n,
-                              const Vec2* dPw, std::size_t frames, Vec2* out,
-                              std::size_t stride) {
+                              const Vec2* dPw, std::size_t frames, Vec2* out, std::size_t stride) {
     LIANPU_DISPATCH(lat, deform_with, (lat, points, n, dPw, frames, out, stride))
 }
 

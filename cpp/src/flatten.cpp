@@ -21,8 +21,8 @@ namespace lianpu {
 namespace {
 
 using detail::V4, detail::I4, detail::F4, detail::splat4, detail::load4, detail::store4,
-    detail::max4, detail::abs4, detail::sqrt4, detail::count4, detail::sqrtf4,
-    detail::to_float4, detail::to_double4;
+    detail::max4, detail::abs4, detail::sqrt4, detail::count4, detail::sqrtf4, detail::to_float4,
+    detail::to_double4;
 
 // Target share of the tolerance for curvature-placed pieces: the chord error estimate
 // kappa * len^2 / 8 is asymptotic, so aim a little below tol and let certification catch
@@ -56,8 +56,7 @@ LIANPU_INLINE int unit_roots(double a, double b, double c, double* roots) {
 }
 
 // The cubic restricted to [a, b], by the blossom (polar form).
-LIANPU_INLINE void subcurve(const Vec2* p, double a, double b, Vec2 a_end, Vec2 b_end,
-                            Vec2* out) {
+LIANPU_INLINE void subcurve(const Vec2* p, double a, double b, Vec2 a_end, Vec2 b_end, Vec2* out) {
     const Vec2 q0 = lerp(p[0], p[1], a), q1 = lerp(p[1], p[2], a), q2 = lerp(p[2], p[3], a);
     const Vec2 r0 = lerp(q0, q1, a), r1 = lerp(q1, q2, a);  // f(a, a, .)
     const Vec2 s0 = lerp(q0, q1, b), s1 = lerp(q1, q2, b);  // f(a, b, .)
@@ -166,8 +165,8 @@ LIANPU_INLINE auto fast_test(T n1, T n2, T e1, T e2, T len2, double tol2) {
 
 LIANPU_INLINE bool fast_within_tolerance(const Vec2* p, double tol) {
     const Vec2 c = p[3] - p[0], q1 = p[1] - p[0], q2 = p[2] - p[0];
-    return fast_test(cross(c, q1), cross(c, q2), glm::dot(c, q1), glm::dot(c, q2),
-                     glm::dot(c, c), tol * tol);
+    return fast_test(cross(c, q1), cross(c, q2), glm::dot(c, q1), glm::dot(c, q2), glm::dot(c, c),
+                     tol * tol);
 }
 
 LIANPU_INLINE bool within_tolerance_inline(const Vec2* p, double tol) {
@@ -220,9 +219,7 @@ struct Output {
         points[size] = point, segment[size] = static_cast<std::int64_t>(s), t[size] = t_at;
         ++size;
     }
-    void finish() {
-        f.points = {points, size}, f.t = {t, size}, f.segment = {segment, size};
-    }
+    void finish() { f.points = {points, size}, f.t = {t, size}, f.segment = {segment, size}; }
 };
 
 // A grow-only scratch array of doubles, reused from segment to segment.
@@ -240,9 +237,9 @@ struct Plan {
     double cumulative[kSamples];  // sums of the density before each sample interval
     double ends[kSamples];        // ... and after it, but +inf after the last
     double density[kSamples];
-    double step = 0.0;            // of the sum between cuts, for placed cuts
+    double step = 0.0;  // of the sum between cuts, for placed cuts
     std::size_t pieces = 1;
-    bool uniform = false;         // cuts at q / pieces
+    bool uniform = false;  // cuts at q / pieces
 };
 
 // Segments planned at a time: the density samples, their sums and the piece count of a
@@ -292,8 +289,7 @@ LIANPU_INLINE double exact_scale(double extent) {
 
 LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, double tol) {
     if (!(tol > 0.0) || !std::isfinite(tol))
-        fail("tol", "expected a positive finite tolerance in canvas units, got " +
-                        repr(tol));
+        fail("tol", "expected a positive finite tolerance in canvas units, got " + repr(tol));
     // Finiteness and the largest coordinate, four doubles at a time (4 * segments points
     // are 8 * segments doubles).
     const auto* flat = reinterpret_cast<const double*>(ctrl);
@@ -308,7 +304,8 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
         for (std::size_t q = 0; q < 4 * segments; ++q)
             if (!std::isfinite(ctrl[q].x) || !std::isfinite(ctrl[q].y))
                 fail("ctrl", "expected finite control points, got a non-finite value in "
-                             "segment " + std::to_string(q / 4) + ", control point " +
+                             "segment " +
+                                 std::to_string(q / 4) + ", control point " +
                                  std::to_string(q % 4));
     const double extent =
         std::max(std::max(largest[0], largest[1]), std::max(largest[2], largest[3]));
@@ -335,8 +332,8 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
     double* wangs = wang_buf.at_least(segments);
     double bound = 0.0;
     for (std::size_t s = 0; s < segments; ++s) {
-        const Vec2 q[4] = {ctrl[4 * s] * scale, ctrl[4 * s + 1] * scale,
-                           ctrl[4 * s + 2] * scale, ctrl[4 * s + 3] * scale};
+        const Vec2 q[4] = {ctrl[4 * s] * scale, ctrl[4 * s + 1] * scale, ctrl[4 * s + 2] * scale,
+                           ctrl[4 * s + 3] * scale};
         const Vec2 a = q[2] - 2.0 * q[1] + q[0], b = q[3] - 2.0 * q[2] + q[1];
         const double second = std::sqrt(std::max(glm::dot(a, a), glm::dot(b, b)));
         wangs[s] = std::ceil(std::sqrt(0.75 * second / tol));
@@ -441,9 +438,9 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
                 const V4 q1x = h3 * load4(dxs + k), q1y = h3 * load4(dys + k);
                 const V4 q2x = cx - h3 * load4(dxs + k + 1), q2y = cy - h3 * load4(dys + k + 1);
                 // (The comparisons' lanes are long, I4's long long: the same bits.)
-                const I4 ok = (I4)fast_test(cx * q1y - cy * q1x, cx * q2y - cy * q2x,
-                                            cx * q1x + cy * q1y, cx * q2x + cy * q2y,
-                                            cx * cx + cy * cy, tol2);
+                const I4 ok =
+                    (I4)fast_test(cx * q1y - cy * q1x, cx * q2y - cy * q2x, cx * q1x + cy * q1y,
+                                  cx * q2x + cy * q2y, cx * cx + cy * cy, tol2);
                 const I4 real = lanes + double(k) < double(pieces);
                 failed |= real & ~ok;
                 disorder |= real & ~(a < b);  // NaN too

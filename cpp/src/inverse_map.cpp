@@ -28,10 +28,10 @@ namespace lianpu {
 namespace {
 
 struct Node {
-    Vec2 u;          // source - target, in pixels
-    Vec2 u_c, u_r;   // derivatives of u along columns and rows (pixels per pixel)
-    Vec2 source;     // canvas units
-    bool ok = false; // Newton converged and the lattice does not fold there
+    Vec2 u;           // source - target, in pixels
+    Vec2 u_c, u_r;    // derivatives of u along columns and rows (pixels per pixel)
+    Vec2 source;      // canvas units
+    bool ok = false;  // Newton converged and the lattice does not fold there
 };
 
 // Cubic Hermite basis on [0, 1]: value at 0, value at 1, slope at 0, slope at 1.
@@ -57,8 +57,8 @@ struct RowPatch {
 };
 
 struct Grid {
-    int step;         // node spacing in pixels
-    int nc, nr;       // nodes per row / column
+    int step;    // node spacing in pixels
+    int nc, nr;  // nodes per row / column
     std::vector<Node> nodes;
     std::vector<Vec2> twist;  // d2u / dc dr per node
     const Node& at(int a, int b) const { return nodes[b * nc + a]; }
@@ -74,16 +74,14 @@ struct Grid {
         return {hv(n00.u, n01.u, h * n00.u_r, h * n01.u_r),
                 hv(n10.u, n11.u, h * n10.u_r, h * n11.u_r),
                 hv(h * n00.u_c, h * n01.u_c, h2 * twist_at(a, b), h2 * twist_at(a, b + 1)),
-                hv(h * n10.u_c, h * n11.u_c, h2 * twist_at(a + 1, b),
-                   h2 * twist_at(a + 1, b + 1))};
+                hv(h * n10.u_c, h * n11.u_c, h2 * twist_at(a + 1, b), h2 * twist_at(a + 1, b + 1))};
     }
 };
 
 }  // namespace
 
-void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double tol,
-                          float* map_x, float* map_y, InverseStatus* status,
-                          float missing) const {
+void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double tol, float* map_x,
+                          float* map_y, InverseStatus* status, float missing) const {
     if (rows < 1 || cols < 1)
         fail("shape", "expected a positive (rows, cols), got (" + std::to_string(rows) + ", " +
                           std::to_string(cols) + ")");
@@ -92,8 +90,7 @@ void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double t
           std::isfinite(rect.y1)))
         fail("rect", "expected a finite (x0, y0, x1, y1) with x1 > x0 and y1 > y0");
     if (!(tol > 0.0) || !std::isfinite(tol))
-        fail("tol", "expected a positive finite tolerance in pixels, got " +
-                        repr(tol));
+        fail("tol", "expected a positive finite tolerance in pixels, got " + repr(tol));
     check_displacements(*this, dP, 1, "dP");
     const auto dPw = weighted(dP);
     const double sx = rect.width() / cols, sy = rect.height() / rows;
@@ -191,8 +188,7 @@ void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double t
             for (int a = 0; a < g.nc; ++a) {
                 const int a0 = std::max(a - 1, 0), a1 = std::min(a + 1, g.nc - 1);
                 const int b0 = std::max(b - 1, 0), b1 = std::min(b + 1, g.nr - 1);
-                const Node &l = g.at(a0, b), &r = g.at(a1, b), &u = g.at(a, b0),
-                           &d = g.at(a, b1);
+                const Node &l = g.at(a0, b), &r = g.at(a1, b), &u = g.at(a, b0), &d = g.at(a, b1);
                 if (!(l.ok && r.ok && u.ok && d.ok) || a1 == a0 || b1 == b0) continue;
                 // Average of the two central differences of the first derivatives.
                 g.twist[b * g.nc + a] = 0.5 * ((r.u_r - l.u_r) / double((a1 - a0) * step) +
@@ -231,8 +227,10 @@ void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double t
     std::vector<Hermite> hu;
     for (int k = 0; k <= step; ++k) hu.emplace_back(double(k) / step);
     // The box in pixel coordinates (with the same slack as invert), for sources and targets.
-    const double bx0 = (box_.x0 - slack - rect.x0) / sx - 0.5, bx1 = (box_.x1 + slack - rect.x0) / sx - 0.5;
-    const double by0 = (box_.y0 - slack - rect.y0) / sy - 0.5, by1 = (box_.y1 + slack - rect.y0) / sy - 0.5;
+    const double bx0 = (box_.x0 - slack - rect.x0) / sx - 0.5,
+                 bx1 = (box_.x1 + slack - rect.x0) / sx - 0.5;
+    const double by0 = (box_.y0 - slack - rect.y0) / sy - 0.5,
+                 by1 = (box_.y1 + slack - rect.y0) / sy - 0.5;
     const int width = c1 - c0 + 1;
     std::vector<double> ux(width), uy(width);
     std::vector<unsigned char> target_out(width);

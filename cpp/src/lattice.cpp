@@ -34,7 +34,8 @@ void check_displacements(const Lattice& lattice, const Vec2* dP, std::size_t fra
     for (std::size_t q = 0; q < frames * k; ++q)
         if (!finite(dP[q]))
             fail(argument, "expected finite displacements, got a non-finite value at control "
-                           "point [" + std::to_string((q % k) / (lattice.m() + 1)) + ", " +
+                           "point [" +
+                               std::to_string((q % k) / (lattice.m() + 1)) + ", " +
                                std::to_string(q % (lattice.m() + 1)) + "]" +
                                (frames > 1 ? " of frame " + std::to_string(q / k) : ""));
 }
@@ -48,12 +49,11 @@ Lattice::Lattice(Box box, int l, int m, std::vector<double> weights)
         fail("box", "expected a width and height below 1.8e308, got (" + repr(box.x0) + ", " +
                         repr(box.y0) + ", " + repr(box.x1) + ", " + repr(box.y1) + ")");
     if (!(box.x1 > box.x0) || !(box.y1 > box.y0))
-        fail("box", "expected x1 > x0 and y1 > y0 (a box of positive area), got (" +
-                        repr(box.x0) + ", " + repr(box.y0) + ", " + repr(box.x1) + ", " +
-                        repr(box.y1) + ")");
+        fail("box", "expected x1 > x0 and y1 > y0 (a box of positive area), got (" + repr(box.x0) +
+                        ", " + repr(box.y0) + ", " + repr(box.x1) + ", " + repr(box.y1) + ")");
     if (l < 1 || l > kMaxDegree || m < 1 || m > kMaxDegree)
-        fail("degree", "expected degrees (l, m) in 1.." + std::to_string(kMaxDegree) +
-                           ", got (" + std::to_string(l) + ", " + std::to_string(m) + ")");
+        fail("degree", "expected degrees (l, m) in 1.." + std::to_string(kMaxDegree) + ", got (" +
+                           std::to_string(l) + ", " + std::to_string(m) + ")");
     const auto k = static_cast<std::size_t>(count());
     if (rational_) {
         if (weights_.size() != k)
@@ -177,8 +177,7 @@ double Lattice::det_at(Vec2 x, const Vec2* dPw) const {
     return J[0][0] * J[1][1] - J[1][0] * J[0][1];
 }
 
-void Lattice::jacobian_det(const Vec2* points, std::size_t n, const Vec2* dP,
-                           double* det) const {
+void Lattice::jacobian_det(const Vec2* points, std::size_t n, const Vec2* dP, double* det) const {
     check_points(points, n, "points");
     check_displacements(*this, dP, 1, "dP");
     const auto dPw = weighted(dP);

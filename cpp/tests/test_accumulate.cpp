@@ -10,8 +10,8 @@ using namespace lianpu;
 
 TEST(Accumulate, WeightedSumScaledByBox) {
     // Two actions on a 2x2 lattice.
-    std::vector<Vec2> D = {{0.1, 0}, {0, 0.2}, {0.3, 0.3}, {0, 0},
-                           {-0.1, 0.1}, {0.5, 0}, {0, 0}, {0, -0.4}};
+    std::vector<Vec2> D = {{0.1, 0},    {0, 0.2}, {0.3, 0.3}, {0, 0},
+                           {-0.1, 0.1}, {0.5, 0}, {0, 0},     {0, -0.4}};
     const double alpha[4] = {1.0, 0.5, 0.0, 1.0};  // two frames
     std::vector<Vec2> dP(8);
     accumulate(D.data(), 2, 4, alpha, 2, Vec2(200, 100), 0.5, dP.data());

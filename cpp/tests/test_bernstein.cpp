@@ -37,8 +37,7 @@ TEST(Bernstein, DerivativeMatchesFiniteDifferences) {
     const double h = 1e-6;
     for (int n = 1; n <= 8; ++n)
         for (double s : {0.2, 0.5, 0.77}) {
-            double b[kMaxDegree + 1], db[kMaxDegree + 1], bp[kMaxDegree + 1],
-                bm[kMaxDegree + 1];
+            double b[kMaxDegree + 1], db[kMaxDegree + 1], bp[kMaxDegree + 1], bm[kMaxDegree + 1];
             bernstein_with_derivative(n, s, b, db);
             bernstein(n, s + h, bp);
             bernstein(n, s - h, bm);

@@ -57,11 +57,11 @@ TEST(Flatten, RandomCubicsStayWithinTolerance) {
 
 TEST(Flatten, DegenerateCurves) {
     const std::vector<std::vector<Vec2>> cases = {
-        {{3, 3}, {3, 3}, {3, 3}, {3, 3}},        // a point
-        {{0, 0}, {10, 10}, {0, 10}, {10, 0}},    // cusp-like loop
-        {{0, 0}, {10, 0}, {-5, 0}, {5, 0}},      // collinear, doubling back
-        {{0, 0}, {1, 0}, {2, 0}, {3, 0}},        // a straight line
-        {{0, 0}, {0, 0}, {10, 0}, {10, 5}},      // coincident start controls
+        {{3, 3}, {3, 3}, {3, 3}, {3, 3}},      // a point
+        {{0, 0}, {10, 10}, {0, 10}, {10, 0}},  // cusp-like loop
+        {{0, 0}, {10, 0}, {-5, 0}, {5, 0}},    // collinear, doubling back
+        {{0, 0}, {1, 0}, {2, 0}, {3, 0}},      // a straight line
+        {{0, 0}, {0, 0}, {10, 0}, {10, 5}},    // coincident start controls
     };
     for (const auto& ctrl : cases) {
         const Flattening f = flatten_cubics(ctrl.data(), 1, 0.05);
@@ -74,9 +74,8 @@ TEST(Flatten, DegenerateCurves) {
 
 TEST(Flatten, SharedEndpointsAndClosedPaths) {
     // A closed two-segment path followed by an open one-segment path.
-    const std::vector<Vec2> ctrl = {{0, 0},  {0, 10}, {10, 10}, {10, 0},
-                                    {10, 0}, {10, -10}, {0, -10}, {0, 0},
-                                    {20, 0}, {25, 5},  {30, 5},  {35, 0}};
+    const std::vector<Vec2> ctrl = {{0, 0},   {0, 10}, {10, 10}, {10, 0}, {10, 0}, {10, -10},
+                                    {0, -10}, {0, 0},  {20, 0},  {25, 5}, {30, 5}, {35, 0}};
     const Flattening f = flatten_cubics(ctrl.data(), 3, 0.1);
     for (std::size_t p = 1; p < f.points.size(); ++p) EXPECT_NE(f.points[p], f.points[p - 1]);
     // The closed path does not repeat (0, 0); the open one ends at t = 1.

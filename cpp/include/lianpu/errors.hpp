@@ -24,7 +24,7 @@ inline std::string repr(double v) {
     if (e == std::string::npos) return s;  // inf, -inf
     const std::string sign = s[0] == '-' ? "-" : "";
     std::string digits = s.substr(sign.size(), e - sign.size());
-    if (digits.size() > 1) digits.erase(1, 1);  // the point
+    if (digits.size() > 1) digits.erase(1, 1);           // the point
     const int point = std::atoi(s.c_str() + e + 1) + 1;  // digits before the decimal point
     // Python's rule: positional from 1e-4 to below 1e16, else scientific.
     if (point > 16 || point < -3) return s;

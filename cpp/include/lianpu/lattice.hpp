@@ -75,8 +75,8 @@ class Lattice {
     // Backward map for resampling an image that covers the canvas rectangle `rect` with
     // rows x cols pixels (pixel centres at rect.x0 + (c + 0.5) * sx, ...). Writes source
     // positions in pixel coordinates (centre of pixel c at c), ready for cv2.remap, and a
-    // status per pixel (unless status is null). Interpolates exact inverses solved on a coarse node grid; the
-    // interpolation error is checked against exact solves at every cell centre and the
+    // status per pixel (unless status is null). Interpolates exact inverses solved on a coarse node
+    // grid; the interpolation error is checked against exact solves at every cell centre and the
     // grid is refined until it is at most `tol` pixels there. Pixels without a pre-image
     // get `missing` in both maps.
     void inverse_map(int rows, int cols, const Vec2* dP, Box rect, double tol, float* map_x,

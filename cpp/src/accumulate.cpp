@@ -14,7 +14,7 @@ namespace lianpu {
 
 namespace {
 
-using detail::V4, detail::splat4, detail::load4, detail::store4;
+using detail::V4, detail::splat4, detail::load4, detail::store4, detail::all_zero4;
 
 // Output doubles kept in registers while every action of a frame is added to them: eight
 // vectors of four, so that each action's row is read in runs of 256 bytes.
@@ -113,7 +113,7 @@ LIANPU_HOT bool weighted_sum(const double* d, std::size_t aus, std::size_t width
             default: break;
         }
     }
-    bool finite = poison[0] == 0.0 && poison[1] == 0.0 && poison[2] == 0.0 && poison[3] == 0.0;
+    bool finite = all_zero4(poison);
     if (width % 4)
         for (std::size_t f = 0; f < frames; ++f) {
             const std::size_t at = width - 2;

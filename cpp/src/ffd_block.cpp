@@ -13,36 +13,27 @@ namespace {
 static_assert(kChunk == 4, "one V4 per quantity");
 
 // The x and y coordinates of up to four points; a short chunk repeats its last point
-// (valid memory, never stored). A full chunk is two unaligned loads and two shuffles.
+// (valid memory, never stored).
 LIANPU_INLINE void load_points(const Vec2* points, int count, V4& x, V4& y) {
-    V4 a, b;
     if (count == kChunk) {
-        a = load4(&points[0].x);
-        b = load4(&points[2].x);
-    } else {
-        double buffer[8];
-        for (int k = 0; k < kChunk; ++k) {
-            const Vec2 p = points[k < count ? k : count - 1];
-            buffer[2 * k] = p.x, buffer[2 * k + 1] = p.y;
-        }
-        a = load4(buffer);
-        b = load4(buffer + 4);
-    }
-    x = __builtin_shuffle(a, b, I4{0, 2, 4, 6});
-    y = __builtin_shuffle(a, b, I4{1, 3, 5, 7});
-}
-
-LIANPU_INLINE void store_points(Vec2* out, int count, V4 x, V4 y) {
-    const V4 a = __builtin_shuffle(x, y, I4{0, 4, 1, 5});
-    const V4 b = __builtin_shuffle(x, y, I4{2, 6, 3, 7});
-    if (count == kChunk) {
-        store4(&out[0].x, a);
-        store4(&out[2].x, b);
+        load_xy4(&points[0].x, x, y);
         return;
     }
     double buffer[8];
-    store4(buffer, a);
-    store4(buffer + 4, b);
+    for (int k = 0; k < kChunk; ++k) {
+        const Vec2 p = points[k < count ? k : count - 1];
+        buffer[2 * k] = p.x, buffer[2 * k + 1] = p.y;
+    }
+    load_xy4(buffer, x, y);
+}
+
+LIANPU_INLINE void store_points(Vec2* out, int count, V4 x, V4 y) {
+    if (count == kChunk) {
+        store_xy4(&out[0].x, x, y);
+        return;
+    }
+    double buffer[8];
+    store_xy4(buffer, x, y);
     for (int k = 0; k < count; ++k) out[k] = Vec2(buffer[2 * k], buffer[2 * k + 1]);
 }
 
@@ -180,7 +171,7 @@ LIANPU_INLINE bool deform_with(const Lattice& lat, const Vec2* points, std::size
             store_points(out + f * stride + p, count, x + dx, y + dy);
         }
     }
-    return poison[0] == 0.0 && poison[1] == 0.0 && poison[2] == 0.0 && poison[3] == 0.0;
+    return all_zero4(poison);
 }
 
 // (A table laid out by hand, so clang-format leaves it.)

@@ -21,8 +21,8 @@ namespace lianpu {
 namespace {
 
 using detail::V4, detail::I4, detail::F4, detail::splat4, detail::load4, detail::store4,
-    detail::max4, detail::abs4, detail::sqrt4, detail::count4, detail::sqrtf4, detail::to_float4,
-    detail::to_double4;
+    detail::max4, detail::min4, detail::abs4, detail::sqrt4, detail::count4, detail::sqrtf4,
+    detail::to_float4, detail::to_double4, detail::store_xy4;
 
 // Target share of the tolerance for curvature-placed pieces: the chord error estimate
 // kappa * len^2 / 8 is asymptotic, so aim a little below tol and let certification catch
@@ -137,7 +137,7 @@ LIANPU_INLINE V4 absolute(V4 a) { return abs4(a); }
 LIANPU_INLINE double larger(double a, double b) { return a > b ? a : b; }
 LIANPU_INLINE V4 larger(V4 a, V4 b) { return max4(a, b); }
 LIANPU_INLINE double smaller(double a, double b) { return a < b ? a : b; }
-LIANPU_INLINE V4 smaller(V4 a, V4 b) { return a < b ? a : b; }
+LIANPU_INLINE V4 smaller(V4 a, V4 b) { return min4(a, b); }
 
 // A cheap sufficient test that the cubic Q0..Q3 lies within tol of its chord c = Q3 - Q0,
 // from n_k = c x (Q_k - Q0), e_k = c . (Q_k - Q0) and len2 = |c|^2, for one piece (T =
@@ -464,8 +464,7 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
             Vec2* out_points = o.points + o.size;
             for (std::size_t k = 0; k < 4 * blocks; k += 4) {
                 const V4 x = load4(xs + k) * unscale, y = load4(ys + k) * unscale;
-                store4(&out_points[k].x, __builtin_shuffle(x, y, I4{0, 4, 1, 5}));
-                store4(&out_points[k + 2].x, __builtin_shuffle(x, y, I4{2, 6, 3, 7}));
+                store_xy4(&out_points[k].x, x, y);
                 store4(o.t + o.size + k, load4(ts + k));
             }
             const I4 index = I4{} + static_cast<long long>(s);

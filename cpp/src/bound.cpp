@@ -13,13 +13,7 @@ BoundPoints::BoundPoints(Lattice lattice, const Vec2* points, std::size_t n)
 
 void BoundPoints::apply(const Vec2* dP, std::size_t frames, Vec2* out, std::size_t stride) const {
     check_displacements(lattice_, dP, frames, "dP");
-    const int k = lattice_.count();
-    std::vector<Vec2> dPw;
-    dPw.reserve(frames * k);
-    for (std::size_t f = 0; f < frames; ++f) {
-        const auto w = lattice_.weighted(dP + f * k);
-        dPw.insert(dPw.end(), w.begin(), w.end());
-    }
+    const auto dPw = lattice_.weighted(dP, frames);
     detail::deform_points(lattice_, points_.data(), points_.size(), dPw.data(), frames, out,
                           stride == 0 ? points_.size() : stride);
 }

@@ -19,7 +19,9 @@
 
 #include <glm/geometric.hpp>
 #include <glm/mat2x2.hpp>
+#include <glm/matrix.hpp>
 
+#include "jacobian.hpp"
 #include "lianpu/errors.hpp"
 #include "lianpu/lattice.hpp"
 
@@ -100,7 +102,7 @@ void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double t
     const auto pixel = [&](Vec2 p) {
         return Vec2((p.x - rect.x0) / sx - 0.5, (p.y - rect.y0) / sy - 0.5);
     };
-    const double slack = 1e-9 * scale();
+    const double slack = box_slack();
 
     // Only the region that the box or its deformed control hull covers (the convex-hull
     // property bounds F(box)) can differ from the identity.
@@ -147,12 +149,8 @@ void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double t
         }
         node.ok = false;
         if (!ok) return;
-        const FieldSample f =
-            field((x.x - box_.x0) / box_.width(), (x.y - box_.y0) / box_.height(), dPw.data());
-        const glm::dmat2 J(Vec2(1.0 + f.d_s.x / box_.width(), f.d_s.y / box_.width()),
-                           Vec2(f.d_t.x / box_.height(), 1.0 + f.d_t.y / box_.height()));
-        const double det = J[0][0] * J[1][1] - J[1][0] * J[0][1];
-        if (!(det > 0.0)) return;
+        const glm::dmat2 J = detail::jacobian(field_at(x, dPw.data()), box_);
+        if (!(glm::determinant(J) > 0.0)) return;
         const glm::dmat2 G = glm::inverse(J);  // dG/dy, canvas per canvas
         node.source = x;
         node.u = pixel(x) - Vec2(c, r);

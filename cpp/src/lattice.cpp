@@ -8,8 +8,10 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/mat2x2.hpp>
+#include <glm/matrix.hpp>
 
 #include "ffd_block.hpp"
+#include "jacobian.hpp"
 #include "lianpu/errors.hpp"
 
 namespace lianpu {
@@ -79,10 +81,11 @@ Vec2 Lattice::rest_point(int i, int j) const {
     return {box_.x0 + box_.width() * i / l_, box_.y0 + box_.height() * j / m_};
 }
 
-std::vector<Vec2> Lattice::weighted(const Vec2* dP) const {
-    std::vector<Vec2> out(dP, dP + count());
+std::vector<Vec2> Lattice::weighted(const Vec2* dP, std::size_t frames) const {
+    const std::size_t k = count();
+    std::vector<Vec2> out(dP, dP + frames * k);
     if (rational_)
-        for (int q = 0; q < count(); ++q) out[q] *= weights_[q];
+        for (std::size_t q = 0; q < frames * k; ++q) out[q] *= weights_[q % k];
     return out;
 }
 
@@ -113,12 +116,7 @@ void Lattice::weights_matrix(const Vec2* points, std::size_t n, double* R) const
 void Lattice::deform(const Vec2* points, std::size_t n, const Vec2* dP, std::size_t frames,
                      Vec2* out) const {
     check_displacements(*this, dP, frames, "dP");
-    std::vector<Vec2> dPw;
-    dPw.reserve(frames * count());
-    for (std::size_t f = 0; f < frames; ++f) {
-        const auto w = weighted(dP + f * count());
-        dPw.insert(dPw.end(), w.begin(), w.end());
-    }
+    const auto dPw = weighted(dP, frames);
     if (!detail::deform_points(*this, points, n, dPw.data(), frames, out, n))
         check_points(points, n, "points");
 }
@@ -156,25 +154,20 @@ FieldSample Lattice::field(double s, double t, const Vec2* dPw) const {
     return {d, (num_s - d * den_s) / den, (num_t - d * den_t) / den};
 }
 
-Vec2 Lattice::map_point(Vec2 x, const Vec2* dPw) const {
-    const FieldSample f =
-        field((x.x - box_.x0) / box_.width(), (x.y - box_.y0) / box_.height(), dPw);
-    return x + f.d;
+FieldSample Lattice::field_at(Vec2 x, const Vec2* dPw) const {
+    return field((x.x - box_.x0) / box_.width(), (x.y - box_.y0) / box_.height(), dPw);
 }
 
-namespace {
-// The Jacobian of x -> x + d(s(x), t(x)).
-glm::dmat2 jacobian(const FieldSample& f, const Box& b) {
-    return glm::dmat2(Vec2(1.0 + f.d_s.x / b.width(), f.d_s.y / b.width()),
-                      Vec2(f.d_t.x / b.height(), 1.0 + f.d_t.y / b.height()));
+Vec2 Lattice::map_point(Vec2 x, const Vec2* dPw) const { return x + field_at(x, dPw).d; }
+
+bool Lattice::near_box(Vec2 x) const {
+    const double slack = box_slack();
+    return x.x >= box_.x0 - slack && x.x <= box_.x1 + slack && x.y >= box_.y0 - slack &&
+           x.y <= box_.y1 + slack;
 }
-}  // namespace
 
 double Lattice::det_at(Vec2 x, const Vec2* dPw) const {
-    const FieldSample f =
-        field((x.x - box_.x0) / box_.width(), (x.y - box_.y0) / box_.height(), dPw);
-    const glm::dmat2 J = jacobian(f, box_);
-    return J[0][0] * J[1][1] - J[1][0] * J[0][1];
+    return glm::determinant(detail::jacobian(field_at(x, dPw), box_));
 }
 
 void Lattice::jacobian_det(const Vec2* points, std::size_t n, const Vec2* dP, double* det) const {
@@ -192,10 +185,8 @@ bool Lattice::newton(Vec2 y, Vec2& x, const Vec2* dPw) const {
     // Iterate to machine precision (quadratic convergence makes that one or two steps past
     // the tolerance); stop when the residual no longer decreases.
     for (int it = 0; it < kMaxIterations && residual > 0.0; ++it) {
-        const FieldSample f =
-            field((x.x - box_.x0) / box_.width(), (x.y - box_.y0) / box_.height(), dPw);
-        const glm::dmat2 J = jacobian(f, box_);
-        const double det = J[0][0] * J[1][1] - J[1][0] * J[0][1];
+        const glm::dmat2 J = detail::jacobian(field_at(x, dPw), box_);
+        const double det = glm::determinant(J);
         if (!(std::fabs(det) > 1e-300)) break;
         // J^-1 r by Cramer's rule.
         const Vec2 step((J[1][1] * r.x - J[1][0] * r.y) / det,
@@ -236,11 +227,8 @@ Vec2 Lattice::robust_seed(Vec2 y, const Vec2* dPw) const {
 }
 
 InverseStatus Lattice::classify(Vec2 y, bool converged, Vec2& x, const Vec2* dPw) const {
-    const double slack = 1e-9 * scale_;
     const bool y_outside = !box_.contains(y);
-    const bool x_inside = converged && x.x >= box_.x0 - slack && x.x <= box_.x1 + slack &&
-                          x.y >= box_.y0 - slack && x.y <= box_.y1 + slack;
-    if (x_inside) {
+    if (converged && near_box(x)) {
         x = glm::clamp(x, Vec2(box_.x0, box_.y0), Vec2(box_.x1, box_.y1));
         if (!(det_at(x, dPw) > 0.0)) return InverseStatus::fold;
         return y_outside ? InverseStatus::overlap : InverseStatus::inside;
@@ -258,20 +246,15 @@ void Lattice::invert(const Vec2* targets, std::size_t n, const Vec2* dP, Vec2* s
     check_points(targets, n, "targets");
     check_displacements(*this, dP, 1, "dP");
     const auto dPw = weighted(dP);
-    const double slack = 1e-9 * scale_;
-    const auto in_box = [&](Vec2 p) {
-        return p.x >= box_.x0 - slack && p.x <= box_.x1 + slack && p.y >= box_.y0 - slack &&
-               p.y <= box_.y1 + slack;
-    };
     for (std::size_t p = 0; p < n; ++p) {
         const Vec2 y = targets[p];
         // First guess: one fixed-point step x = y - d(y); if Newton fails from there or
         // lands outside the box, try again from the closest sample of the box.
         Vec2 x = y - (map_point(y, dPw.data()) - y);
         bool ok = newton(y, x, dPw.data());
-        if (!ok || !in_box(x)) {
+        if (!ok || !near_box(x)) {
             Vec2 x2 = robust_seed(y, dPw.data());
-            if (newton(y, x2, dPw.data()) && (in_box(x2) || !ok)) x = x2, ok = true;
+            if (newton(y, x2, dPw.data()) && (near_box(x2) || !ok)) x = x2, ok = true;
         }
         status[p] = classify(y, ok, x, dPw.data());
         sources[p] = x;

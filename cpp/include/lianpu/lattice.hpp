@@ -83,19 +83,24 @@ class Lattice {
                      float* map_y, InverseStatus* status, float missing = -16.0f) const;
 
     // --- scalar building blocks (also used by BoundPoints and the tests) ---
-    // dP scaled by the weights (w_ij dP_ij), the numerator's coefficients.
-    std::vector<Vec2> weighted(const Vec2* dP) const;
+    // dP scaled by the weights (w_ij dP_ij), the numerator's coefficients, for `frames` sets
+    // of count() displacements.
+    std::vector<Vec2> weighted(const Vec2* dP, std::size_t frames = 1) const;
     // The displacement field at (s, t), extended as a rational polynomial beyond the box.
     FieldSample field(double s, double t, const Vec2* dPw) const;
     // Solves x + d(x) = y by damped Newton from x; true when the residual is below
     // newton_tolerance().
     bool newton(Vec2 y, Vec2& x, const Vec2* dPw) const;
     double newton_tolerance() const { return 1e-10 * scale_; }
+    // How far outside the box a pre-image still counts as inside it (invert, inverse_map).
+    double box_slack() const { return 1e-9 * scale_; }
     // Largest of W, H and 1: the length scale of relative tolerances.
     double scale() const { return scale_; }
 
   private:
-    Vec2 map_point(Vec2 x, const Vec2* dPw) const;  // extended map x + d(x)
+    FieldSample field_at(Vec2 x, const Vec2* dPw) const;  // field() at a canvas point
+    Vec2 map_point(Vec2 x, const Vec2* dPw) const;        // extended map x + d(x)
+    bool near_box(Vec2 x) const;                          // in the box, within box_slack()
     double det_at(Vec2 x, const Vec2* dPw) const;
     Vec2 robust_seed(Vec2 y, const Vec2* dPw) const;
     InverseStatus classify(Vec2 y, bool converged, Vec2& x, const Vec2* dPw) const;

@@ -263,8 +263,9 @@ void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double t
         for (int k = 0; k < width; ++k) {
             const bool src_in = ux[k] >= bx0 && ux[k] <= bx1 && uy[k] >= by0 && uy[k] <= by1;
             const bool y_out = row_out || target_out[k];
-            const int code = src_in ? (y_out ? 2 : 0) : (y_out ? 1 : 4);
-            if (st) st[k] = static_cast<InverseStatus>(code);
+            if (st)
+                st[k] = src_in ? (y_out ? InverseStatus::overlap : InverseStatus::inside)
+                               : (y_out ? InverseStatus::outside : InverseStatus::no_preimage);
             mx[k] = static_cast<float>(src_in ? ux[k] : y_out ? double(c0 + k) : double(missing));
             my[k] = static_cast<float>(src_in ? uy[k] : y_out ? double(r) : double(missing));
         }

@@ -285,6 +285,11 @@ LIANPU_INLINE double exact_scale(double extent) {
     return excess > 0 ? std::ldexp(1.0, -excess) : 1.0;
 }
 
+// The cubic c[0..3] scaled by exact_scale's factor (exactly: a power of two).
+LIANPU_INLINE std::array<Vec2, 4> scaled(const Vec2* c, double scale) {
+    return {c[0] * scale, c[1] * scale, c[2] * scale, c[3] * scale};
+}
+
 }  // namespace
 
 LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, double tol) {
@@ -332,8 +337,7 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
     double* wangs = wang_buf.at_least(segments);
     double bound = 0.0;
     for (std::size_t s = 0; s < segments; ++s) {
-        const Vec2 q[4] = {ctrl[4 * s] * scale, ctrl[4 * s + 1] * scale, ctrl[4 * s + 2] * scale,
-                           ctrl[4 * s + 3] * scale};
+        const auto q = scaled(ctrl + 4 * s, scale);
         const Vec2 a = q[2] - 2.0 * q[1] + q[0], b = q[3] - 2.0 * q[2] + q[1];
         const double second = std::sqrt(std::max(glm::dot(a, a), glm::dot(b, b)));
         wangs[s] = std::ceil(std::sqrt(0.75 * second / tol));
@@ -369,14 +373,12 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
         const bool continues = s + 1 < segments && ctrl[4 * (s + 1)] == original[3];
         if (s > 0 && ctrl[4 * s] != ctrl[4 * s - 1]) path_start = s;
         const bool closes = !continues && original[3] == ctrl[4 * path_start];
-        const Vec2 p[4] = {original[0] * scale, original[1] * scale, original[2] * scale,
-                           original[3] * scale};
+        const auto p = scaled(original, scale);
 
         if (s % kBatch == 0)
             for (std::size_t b = s; b < std::min(s + kBatch, segments); ++b) {
-                const Vec2 q[4] = {ctrl[4 * b] * scale, ctrl[4 * b + 1] * scale,
-                                   ctrl[4 * b + 2] * scale, ctrl[4 * b + 3] * scale};
-                plan_cuts(q, tol, wangs[b], pieces_per_sum, plans[b - s]);
+                plan_cuts(scaled(ctrl + 4 * b, scale).data(), tol, wangs[b], pieces_per_sum,
+                          plans[b - s]);
             }
         const Plan& plan = plans[s % kBatch];
         std::size_t pieces = plan.pieces;
@@ -493,7 +495,7 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
                 while (top > 0) {
                     const Piece piece = stack[--top];
                     Vec2 sub[4];
-                    subcurve(p, piece.a, piece.b, piece.pa, piece.pb, sub);
+                    subcurve(p.data(), piece.a, piece.b, piece.pa, piece.pb, sub);
                     if (within_tolerance_inline(sub, tol)) {
                         o.ensure(1, estimate);
                         o.emit(s, piece.a, piece.pa * unscale);
@@ -503,7 +505,7 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
                         fail("tol", "segment " + std::to_string(s) + " could not be flattened to " +
                                         repr(tol * unscale) + " within double precision");
                     const double mid = 0.5 * (piece.a + piece.b);
-                    const Vec2 pm = point_at(p, mid);
+                    const Vec2 pm = point_at(p.data(), mid);
                     stack[top++] = {mid, piece.b, pm, piece.pb, piece.depth + 1};
                     stack[top++] = {piece.a, mid, piece.pa, pm, piece.depth + 1};
                 }

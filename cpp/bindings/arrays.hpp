@@ -48,11 +48,18 @@ using OptionalOut = Argument<OptionalOutHint>;  // an `out` array, or None
 using Real = Argument<RealHint>;
 using Whole = Argument<WholeHint>;
 
-inline std::string shape_string(const py::array& a) {
+// A shape as Python writes it: "(3, 2)", "(3,)".
+inline std::string shape_string(const std::vector<py::ssize_t>& shape) {
     std::string s = "(";
-    for (py::ssize_t d = 0; d < a.ndim(); ++d) s += (d ? ", " : "") + std::to_string(a.shape(d));
-    return s + (a.ndim() == 1 ? ",)" : ")");
+    for (std::size_t d = 0; d < shape.size(); ++d) s += (d ? ", " : "") + std::to_string(shape[d]);
+    return s + (shape.size() == 1 ? ",)" : ")");
 }
+
+inline std::string shape_string(const py::array& a) {
+    return shape_string(std::vector<py::ssize_t>(a.shape(), a.shape() + a.ndim()));
+}
+
+inline std::string type_name(py::handle obj) { return py::str(py::type::of(obj).attr("__name__")); }
 
 // Any array-like of real numbers as a C-contiguous float64 array (no copy when it already
 // is one). Complex, boolean, string and object data are refused rather than cast.
@@ -64,8 +71,7 @@ inline Doubles as_doubles(py::handle obj, const char* name) {
         try {
             arr = py::module_::import("numpy").attr("asarray")(obj);
         } catch (py::error_already_set&) {
-            fail(name, "expected an array-like of real numbers, got " +
-                           std::string(py::str(py::type::of(obj).attr("__name__"))));
+            fail(name, "expected an array-like of real numbers, got " + type_name(obj));
         }
     }
     const char kind = arr.dtype().kind();
@@ -84,8 +90,6 @@ inline Doubles as_doubles(py::handle obj, const char* name) {
                        e.what() + ")");
     }
 }
-
-inline std::string type_name(py::handle obj) { return py::str(py::type::of(obj).attr("__name__")); }
 
 // A real number argument (Python or NumPy int or float), refused with the argument's name
 // otherwise: pybind11's own conversion would raise a TypeError that names no argument.
@@ -151,20 +155,15 @@ Vec2* vec2s(py::array_t<T>& a) {
 // A caller-supplied output array: float64, C-contiguous, writeable, of exactly `shape`.
 inline py::array_t<double> output(py::handle obj, std::vector<py::ssize_t> shape) {
     if (!py::isinstance<py::array>(obj))
-        fail("out", "expected a NumPy array, got " +
-                        std::string(py::str(py::type::of(obj).attr("__name__"))));
+        fail("out", "expected a NumPy array, got " + type_name(obj));
     auto a = py::reinterpret_borrow<py::array>(obj);
-    std::string want = "(";
-    for (std::size_t d = 0; d < shape.size(); ++d)
-        want += (d ? ", " : "") + std::to_string(shape[d]);
-    want += ")";
     if (!a.dtype().is(py::dtype::of<double>()))
         fail("out", "expected dtype float64, got " + std::string(py::str(a.dtype())));
     if (!(a.flags() & py::array::c_style)) fail("out", "expected a C-contiguous array");
     if (!a.writeable()) fail("out", "expected a writeable array");
     bool same = a.ndim() == static_cast<py::ssize_t>(shape.size());
     for (std::size_t d = 0; same && d < shape.size(); ++d) same = a.shape(d) == shape[d];
-    if (!same) fail("out", "expected shape " + want + ", got " + shape_string(a));
+    if (!same) fail("out", "expected shape " + shape_string(shape) + ", got " + shape_string(a));
     return py::reinterpret_borrow<py::array_t<double>>(a);
 }
 

@@ -44,15 +44,3 @@ TEST(Bernstein, DerivativeMatchesFiniteDifferences) {
             for (int i = 0; i <= n; ++i) EXPECT_NEAR(db[i], (bp[i] - bm[i]) / (2 * h), 1e-7);
         }
 }
-
-TEST(Bernstein, BlockMatchesScalar) {
-    const int n = 7;
-    double s[64], b[(kMaxDegree + 1) * 64];
-    for (int k = 0; k < 64; ++k) s[k] = k / 63.0;
-    bernstein_block(n, s, 64, b, 64);
-    for (int k = 0; k < 64; ++k) {
-        double ref[kMaxDegree + 1];
-        bernstein(n, s[k], ref);
-        for (int i = 0; i <= n; ++i) EXPECT_DOUBLE_EQ(b[i * 64 + k], ref[i]);
-    }
-}

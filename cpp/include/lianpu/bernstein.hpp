@@ -4,8 +4,6 @@
 #include <array>
 #include <cstddef>
 
-#include "simd.hpp"
-
 namespace lianpu {
 
 constexpr int kMaxDegree = 12;
@@ -45,21 +43,6 @@ inline void bernstein_with_derivative(int n, double s, double* b, double* db) {
         const double right = i < n ? lower[i] : 0.0;
         b[i] = u * right + s * left;
         db[i] = n * (left - right);
-    }
-}
-
-// The same as bernstein(), for a block of `count` parameters at once; b is laid out
-// b[i * stride + k] so that the loops over k vectorise.
-LIANPU_INLINE void bernstein_block(int n, const double* s, int count, double* b, int stride) {
-    const auto& c = binomials().c[n];
-    for (int k = 0; k < count; ++k) b[k] = 1.0;
-    for (int i = 1; i <= n; ++i)
-        for (int k = 0; k < count; ++k) b[i * stride + k] = b[(i - 1) * stride + k] * s[k];
-    double q[64];  // (1 - s)^(n - i) while row i is finished
-    for (int k = 0; k < count; ++k) q[k] = 1.0;
-    for (int i = n; i >= 0; --i) {
-        for (int k = 0; k < count; ++k) b[i * stride + k] *= q[k] * c[i];
-        for (int k = 0; k < count; ++k) q[k] *= 1.0 - s[k];
     }
 }
 

@@ -13,44 +13,35 @@ namespace {
 static_assert(kChunk == 4, "one V4 per quantity");
 
 // The x and y coordinates of up to four points; a short chunk repeats its last point
-// (valid memory, never stored). A full chunk is two unaligned loads and two shuffles.
+// (valid memory, never stored).
 LIANPU_INLINE void load_points(const Vec2* points, int count, V4& x, V4& y) {
-    V4 a, b;
     if (count == kChunk) {
-        a = load4(&points[0].x);
-        b = load4(&points[2].x);
-    } else {
-        double buffer[8];
-        for (int k = 0; k < kChunk; ++k) {
-            const Vec2 p = points[k < count ? k : count - 1];
-            buffer[2 * k] = p.x, buffer[2 * k + 1] = p.y;
-        }
-        a = load4(buffer);
-        b = load4(buffer + 4);
-    }
-    x = __builtin_shuffle(a, b, I4{0, 2, 4, 6});
-    y = __builtin_shuffle(a, b, I4{1, 3, 5, 7});
-}
-
-LIANPU_INLINE void store_points(Vec2* out, int count, V4 x, V4 y) {
-    const V4 a = __builtin_shuffle(x, y, I4{0, 4, 1, 5});
-    const V4 b = __builtin_shuffle(x, y, I4{2, 6, 3, 7});
-    if (count == kChunk) {
-        store4(&out[0].x, a);
-        store4(&out[2].x, b);
+        load_xy4(&points[0].x, x, y);
         return;
     }
     double buffer[8];
-    store4(buffer, a);
-    store4(buffer + 4, b);
+    for (int k = 0; k < kChunk; ++k) {
+        const Vec2 p = points[k < count ? k : count - 1];
+        buffer[2 * k] = p.x, buffer[2 * k + 1] = p.y;
+    }
+    load_xy4(buffer, x, y);
+}
+
+LIANPU_INLINE void store_points(Vec2* out, int count, V4 x, V4 y) {
+    if (count == kChunk) {
+        store_xy4(&out[0].x, x, y);
+        return;
+    }
+    double buffer[8];
+    store_xy4(buffer, x, y);
     for (int k = 0; k < count; ++k) out[k] = Vec2(buffer[2 * k], buffer[2 * k + 1]);
 }
 
 // Parameters clamped to [0, 1] (so that the basis of outside points stays finite), the
 // exact box test on the coordinates (1.0 inside, 0.0 outside), and a running sum that
 // turns NaN when a coordinate is not finite (x * 0 is NaN exactly then).
-LIANPU_INLINE void setup(const Box& b, V4 inv_w, V4 inv_h, V4 x, V4 y, V4& s, V4& t,
-                         V4& inside, V4& poison) {
+LIANPU_INLINE void setup(const Box& b, V4 inv_w, V4 inv_h, V4 x, V4 y, V4& s, V4& t, V4& inside,
+                         V4& poison) {
     poison += x * 0.0 + y * 0.0;
     const I4 in = (x >= b.x0) & (x <= b.x1) & (y >= b.y0) & (y <= b.y1);  // all-ones lanes
     inside = in ? splat4(1.0) : splat4(0.0);
@@ -108,10 +99,15 @@ struct Splat {
     std::vector<double> x, y;
     Splat(const Vec2* dPw, std::size_t n) : x(kChunk * n), y(kChunk * n) {
         for (std::size_t q = 0; q < n; ++q)
-            for (int k = 0; k < kChunk; ++k) x[kChunk * q + k] = dPw[q].x, y[kChunk * q + k] = dPw[q].y;
+            for (int k = 0; k < kChunk; ++k)
+                x[kChunk * q + k] = dPw[q].x, y[kChunk * q + k] = dPw[q].y;
     }
-    const double* x_of(std::size_t frame, int count) const { return x.data() + kChunk * frame * count; }
-    const double* y_of(std::size_t frame, int count) const { return y.data() + kChunk * frame * count; }
+    const double* x_of(std::size_t frame, int count) const {
+        return x.data() + kChunk * frame * count;
+    }
+    const double* y_of(std::size_t frame, int count) const {
+        return y.data() + kChunk * frame * count;
+    }
 };
 
 // The displacement sum_i bs_i sum_j bt_j dPw_ij of a chunk (cx, cy: one frame of Splat).
@@ -154,8 +150,7 @@ LIANPU_INLINE void combine(int l, int m, const V4* bs, const V4* bt, const doubl
 
 template <int L, int M>
 LIANPU_INLINE bool deform_with(const Lattice& lat, const Vec2* points, std::size_t n,
-                               const Vec2* dPw, std::size_t frames, Vec2* out,
-                               std::size_t stride) {
+                               const Vec2* dPw, std::size_t frames, Vec2* out, std::size_t stride) {
     const Box& b = lat.box();
     const V4 inv_w = splat4(1.0 / b.width()), inv_h = splat4(1.0 / b.height());
     const int l = lat.l(), m = lat.m(), k_count = lat.count();
@@ -176,9 +171,11 @@ LIANPU_INLINE bool deform_with(const Lattice& lat, const Vec2* points, std::size
             store_points(out + f * stride + p, count, x + dx, y + dy);
         }
     }
-    return poison[0] == 0.0 && poison[1] == 0.0 && poison[2] == 0.0 && poison[3] == 0.0;
+    return all_zero4(poison);
 }
 
+// (A table laid out by hand, so clang-format leaves it.)
+// clang-format off
 // Expands to `return FN<L, M> ARGS;` for the lattice's degree when both are at most
 // kFixedDegree, else `return FN<0, 0> ARGS;` (the generic path).
 #define LIANPU_CASE(FN, ARGS, L, M) \
@@ -191,14 +188,14 @@ LIANPU_INLINE bool deform_with(const Lattice& lat, const Vec2* points, std::size
     static_assert(kFixedDegree == 5, "the case table lists degrees 1..5");             \
     switch ((LAT).l() * 16 + (LAT).m()) {                                              \
         LIANPU_ROW(FN, ARGS, 1) LIANPU_ROW(FN, ARGS, 2) LIANPU_ROW(FN, ARGS, 3)        \
-        LIANPU_ROW(FN, ARGS, 4) LIANPU_ROW(FN, ARGS, 5) default : return FN<0, 0> ARGS; \
+        LIANPU_ROW(FN, ARGS, 4) LIANPU_ROW(FN, ARGS, 5) default: return FN<0, 0> ARGS;  \
     }
+// clang-format on
 
 }  // namespace
 
 LIANPU_HOT bool deform_points(const Lattice& lat, const Vec2* points, std::size_t n,
-                              const Vec2* dPw, std::size_t frames, Vec2* out,
-                              std::size_t stride) {
+                              const Vec2* dPw, std::size_t frames, Vec2* out, std::size_t stride) {
     LIANPU_DISPATCH(lat, deform_with, (lat, points, n, dPw, frames, out, stride))
 }
 

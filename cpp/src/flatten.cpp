@@ -21,8 +21,8 @@ namespace lianpu {
 namespace {
 
 using detail::V4, detail::I4, detail::F4, detail::splat4, detail::load4, detail::store4,
-    detail::max4, detail::abs4, detail::sqrt4, detail::count4, detail::sqrtf4,
-    detail::to_float4, detail::to_double4;
+    detail::max4, detail::min4, detail::abs4, detail::sqrt4, detail::count4, detail::sqrtf4,
+    detail::to_float4, detail::to_double4, detail::store_xy4;
 
 // Target share of the tolerance for curvature-placed pieces: the chord error estimate
 // kappa * len^2 / 8 is asymptotic, so aim a little below tol and let certification catch
@@ -56,8 +56,7 @@ LIANPU_INLINE int unit_roots(double a, double b, double c, double* roots) {
 }
 
 // The cubic restricted to [a, b], by the blossom (polar form).
-LIANPU_INLINE void subcurve(const Vec2* p, double a, double b, Vec2 a_end, Vec2 b_end,
-                            Vec2* out) {
+LIANPU_INLINE void subcurve(const Vec2* p, double a, double b, Vec2 a_end, Vec2 b_end, Vec2* out) {
     const Vec2 q0 = lerp(p[0], p[1], a), q1 = lerp(p[1], p[2], a), q2 = lerp(p[2], p[3], a);
     const Vec2 r0 = lerp(q0, q1, a), r1 = lerp(q1, q2, a);  // f(a, a, .)
     const Vec2 s0 = lerp(q0, q1, b), s1 = lerp(q1, q2, b);  // f(a, b, .)
@@ -138,7 +137,7 @@ LIANPU_INLINE V4 absolute(V4 a) { return abs4(a); }
 LIANPU_INLINE double larger(double a, double b) { return a > b ? a : b; }
 LIANPU_INLINE V4 larger(V4 a, V4 b) { return max4(a, b); }
 LIANPU_INLINE double smaller(double a, double b) { return a < b ? a : b; }
-LIANPU_INLINE V4 smaller(V4 a, V4 b) { return a < b ? a : b; }
+LIANPU_INLINE V4 smaller(V4 a, V4 b) { return min4(a, b); }
 
 // A cheap sufficient test that the cubic Q0..Q3 lies within tol of its chord c = Q3 - Q0,
 // from n_k = c x (Q_k - Q0), e_k = c . (Q_k - Q0) and len2 = |c|^2, for one piece (T =
@@ -166,8 +165,8 @@ LIANPU_INLINE auto fast_test(T n1, T n2, T e1, T e2, T len2, double tol2) {
 
 LIANPU_INLINE bool fast_within_tolerance(const Vec2* p, double tol) {
     const Vec2 c = p[3] - p[0], q1 = p[1] - p[0], q2 = p[2] - p[0];
-    return fast_test(cross(c, q1), cross(c, q2), glm::dot(c, q1), glm::dot(c, q2),
-                     glm::dot(c, c), tol * tol);
+    return fast_test(cross(c, q1), cross(c, q2), glm::dot(c, q1), glm::dot(c, q2), glm::dot(c, c),
+                     tol * tol);
 }
 
 LIANPU_INLINE bool within_tolerance_inline(const Vec2* p, double tol) {
@@ -220,9 +219,7 @@ struct Output {
         points[size] = point, segment[size] = static_cast<std::int64_t>(s), t[size] = t_at;
         ++size;
     }
-    void finish() {
-        f.points = {points, size}, f.t = {t, size}, f.segment = {segment, size};
-    }
+    void finish() { f.points = {points, size}, f.t = {t, size}, f.segment = {segment, size}; }
 };
 
 // A grow-only scratch array of doubles, reused from segment to segment.
@@ -240,9 +237,9 @@ struct Plan {
     double cumulative[kSamples];  // sums of the density before each sample interval
     double ends[kSamples];        // ... and after it, but +inf after the last
     double density[kSamples];
-    double step = 0.0;            // of the sum between cuts, for placed cuts
+    double step = 0.0;  // of the sum between cuts, for placed cuts
     std::size_t pieces = 1;
-    bool uniform = false;         // cuts at q / pieces
+    bool uniform = false;  // cuts at q / pieces
 };
 
 // Segments planned at a time: the density samples, their sums and the piece count of a
@@ -288,12 +285,16 @@ LIANPU_INLINE double exact_scale(double extent) {
     return excess > 0 ? std::ldexp(1.0, -excess) : 1.0;
 }
 
+// The cubic c[0..3] scaled by exact_scale's factor (exactly: a power of two).
+LIANPU_INLINE std::array<Vec2, 4> scaled(const Vec2* c, double scale) {
+    return {c[0] * scale, c[1] * scale, c[2] * scale, c[3] * scale};
+}
+
 }  // namespace
 
 LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, double tol) {
     if (!(tol > 0.0) || !std::isfinite(tol))
-        fail("tol", "expected a positive finite tolerance in canvas units, got " +
-                        repr(tol));
+        fail("tol", "expected a positive finite tolerance in canvas units, got " + repr(tol));
     // Finiteness and the largest coordinate, four doubles at a time (4 * segments points
     // are 8 * segments doubles).
     const auto* flat = reinterpret_cast<const double*>(ctrl);
@@ -308,7 +309,8 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
         for (std::size_t q = 0; q < 4 * segments; ++q)
             if (!std::isfinite(ctrl[q].x) || !std::isfinite(ctrl[q].y))
                 fail("ctrl", "expected finite control points, got a non-finite value in "
-                             "segment " + std::to_string(q / 4) + ", control point " +
+                             "segment " +
+                                 std::to_string(q / 4) + ", control point " +
                                  std::to_string(q % 4));
     const double extent =
         std::max(std::max(largest[0], largest[1]), std::max(largest[2], largest[3]));
@@ -335,8 +337,7 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
     double* wangs = wang_buf.at_least(segments);
     double bound = 0.0;
     for (std::size_t s = 0; s < segments; ++s) {
-        const Vec2 q[4] = {ctrl[4 * s] * scale, ctrl[4 * s + 1] * scale,
-                           ctrl[4 * s + 2] * scale, ctrl[4 * s + 3] * scale};
+        const auto q = scaled(ctrl + 4 * s, scale);
         const Vec2 a = q[2] - 2.0 * q[1] + q[0], b = q[3] - 2.0 * q[2] + q[1];
         const double second = std::sqrt(std::max(glm::dot(a, a), glm::dot(b, b)));
         wangs[s] = std::ceil(std::sqrt(0.75 * second / tol));
@@ -372,14 +373,12 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
         const bool continues = s + 1 < segments && ctrl[4 * (s + 1)] == original[3];
         if (s > 0 && ctrl[4 * s] != ctrl[4 * s - 1]) path_start = s;
         const bool closes = !continues && original[3] == ctrl[4 * path_start];
-        const Vec2 p[4] = {original[0] * scale, original[1] * scale, original[2] * scale,
-                           original[3] * scale};
+        const auto p = scaled(original, scale);
 
         if (s % kBatch == 0)
             for (std::size_t b = s; b < std::min(s + kBatch, segments); ++b) {
-                const Vec2 q[4] = {ctrl[4 * b] * scale, ctrl[4 * b + 1] * scale,
-                                   ctrl[4 * b + 2] * scale, ctrl[4 * b + 3] * scale};
-                plan_cuts(q, tol, wangs[b], pieces_per_sum, plans[b - s]);
+                plan_cuts(scaled(ctrl + 4 * b, scale).data(), tol, wangs[b], pieces_per_sum,
+                          plans[b - s]);
             }
         const Plan& plan = plans[s % kBatch];
         std::size_t pieces = plan.pieces;
@@ -441,9 +440,9 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
                 const V4 q1x = h3 * load4(dxs + k), q1y = h3 * load4(dys + k);
                 const V4 q2x = cx - h3 * load4(dxs + k + 1), q2y = cy - h3 * load4(dys + k + 1);
                 // (The comparisons' lanes are long, I4's long long: the same bits.)
-                const I4 ok = (I4)fast_test(cx * q1y - cy * q1x, cx * q2y - cy * q2x,
-                                            cx * q1x + cy * q1y, cx * q2x + cy * q2y,
-                                            cx * cx + cy * cy, tol2);
+                const I4 ok =
+                    (I4)fast_test(cx * q1y - cy * q1x, cx * q2y - cy * q2x, cx * q1x + cy * q1y,
+                                  cx * q2x + cy * q2y, cx * cx + cy * cy, tol2);
                 const I4 real = lanes + double(k) < double(pieces);
                 failed |= real & ~ok;
                 disorder |= real & ~(a < b);  // NaN too
@@ -467,8 +466,7 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
             Vec2* out_points = o.points + o.size;
             for (std::size_t k = 0; k < 4 * blocks; k += 4) {
                 const V4 x = load4(xs + k) * unscale, y = load4(ys + k) * unscale;
-                store4(&out_points[k].x, __builtin_shuffle(x, y, I4{0, 4, 1, 5}));
-                store4(&out_points[k + 2].x, __builtin_shuffle(x, y, I4{2, 6, 3, 7}));
+                store_xy4(&out_points[k].x, x, y);
                 store4(o.t + o.size + k, load4(ts + k));
             }
             const I4 index = I4{} + static_cast<long long>(s);
@@ -497,7 +495,7 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
                 while (top > 0) {
                     const Piece piece = stack[--top];
                     Vec2 sub[4];
-                    subcurve(p, piece.a, piece.b, piece.pa, piece.pb, sub);
+                    subcurve(p.data(), piece.a, piece.b, piece.pa, piece.pb, sub);
                     if (within_tolerance_inline(sub, tol)) {
                         o.ensure(1, estimate);
                         o.emit(s, piece.a, piece.pa * unscale);
@@ -507,7 +505,7 @@ LIANPU_HOT Flattening flatten_cubics(const Vec2* ctrl, std::size_t segments, dou
                         fail("tol", "segment " + std::to_string(s) + " could not be flattened to " +
                                         repr(tol * unscale) + " within double precision");
                     const double mid = 0.5 * (piece.a + piece.b);
-                    const Vec2 pm = point_at(p, mid);
+                    const Vec2 pm = point_at(p.data(), mid);
                     stack[top++] = {mid, piece.b, pm, piece.pb, piece.depth + 1};
                     stack[top++] = {piece.a, mid, piece.pa, pm, piece.depth + 1};
                 }

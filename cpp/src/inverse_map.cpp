@@ -19,7 +19,9 @@
 
 #include <glm/geometric.hpp>
 #include <glm/mat2x2.hpp>
+#include <glm/matrix.hpp>
 
+#include "jacobian.hpp"
 #include "lianpu/errors.hpp"
 #include "lianpu/lattice.hpp"
 
@@ -28,10 +30,10 @@ namespace lianpu {
 namespace {
 
 struct Node {
-    Vec2 u;          // source - target, in pixels
-    Vec2 u_c, u_r;   // derivatives of u along columns and rows (pixels per pixel)
-    Vec2 source;     // canvas units
-    bool ok = false; // Newton converged and the lattice does not fold there
+    Vec2 u;           // source - target, in pixels
+    Vec2 u_c, u_r;    // derivatives of u along columns and rows (pixels per pixel)
+    Vec2 source;      // canvas units
+    bool ok = false;  // Newton converged and the lattice does not fold there
 };
 
 // Cubic Hermite basis on [0, 1]: value at 0, value at 1, slope at 0, slope at 1.
@@ -57,8 +59,8 @@ struct RowPatch {
 };
 
 struct Grid {
-    int step;         // node spacing in pixels
-    int nc, nr;       // nodes per row / column
+    int step;    // node spacing in pixels
+    int nc, nr;  // nodes per row / column
     std::vector<Node> nodes;
     std::vector<Vec2> twist;  // d2u / dc dr per node
     const Node& at(int a, int b) const { return nodes[b * nc + a]; }
@@ -74,16 +76,14 @@ struct Grid {
         return {hv(n00.u, n01.u, h * n00.u_r, h * n01.u_r),
                 hv(n10.u, n11.u, h * n10.u_r, h * n11.u_r),
                 hv(h * n00.u_c, h * n01.u_c, h2 * twist_at(a, b), h2 * twist_at(a, b + 1)),
-                hv(h * n10.u_c, h * n11.u_c, h2 * twist_at(a + 1, b),
-                   h2 * twist_at(a + 1, b + 1))};
+                hv(h * n10.u_c, h * n11.u_c, h2 * twist_at(a + 1, b), h2 * twist_at(a + 1, b + 1))};
     }
 };
 
 }  // namespace
 
-void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double tol,
-                          float* map_x, float* map_y, InverseStatus* status,
-                          float missing) const {
+void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double tol, float* map_x,
+                          float* map_y, InverseStatus* status, float missing) const {
     if (rows < 1 || cols < 1)
         fail("shape", "expected a positive (rows, cols), got (" + std::to_string(rows) + ", " +
                           std::to_string(cols) + ")");
@@ -92,8 +92,7 @@ void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double t
           std::isfinite(rect.y1)))
         fail("rect", "expected a finite (x0, y0, x1, y1) with x1 > x0 and y1 > y0");
     if (!(tol > 0.0) || !std::isfinite(tol))
-        fail("tol", "expected a positive finite tolerance in pixels, got " +
-                        repr(tol));
+        fail("tol", "expected a positive finite tolerance in pixels, got " + repr(tol));
     check_displacements(*this, dP, 1, "dP");
     const auto dPw = weighted(dP);
     const double sx = rect.width() / cols, sy = rect.height() / rows;
@@ -103,7 +102,7 @@ void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double t
     const auto pixel = [&](Vec2 p) {
         return Vec2((p.x - rect.x0) / sx - 0.5, (p.y - rect.y0) / sy - 0.5);
     };
-    const double slack = 1e-9 * scale();
+    const double slack = box_slack();
 
     // Only the region that the box or its deformed control hull covers (the convex-hull
     // property bounds F(box)) can differ from the identity.
@@ -150,12 +149,8 @@ void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double t
         }
         node.ok = false;
         if (!ok) return;
-        const FieldSample f =
-            field((x.x - box_.x0) / box_.width(), (x.y - box_.y0) / box_.height(), dPw.data());
-        const glm::dmat2 J(Vec2(1.0 + f.d_s.x / box_.width(), f.d_s.y / box_.width()),
-                           Vec2(f.d_t.x / box_.height(), 1.0 + f.d_t.y / box_.height()));
-        const double det = J[0][0] * J[1][1] - J[1][0] * J[0][1];
-        if (!(det > 0.0)) return;
+        const glm::dmat2 J = detail::jacobian(field_at(x, dPw.data()), box_);
+        if (!(glm::determinant(J) > 0.0)) return;
         const glm::dmat2 G = glm::inverse(J);  // dG/dy, canvas per canvas
         node.source = x;
         node.u = pixel(x) - Vec2(c, r);
@@ -191,8 +186,7 @@ void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double t
             for (int a = 0; a < g.nc; ++a) {
                 const int a0 = std::max(a - 1, 0), a1 = std::min(a + 1, g.nc - 1);
                 const int b0 = std::max(b - 1, 0), b1 = std::min(b + 1, g.nr - 1);
-                const Node &l = g.at(a0, b), &r = g.at(a1, b), &u = g.at(a, b0),
-                           &d = g.at(a, b1);
+                const Node &l = g.at(a0, b), &r = g.at(a1, b), &u = g.at(a, b0), &d = g.at(a, b1);
                 if (!(l.ok && r.ok && u.ok && d.ok) || a1 == a0 || b1 == b0) continue;
                 // Average of the two central differences of the first derivatives.
                 g.twist[b * g.nc + a] = 0.5 * ((r.u_r - l.u_r) / double((a1 - a0) * step) +
@@ -231,8 +225,10 @@ void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double t
     std::vector<Hermite> hu;
     for (int k = 0; k <= step; ++k) hu.emplace_back(double(k) / step);
     // The box in pixel coordinates (with the same slack as invert), for sources and targets.
-    const double bx0 = (box_.x0 - slack - rect.x0) / sx - 0.5, bx1 = (box_.x1 + slack - rect.x0) / sx - 0.5;
-    const double by0 = (box_.y0 - slack - rect.y0) / sy - 0.5, by1 = (box_.y1 + slack - rect.y0) / sy - 0.5;
+    const double bx0 = (box_.x0 - slack - rect.x0) / sx - 0.5,
+                 bx1 = (box_.x1 + slack - rect.x0) / sx - 0.5;
+    const double by0 = (box_.y0 - slack - rect.y0) / sy - 0.5,
+                 by1 = (box_.y1 + slack - rect.y0) / sy - 0.5;
     const int width = c1 - c0 + 1;
     std::vector<double> ux(width), uy(width);
     std::vector<unsigned char> target_out(width);
@@ -267,8 +263,9 @@ void Lattice::inverse_map(int rows, int cols, const Vec2* dP, Box rect, double t
         for (int k = 0; k < width; ++k) {
             const bool src_in = ux[k] >= bx0 && ux[k] <= bx1 && uy[k] >= by0 && uy[k] <= by1;
             const bool y_out = row_out || target_out[k];
-            const int code = src_in ? (y_out ? 2 : 0) : (y_out ? 1 : 4);
-            if (st) st[k] = static_cast<InverseStatus>(code);
+            if (st)
+                st[k] = src_in ? (y_out ? InverseStatus::overlap : InverseStatus::inside)
+                               : (y_out ? InverseStatus::outside : InverseStatus::no_preimage);
             mx[k] = static_cast<float>(src_in ? ux[k] : y_out ? double(c0 + k) : double(missing));
             my[k] = static_cast<float>(src_in ? uy[k] : y_out ? double(r) : double(missing));
         }

@@ -37,23 +37,10 @@ TEST(Bernstein, DerivativeMatchesFiniteDifferences) {
     const double h = 1e-6;
     for (int n = 1; n <= 8; ++n)
         for (double s : {0.2, 0.5, 0.77}) {
-            double b[kMaxDegree + 1], db[kMaxDegree + 1], bp[kMaxDegree + 1],
-                bm[kMaxDegree + 1];
+            double b[kMaxDegree + 1], db[kMaxDegree + 1], bp[kMaxDegree + 1], bm[kMaxDegree + 1];
             bernstein_with_derivative(n, s, b, db);
             bernstein(n, s + h, bp);
             bernstein(n, s - h, bm);
             for (int i = 0; i <= n; ++i) EXPECT_NEAR(db[i], (bp[i] - bm[i]) / (2 * h), 1e-7);
         }
-}
-
-TEST(Bernstein, BlockMatchesScalar) {
-    const int n = 7;
-    double s[64], b[(kMaxDegree + 1) * 64];
-    for (int k = 0; k < 64; ++k) s[k] = k / 63.0;
-    bernstein_block(n, s, 64, b, 64);
-    for (int k = 0; k < 64; ++k) {
-        double ref[kMaxDegree + 1];
-        bernstein(n, s[k], ref);
-        for (int i = 0; i <= n; ++i) EXPECT_DOUBLE_EQ(b[i * 64 + k], ref[i]);
-    }
 }

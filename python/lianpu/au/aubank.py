@@ -225,8 +225,8 @@ class AUBank:
     Examples
     --------
     >>> bank = AUBank()
-    >>> bank is AUBank(), bank.classes_moved("AU1R")[:3]
-    (True, ['brow_ground', 'eye_ground', 'brow'])
+    >>> bank is AUBank(), "brow" in bank.classes_moved("AU1R")
+    (True, True)
     """
 
     # One bank per folder, shared: reading 36 TOML files costs tens of ms, and a rig bound

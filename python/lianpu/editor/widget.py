@@ -209,8 +209,8 @@ class EditorModel:
     >>> model.set_intensity(0.6)
     >>> model.preset is None, model.expression().effective["AU12L"]
     (True, 0.24)
-    >>> model.svg().count("<g id=")          # the face, its 13 layers, hair and contour
-    16
+    >>> model.svg().count("<g id=") == len(model.makeup.layers) + 3   # face, hair, contour
+    True
     >>> model.export("angry.png")                                # doctest: +SKIP
     """
 

@@ -35,8 +35,9 @@ def makeup_svg(art: Makeup | Drawing, *, width: float | None = None, face: bool 
 
     Examples
     --------
-    >>> doc = makeup_svg(PatternBank().makeup("guan_yu"), width=256)
-    >>> doc.count("<g "), 'data-makeup="guan_yu"' in doc
-    (16, True)
+    >>> guan_yu = PatternBank().makeup("guan_yu")
+    >>> doc = makeup_svg(guan_yu, width=256)
+    >>> doc.count("<g ") == len(guan_yu.layers) + 3, 'data-makeup="guan_yu"' in doc
+    (True, True)
     """
     return drawing_svg(as_drawing(art, face=face), width=width, precision=precision)

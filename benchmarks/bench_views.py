@@ -1,6 +1,6 @@
 """What a user waits for: one slider move in the editor, one animation frame, one bitmap warp.
 
-``editor``: one AU slider move on a full makeup through :class:`lianpu.editor.widget.EditorModel`
+``editor``: one AU slider move on a full makeup through :class:`lianpu.editor.model.EditorModel`
 (``set_au`` then ``svg``: the rig's one core call and the SVG text), at the live view's
 settings and at the exact ones, on the bundled guan_yu and on the makeup with the most
 points; against binding the makeup anew for the same update (:func:`lianpu.rig.express`, what
@@ -27,7 +27,7 @@ from skimage.transform import warp as skimage_warp
 import bench_inverse
 from fixtures import rng
 from lianpu import Animation, Lattice, PatternBank, express
-from lianpu.editor.widget import LIVE_PRECISION, LIVE_TOL, EditorModel
+from lianpu.editor.model import LIVE_PRECISION, LIVE_TOL, EditorModel
 from lianpu.render.raster import rasterize_makeup
 from lianpu.rig.express import MakeupRig
 from report import Row

@@ -18,7 +18,7 @@ import pytest
 from PIL import Image, ImageSequence
 
 from lianpu import PatternBank
-from lianpu.animate.clip import (
+from lianpu.animate import (
     EASINGS,
     TRACK_FPS,
     Animation,
@@ -526,7 +526,7 @@ def test_a_folder_moved_aside_by_a_killed_swap_comes_back(anim, tmp_path):
 _KILLED = textwrap.dedent("""
     import sys
     from lianpu import PatternBank
-    from lianpu.animate.clip import Animation
+    from lianpu.animate import Animation
     from lianpu.rig.express import MakeupRig
     rig = MakeupRig(PatternBank().makeup("guan_yu"))
     a = Animation.from_keyframes(rig, [(0, "neutral"), (10, "angry"), (20, "happy")], fps=25)

@@ -186,7 +186,7 @@ ALLOWED = {
     ("_util/files.py", "os.rename"): "staged_folder names its folder; sweep_stale puts one back",
     ("_util/files.py", "shutil.rmtree"): "staged_folder and sweep_stale remove hidden temporaries",
     ("_util/files.py", "unlink"): "staged_file removes its hidden temporary",
-    ("animate/clip.py", "open"): "PNG frames, inside the hidden folder of staged_folder",
+    ("animate/export/png.py", "open"): "PNG frames, inside the hidden folder of staged_folder",
     ("cli/main.py", "os.open"): "/dev/null, for stdout after writing to it failed",
     ("comparison/figures.py", "savefig"): "into a BytesIO; write_atomic writes the bytes",
 }

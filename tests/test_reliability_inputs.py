@@ -33,7 +33,8 @@ import pytest
 
 import lianpu
 from lianpu import errors
-from lianpu.animate.clip import read_keyframes
+from lianpu._util.toml import read_toml
+from lianpu.animate import read_keyframes
 from lianpu.au.aubank import AUBank, au_bank_path
 from lianpu.au.channel_map import load_channel_map, smooth, to_expressions
 from lianpu.au.expression import Expression, parse_expression, presets
@@ -587,6 +588,20 @@ def _check_broken_report(report, folder) -> None:
 group("AU bank")
 
 
+# What the cases below edit, read off the bundled bank, so that refitting the actions or
+# recomputing the boxes does not silently turn a case into another one.
+_LATTICES = read_toml(au_bank_path() / "lattices.toml", error=AUBankError)
+_GROUND = _LATTICES["brow_ground"]
+GROUND_BOX = "box = [" + ", ".join(str(v) for v in _GROUND["box"]) + "]"
+GROUND_ROWS, GROUND_COLUMNS = (d + 1 for d in _GROUND["degree"])
+BROW_ROWS, BROW_COLUMNS = (d + 1 for d in _LATTICES["brow"]["degree"])
+BROW_ACTION = [a["class"] for a in read_toml(au_bank_path() / "actions" / "AU1R.toml",
+                                              error=AUBankError)["action"]].index("brow")
+_FIRST = read_toml(au_bank_path() / "actions" / "AU1R.toml", error=AUBankError)["action"][0]
+FIRST_ROWS = _LATTICES[_FIRST["class"]]["degree"][0] + 1  # the first dx the huge case edits
+PUPIL_DEGREE = "degree = [" + ", ".join(str(v) for v in _LATTICES["pupil"]["degree"]) + "]"
+
+
 def _au(edit_fn: Callable[[Path], Any]) -> Callable[[Path], Any]:
     def run(tmp: Path):
         folder = au_copy(tmp)
@@ -634,11 +649,12 @@ AU_CASES = [
      lambda f: write(f, "action_units.toml", "x = " + "[" * 40 + "]" * 40), "nested too deep"),
     ("unknown-class", "actions/AU1R.toml: class 'eyebrow'",
      lambda f: edit(f / "actions" / "AU1R.toml", 'class = "brow"', 'class = "eyebrow"'),
-     "action[2].class: unknown class"),
-    ("rows", "actions/AU1R.toml: a row of dx missing (3 of 4)", _drop_row,
-     "(brow).dx: expected 4 rows"),
-    ("columns", "actions/AU1R.toml: a number of dx missing (2 of 3)", _drop_column,
-     "(brow).dx: expected 4 rows (l+1 control columns along x) of 3 numbers"),
+     f"action[{BROW_ACTION}].class: unknown class"),
+    ("rows", f"actions/AU1R.toml: a row of dx missing ({BROW_ROWS - 1} of {BROW_ROWS})",
+     _drop_row, f"(brow).dx: expected {BROW_ROWS} rows"),
+    ("columns", f"actions/AU1R.toml: a number of dx missing ({BROW_COLUMNS - 1} of "
+     f"{BROW_COLUMNS})", _drop_column, f"(brow).dx: expected {BROW_ROWS} rows (l+1 control "
+     f"columns along x) of {BROW_COLUMNS} numbers"),
     ("nan", "actions/AU1R.toml: nan in dx",
      lambda f: edit(f / "actions" / "AU1R.toml", "dx = [\n  [", "dx = [\n  [nan, "),
      "expected"),
@@ -658,25 +674,25 @@ AU_CASES = [
     ("lattice-class", "lattices.toml: class [iris]",
      lambda f: edit(f / "lattices.toml", "[pupil]", "[iris]"), "[iris]: unknown class"),
     ("lattice-degree", "lattices.toml: degree [0, 2]",
-     lambda f: edit(f / "lattices.toml", "degree = [3, 2]", "degree = [0, 2]"),
+     lambda f: edit(f / "lattices.toml", PUPIL_DEGREE, "degree = [0, 2]"),
      ".degree: expected [l, m], integers 1..12"),
     ("lattice-box", "lattices.toml: box of zero width",
-     lambda f: edit(f / "lattices.toml", "box = [89, 291, 488, 636]",
-                    "box = [97, 310, 97, 636]"), ".box: expected x1 > x0"),
+     lambda f: edit(f / "lattices.toml", GROUND_BOX, "box = [97, 310, 97, 636]"),
+     ".box: expected x1 > x0"),
     ("lattice-box-nan", "lattices.toml: box with nan",
-     lambda f: edit(f / "lattices.toml", "box = [89, 291, 488, 636]",
-                    "box = [97, nan, 488, 636]"), ".box: expected a finite number"),
+     lambda f: edit(f / "lattices.toml", GROUND_BOX, "box = [97, nan, 488, 636]"),
+     ".box: expected a finite number"),
     ("lattice-missing", "lattices.toml: box removed",
-     lambda f: edit(f / "lattices.toml", "box = [89, 291, 488, 636]", ""),
+     lambda f: edit(f / "lattices.toml", GROUND_BOX, ""),
      "[brow_ground].box: missing field"),
     ("lattice-weights", "lattices.toml: weights of the wrong shape",
-     lambda f: edit(f / "lattices.toml", "box = [89, 291, 488, 636]",
-                    "box = [89, 291, 488, 636]\nweights = [[1, 1], [1, 1]]"),
-     ".weights: expected 4 rows of 3"),
+     lambda f: edit(f / "lattices.toml", GROUND_BOX,
+                    GROUND_BOX + "\nweights = [[1, 1], [1, 1]]"),
+     f".weights: expected {GROUND_ROWS} rows of {GROUND_COLUMNS}"),
     ("lattice-weights-negative", "lattices.toml: a negative weight",
-     lambda f: edit(f / "lattices.toml", "box = [89, 291, 488, 636]",
-                    "box = [89, 291, 488, 636]\nweights = " + str([[1, 1, 1]] * 3
-                                                                  + [[1, 1, -1]])),
+     lambda f: edit(f / "lattices.toml", GROUND_BOX,
+                    GROUND_BOX + "\nweights = " + str([[1] * GROUND_COLUMNS] * (GROUND_ROWS - 1)
+                                                      + [[1] * (GROUND_COLUMNS - 1) + [-1]])),
      ".weights: expected finite positive numbers"),
 ]
 for id_, words, fn, fragment in AU_CASES:
@@ -701,7 +717,7 @@ case("au-dx-huge", "AUBank", "actions/AU1R.toml: a dx of 240 000 rows", None,
      "an AUBankError quoting an excerpt (at most 2100 characters, not 720 KB)",
      _message_of(_au(lambda f: edit(f / "actions" / "AU1R.toml", "dx = [\n  [",
                                     "dx = [" + "[1]," * 240_000 + "\n  [")), AUBankError),
-     check=_short_message(".dx: expected 4 rows (l+1 control columns along x)"))
+     check=_short_message(f".dx: expected {FIRST_ROWS} rows (l+1 control columns along x)"))
 
 
 def _presets_of(edit_fn):
@@ -1106,8 +1122,8 @@ case("cli-au-missing-field", "lianpu render --au-bank", "an AU bank missing a fi
      "AU12R.facs_name: missing field",
      _cli_au(lambda f: edit(f / "action_units.toml", 'facs_name = "Lip corner puller"\n', ""),
              *RENDER, "-o", "OUT", "--expression", "happy", "--au-bank", "AU"))
-case("cli-au-rows", "lianpu render --au-bank", "an AU bank with 3 of 4 rows of dx", 2,
-     "(brow).dx: expected 4 rows", _cli_au(_drop_row, *RENDER, "-o", "OUT", "--expression",
+case("cli-au-rows", "lianpu render --au-bank", "an AU bank with a row of dx missing", 2,
+     f"(brow).dx: expected {BROW_ROWS} rows", _cli_au(_drop_row, *RENDER, "-o", "OUT", "--expression",
                                            "happy", "--au-bank", "AU"))
 case("cli-au-class", "lianpu render --au-bank", "an AU bank with an unknown class", 2,
      ".class: unknown class",
@@ -1121,7 +1137,7 @@ case("cli-expressions", "lianpu expressions --au-bank", "a preset AU of 1.5", 2,
              "--au-bank", "AU"))
 case("cli-lattices", "lianpu au-bank lattices --check --au-bank", "a degree of 13", 2,
      ".degree: expected [l, m], integers 1..12",
-     _cli_au(lambda f: edit(f / "lattices.toml", "degree = [3, 2]", "degree = [13, 2]"),
+     _cli_au(lambda f: edit(f / "lattices.toml", PUPIL_DEGREE, "degree = [13, 2]"),
              "au-bank", "lattices", "--check", "--au-bank", "AU"))
 case("cli-render-range", "lianpu render --expression", "'AU12R=60'", 2,
      "AU12R: expected a number in [0, 1]",
@@ -1611,9 +1627,9 @@ def test_every_public_name_is_tried():
     tried = {re.split(r"[ .]", c.entry)[0] for c in CASES}
     names = [n for n in lianpu.__all__ if callable(getattr(lianpu, n)) and not (
         isinstance(getattr(lianpu, n), type) and issubclass(getattr(lianpu, n), Exception))]
-    # lianpu.animate.clip is another worker's module, with its own bad-input and kill tests.
-    names = [n for n in names if getattr(getattr(lianpu, n), "__module__", "") !=
-             "lianpu.animate.clip"]
+    # lianpu.animate has its own bad-input and kill tests (tests/test_animation.py).
+    names = [n for n in names
+             if not getattr(getattr(lianpu, n), "__module__", "").startswith("lianpu.animate")]
     untried = sorted(set(names) - tried - NOT_FED)
     assert not untried, f"public names without a bad-input case: {untried}"
     assert "lianpu" in tried  # and the command line

@@ -2,6 +2,8 @@
 
 import dataclasses
 import doctest
+import subprocess
+import sys
 import types
 import xml.etree.ElementTree as ET
 
@@ -10,18 +12,13 @@ import ipywidgets
 import numpy as np
 import pytest
 
-import lianpu.editor.widget
+import lianpu.editor.model
 from lianpu.au.aubank import AUBank
 from lianpu.au.expression import preset
 from lianpu.bank.patternbank import PatternBank
 from lianpu.bank.svgpath import parse_path
-from lianpu.editor.widget import (
-    GROUPS,
-    EditorModel,
-    ExpressionEditor,
-    au_groups,
-    free_path,
-)
+from lianpu.editor.model import GROUPS, EditorModel, au_groups, free_path
+from lianpu.editor.widget import ExpressionEditor
 from lianpu.errors import AUBankError, InputError, PatternError
 
 NS = "{http://www.w3.org/2000/svg}"
@@ -66,8 +63,15 @@ def counting(monkeypatch, model) -> list[int]:
 
 
 def test_docstring_examples():
-    result = doctest.testmod(lianpu.editor.widget, optionflags=doctest.NORMALIZE_WHITESPACE)
+    result = doctest.testmod(lianpu.editor.model, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.attempted >= 6 and result.failed == 0
+
+
+def test_the_model_needs_no_browser():
+    """EditorModel works without ipywidgets: its module never imports it."""
+    code = ("import sys; import lianpu.editor.model as m; m.EditorModel('guan_yu').svg(); "
+            "sys.exit('ipywidgets' in sys.modules)")
+    assert subprocess.run([sys.executable, "-c", code]).returncode == 0
 
 
 # -- slider groups --------------------------------------------------------------------------

@@ -16,7 +16,7 @@ from lianpu._kernels import (
     flatten_cubics,
 )
 from lianpu._version import __version__
-from lianpu.animate.clip import Animation, Keyframe, read_keyframes
+from lianpu.animate import Animation, Keyframe, read_keyframes
 from lianpu.au.aubank import ActionUnit, AUBank
 from lianpu.au.channel_map import ExpressionTrack, load_channel_map, to_expressions
 from lianpu.au.expression import Expression, parse_expression, preset, presets
@@ -26,6 +26,7 @@ from lianpu.bank.makeup import Layer, Makeup
 from lianpu.bank.pattern import Pattern
 from lianpu.bank.patternbank import PatternBank
 from lianpu.comparison.sweep import compare
+from lianpu.editor.model import EditorModel
 from lianpu.errors import (
     AUBankError,
     AUDataError,
@@ -48,10 +49,10 @@ from lianpu.rig.express import MakeupRig, express
 def __getattr__(name: str):
     # The editor needs ipywidgets (lianpu[jupyter]): imported when it is asked for, so that
     # `import lianpu` stays light.
-    if name in ("EditorModel", "ExpressionEditor"):
-        from lianpu.editor import widget
+    if name == "ExpressionEditor":
+        from lianpu.editor.widget import ExpressionEditor
 
-        return getattr(widget, name)
+        return ExpressionEditor
     raise AttributeError(f"module 'lianpu' has no attribute {name!r}")
 
 
@@ -93,6 +94,7 @@ __all__ = [
     "accumulate",
     "compare",
     "Drawing",
+    "EditorModel",
     "FilledShape",
     "Frames",
     "makeup_svg",

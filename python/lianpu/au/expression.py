@@ -28,22 +28,12 @@ from collections.abc import Mapping
 import numpy as np
 
 from lianpu._util.toml import check_fields, read_toml
-from lianpu._util.validate import is_number
+from lianpu._util.validate import check_unit, is_number
 from lianpu.errors import AUBankError, InputError
 
 __all__ = ["Expression", "parse_expression", "preset", "presets"]
 
 _AU = re.compile(r"AU[1-9][0-9]?[RL]?")
-
-
-def _unit(v, what: str) -> float:
-    if not is_number(v):
-        raise InputError(f"{what}: expected a number in [0, 1], got {v!r}")
-    v = float(v)
-    if not math.isfinite(v) or not 0.0 <= v <= 1.0:
-        raise InputError(f"{what}: expected a number in [0, 1] (intensities are refused, not "
-                         f"clamped, outside it), got {v!r}")
-    return v
 
 
 class Expression:
@@ -85,11 +75,11 @@ class Expression:
                 if not isinstance(au, str) or not _AU.fullmatch(au):
                     raise InputError(f"intensities: expected AU names like 'AU12R', 'AU12L' "
                                      f"or 'AU26', got {au!r}")
-                v = _unit(v, au)
+                v = check_unit(v, au)
                 if v > 0:
                     alpha[au] = v
         self._alpha = alpha
-        self._g = _unit(intensity, "intensity")
+        self._g = check_unit(intensity, "intensity")
         self.name = name
 
     @classmethod
@@ -146,7 +136,7 @@ class Expression:
     # -- arithmetic -------------------------------------------------------------------------
     def at(self, intensity: float) -> Expression:
         """The same intensities at another global intensity (0..1)."""
-        return Expression._checked(self._alpha, _unit(intensity, "intensity"), self.name)
+        return Expression._checked(self._alpha, check_unit(intensity, "intensity"), self.name)
 
     def __add__(self, other: Expression) -> Expression:
         if not isinstance(other, Expression):
@@ -191,7 +181,7 @@ class Expression:
         Expression
             Global intensity 1.
         """
-        t = _unit(t, "t")
+        t = check_unit(t, "t")
         a, b = self.effective, other.effective
         return Expression({k: (1 - t) * a.get(k, 0.0) + t * b.get(k, 0.0) for k in {**a, **b}})
 
@@ -282,7 +272,7 @@ def load_presets(bank) -> dict[str, tuple[Expression, str]]:
         alpha = {}
         for au, v in table["aus"].items():
             try:
-                v = _unit(v, au)
+                v = check_unit(v, au)
                 for full in _sides(au, bank):
                     alpha[full] = v
             except (InputError, AUBankError) as e:
@@ -344,7 +334,7 @@ def parse_expression(spec: str, au_bank=None, intensity: float = 1.0) -> Express
         if key in table:
             term = v * table[key]
         elif _AU.fullmatch(key) or re.fullmatch(r"AU[1-9][0-9]?", key):
-            _unit(v, key)
+            check_unit(v, key)
             term = Expression({full: v for full in _sides(key, bank)})
         else:
             raise InputError(f"expression: {key!r}: expected a preset ({', '.join(table)}) or "

@@ -239,7 +239,7 @@ def _cmd_compare(args) -> int:
 
 
 def _cmd_animate(args) -> int:
-    from lianpu.animate.clip import Animation, read_keyframes
+    from lianpu.animate import Animation, read_keyframes
     from lianpu.rig.express import MakeupRig
 
     au_bank = _au_bank(args.au_bank)
@@ -450,7 +450,8 @@ def main(argv: list[str] | None = None) -> int:
                     "name without a suffix (or ending in /) for frame_00000.png, ...")
     source = anim.add_mutually_exclusive_group(required=True)
     source.add_argument("--keyframes", metavar="TOML",
-                        help="a keyframe file (format: `python -m pydoc lianpu.animate.clip`)")
+                        help="a keyframe file (format: "
+                             "`python -m pydoc lianpu.animate.keyframe_file`)")
     source.add_argument("--openface", metavar="CSV", help="an OpenFace FeatureExtraction CSV")
     source.add_argument("--pyfeat", metavar="CSV", help="a Py-Feat Fex CSV")
     anim.add_argument("-o", "--out", required=True,

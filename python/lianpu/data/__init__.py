@@ -6,7 +6,7 @@
                          ``README.md`` beside this file). Its timestamps step by 1 ms, not
                          a capture rate: animate it with ``video_fps=`` / ``--video-fps``.
 ``keyframes_file()``     ``keyframes.toml``: 关羽 smiles, holds it, turns angry and calms
-                         down over 4 s (the format is in :mod:`lianpu.animate.clip`).
+                         down over 4 s (the format is in :mod:`lianpu.animate.keyframe_file`).
 =======================  ==================================================================
 
 The functions return paths inside the installed package; read them with

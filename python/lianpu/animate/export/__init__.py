@@ -1,0 +1,1 @@
+"""The export formats of :meth:`lianpu.Animation.write`, one module each."""

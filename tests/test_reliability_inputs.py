@@ -1123,8 +1123,8 @@ case("cli-au-missing-field", "lianpu render --au-bank", "an AU bank missing a fi
      _cli_au(lambda f: edit(f / "action_units.toml", 'facs_name = "Lip corner puller"\n', ""),
              *RENDER, "-o", "OUT", "--expression", "happy", "--au-bank", "AU"))
 case("cli-au-rows", "lianpu render --au-bank", "an AU bank with a row of dx missing", 2,
-     f"(brow).dx: expected {BROW_ROWS} rows", _cli_au(_drop_row, *RENDER, "-o", "OUT", "--expression",
-                                           "happy", "--au-bank", "AU"))
+     f"(brow).dx: expected {BROW_ROWS} rows",
+     _cli_au(_drop_row, *RENDER, "-o", "OUT", "--expression", "happy", "--au-bank", "AU"))
 case("cli-au-class", "lianpu render --au-bank", "an AU bank with an unknown class", 2,
      ".class: unknown class",
      _cli_au(lambda f: edit(f / "actions" / "AU1R.toml", 'class = "brow"', 'class = "x"'),

@@ -38,6 +38,7 @@ add_library(lianpu_core STATIC
   cpp/src/flatten.cpp
   cpp/src/inverse_map.cpp
   cpp/src/lattice.cpp
+  cpp/src/rasterize.cpp
 )
 target_include_directories(lianpu_core PUBLIC cpp/include)
 target_link_libraries(lianpu_core PUBLIC glm::glm)
@@ -80,6 +81,7 @@ if(LIANPU_BUILD_TESTS)
     cpp/tests/test_errors.cpp
     cpp/tests/test_flatten.cpp
     cpp/tests/test_lattice.cpp
+    cpp/tests/test_rasterize.cpp
   )
   find_package(Threads REQUIRED)
   target_link_libraries(lianpu_tests PRIVATE lianpu_core GTest::gtest GTest::gtest_main

@@ -1,0 +1,551 @@
+#include "lianpu/rasterize.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "lianpu/errors.hpp"
+#include "lianpu/finite.hpp"
+
+namespace lianpu {
+
+namespace {
+
+// One edge's part inside one pixel cell, in the cell's own coordinates ([0, 1]^2, y down).
+// Float32 is enough there (a coverage error of about 1e-7) and halves the memory of the
+// largest drawings.
+struct Piece {
+    std::int32_t column;
+    std::int32_t row;
+    std::int32_t fill;  // index of the fill within its layer
+    std::int32_t run;   // consecutive pieces of one ring in one cell share a run
+    float x0, y0, x1, y1;
+};
+
+// Cuts a layer's edges into pieces, clipped to the image: parts above or below it are
+// dropped (they change no pixel's winding), parts right of it too, and parts left of it
+// become vertical pieces on its left border (x = 0), which change the winding of the
+// pixels to their right exactly as the original edge did.
+class PieceCutter {
+  public:
+    PieceCutter(int width, int height, std::vector<Piece>& out)
+        : width_(width), height_(height), out_(out) {}
+
+    void begin_ring(int fill) {
+        fill_ = fill;
+        ring_first_ = out_.size();
+        last_column_ = -1;
+        last_row_ = -1;
+        run_start_ = out_.size();
+    }
+
+    // Edge from a to b, pixel space.
+    void edge(Vec2 a, Vec2 b) {
+        const double H = height_;
+        if (a.y == b.y) {
+            // Horizontal: it changes no pixel's signed area, but the winding differs above
+            // and below it, so the pixels it crosses are cells, not runs of one winding.
+            // On a row border or outside the image it is inside no pixel.
+            if (!(a.y > 0 && a.y < H) || a.y == std::floor(a.y)) return;
+            const double x0 = std::clamp(a.x, 0.0, double(width_));
+            const double x1 = std::clamp(b.x, 0.0, double(width_));
+            if (x0 != x1) row_segment(int(std::floor(a.y)), x0, a.y, x1, b.y);
+            return;
+        }
+        if ((a.y <= 0 && b.y <= 0) || (a.y >= H && b.y >= H)) return;
+        // x as a function of y along the edge, one formula for every cut, so that the end
+        // of one piece is bit for bit the start of the next; through the fraction of the
+        // way, which stays in [0, 1] however steep or long the edge.
+        const auto x_at = [&](double y) { return a.x + (b.x - a.x) * ((y - a.y) / (b.y - a.y)); };
+        const double ya = std::clamp(a.y, 0.0, H);
+        const double yb = std::clamp(b.y, 0.0, H);
+        // The heights where the edge crosses x = 0 and x = width, in travel order.
+        double cuts[4];
+        int n = 0;
+        cuts[n++] = ya;
+        const double lo = std::min(ya, yb), hi = std::max(ya, yb);
+        for (double X : {0.0, double(width_)}) {
+            if ((a.x < X) == (b.x < X)) continue;
+            const double y = a.y + (b.y - a.y) * ((X - a.x) / (b.x - a.x));
+            if (y > lo && y < hi) cuts[n++] = y;
+        }
+        if (n == 3 && (cuts[2] - cuts[1]) * (yb - ya) < 0) std::swap(cuts[1], cuts[2]);
+        cuts[n++] = yb;
+        const double W = width_;
+        for (int k = 0; k + 1 < n; ++k) {
+            const double y0 = cuts[k], y1 = cuts[k + 1];
+            if (y0 == y1) continue;
+            const double xm = x_at(0.5 * (y0 + y1));
+            if (xm >= W) continue;  // right of the image
+            if (xm <= 0) {
+                walk(0.0, y0, 0.0, y1);  // left of it: onto the left border
+            } else {
+                walk(std::clamp(x_at(y0), 0.0, W), y0, std::clamp(x_at(y1), 0.0, W), y1);
+            }
+        }
+    }
+
+    void end_ring() {
+        // The ring is closed: when its last run ends in the cell where its first began,
+        // the two are one pass of the boundary through that cell.
+        if (run_start_ > ring_first_ && run_start_ < out_.size()) {
+            const Piece& first = out_[ring_first_];
+            const Piece& last = out_.back();
+            if (first.column == last.column && first.row == last.row)
+                for (std::size_t k = run_start_; k < out_.size(); ++k) out_[k].run = first.run;
+        }
+    }
+
+  private:
+    // A segment inside the image, [0, width] x [0, height], cut at every row it crosses.
+    void walk(double x0, double y0, double x1, double y1) {
+        const bool down = y1 > y0;
+        const int first = down ? int(std::floor(y0)) : int(std::ceil(y0)) - 1;
+        const int last = down ? int(std::ceil(y1)) - 1 : int(std::floor(y1));
+        const int step = down ? 1 : -1;
+        const int rows = std::max(0, (last - first) * step) + 1;
+        double ys = y0, xs = x0;
+        for (int k = 0, r = first; k < rows; ++k, r += step) {
+            const bool end = k + 1 == rows;
+            const double ye = end ? y1 : (down ? r + 1.0 : double(r));
+            const double xe = end ? x1 : x0 + (x1 - x0) * ((ye - y0) / (y1 - y0));
+            row_segment(std::clamp(r, 0, height_ - 1), xs, ys, xe, ye);
+            xs = xe;
+            ys = ye;
+        }
+    }
+
+    // A segment within one row, cut at every column it crosses.
+    void row_segment(int row, double x0, double y0, double x1, double y1) {
+        if (x0 == x1) {
+            emit(std::clamp(int(std::floor(x0)), 0, width_ - 1), row, x0, y0, x1, y1);
+            return;
+        }
+        const bool right = x1 > x0;
+        const int first = right ? int(std::floor(x0)) : int(std::ceil(x0)) - 1;
+        const int last = right ? int(std::ceil(x1)) - 1 : int(std::floor(x1));
+        const int step = right ? 1 : -1;
+        const int columns = std::max(0, (last - first) * step) + 1;
+        double xs = x0, ys = y0;
+        for (int k = 0, c = first; k < columns; ++k, c += step) {
+            const bool end = k + 1 == columns;
+            const double xe = end ? x1 : (right ? c + 1.0 : double(c));
+            const double ye = end ? y1 : y0 + (y1 - y0) * ((xe - x0) / (x1 - x0));
+            emit(std::clamp(c, 0, width_ - 1), row, xs, ys, xe, ye);
+            xs = xe;
+            ys = ye;
+        }
+    }
+
+    void emit(int column, int row, double x0, double y0, double x1, double y1) {
+        const auto local = [](double v, int base) {
+            return static_cast<float>(std::clamp(v - base, 0.0, 1.0));
+        };
+        Piece p{column, row, fill_, 0, local(x0, column), local(y0, row), local(x1, column),
+                local(y1, row)};
+        if (p.y0 == p.y1 && p.x0 == p.x1) return;  // a point: nothing
+        if (column != last_column_ || row != last_row_) {
+            ++runs_;
+            run_start_ = out_.size();
+            last_column_ = column;
+            last_row_ = row;
+        }
+        p.run = runs_;
+        if (out_.size() >= kMaxLayerPieces)
+            fail("points", "one layer's edges cross more than " +
+                               std::to_string(kMaxLayerPieces) +
+                               " pixel cells; expected a drawing of at most that many");
+        out_.push_back(p);
+    }
+
+    int width_, height_;
+    std::vector<Piece>& out_;
+    int fill_ = 0;
+    std::int32_t runs_ = 0;
+    std::size_t ring_first_ = 0, run_start_ = 0;
+    int last_column_ = -1, last_row_ = -1;
+};
+
+bool inside(long long winding, FillRule rule) {
+    return rule == FillRule::nonzero ? winding != 0 : (winding & 1) != 0;
+}
+
+// A piece crossing a horizontal line, within one slab of a cell.
+struct Crossing {
+    double x;
+    int slot;  // which of the cell's fills
+    int direction;
+};
+
+// A piece of the cells left of the one computed, in the same run of adjacent cells: where
+// it changes the winding along the cell's left border.
+struct LeftSpan {
+    int slot;
+    int direction;
+    double lo, hi;
+};
+
+// Pixels where the winding may take more than two values get the exact area inside: the
+// pieces cut the cell into slabs between their end and crossing heights, within which
+// they are disjoint straight lines, ordered left to right; between two neighbours the
+// winding is constant and the region a trapezoid, of area height x width at mid-height.
+class ExactCell {
+  public:
+    // `others_inside`: whether a fill without pieces in the cell covers it whole.
+    // `base[slot]`: each of the cell's fills' winding left of the cell where no piece of
+    // `left` spans the height. Returns the area inside, 0..1.
+    double area(const Piece* pieces, std::size_t count, const std::vector<int>& slot_of,
+                const std::vector<FillRule>& rules, const std::vector<long long>& base,
+                const std::vector<LeftSpan>& left, bool others_inside) {
+        // A boundary this dense in one pixel (more pieces than a pixel's worth of detail)
+        // would make the pairwise crossings quadratic: uniform slabs, 256 to the pixel,
+        // then bound the error by the few crossings inside each.
+        constexpr std::size_t kExactPieces = 64;
+        heights_.assign({0.0, 1.0});
+        if (count <= kExactPieces) {
+            for (std::size_t k = 0; k < count; ++k) {
+                heights_.push_back(pieces[k].y0);
+                heights_.push_back(pieces[k].y1);
+                for (std::size_t q = k + 1; q < count; ++q) add_crossing(pieces[k], pieces[q]);
+            }
+        } else {
+            for (int k = 1; k < 256; ++k) heights_.push_back(k / 256.0);
+        }
+        std::sort(heights_.begin(), heights_.end());
+        heights_.erase(std::unique(heights_.begin(), heights_.end()), heights_.end());
+
+        double total = 0.0;
+        const std::size_t slots = base.size();
+        for (std::size_t h = 0; h + 1 < heights_.size(); ++h) {
+            const double ya = heights_[h], yb = heights_[h + 1];
+            if (!(yb > ya)) continue;
+            const double ym = 0.5 * (ya + yb);
+            winding_.assign(base.begin(), base.end());
+            for (const LeftSpan& s : left)
+                if (s.lo < ym && ym < s.hi) winding_[s.slot] += s.direction;
+            crossings_.clear();
+            for (std::size_t k = 0; k < count; ++k) {
+                const Piece& p = pieces[k];
+                const double lo = std::min(p.y0, p.y1), hi = std::max(p.y0, p.y1);
+                if (!(lo < ym && ym < hi)) continue;
+                const double x = p.x0 + (ym - p.y0) * (double(p.x1) - p.x0) / (double(p.y1) - p.y0);
+                crossings_.push_back({x, slot_of[k], p.y1 > p.y0 ? 1 : -1});
+            }
+            std::sort(crossings_.begin(), crossings_.end(),
+                      [](const Crossing& u, const Crossing& v) { return u.x < v.x; });
+            int covering = others_inside ? 1 : 0;
+            for (std::size_t s = 0; s < slots; ++s) covering += inside(winding_[s], rules[s]);
+            double covered = 0.0, from = 0.0;
+            for (const Crossing& c : crossings_) {
+                const double x = std::clamp(c.x, 0.0, 1.0);
+                if (covering > 0) covered += x - from;
+                from = x;
+                const bool was = inside(winding_[c.slot], rules[c.slot]);
+                winding_[c.slot] += c.direction;
+                covering += int(inside(winding_[c.slot], rules[c.slot])) - int(was);
+            }
+            if (covering > 0) covered += 1.0 - from;
+            total += covered * (yb - ya);
+        }
+        return std::clamp(total, 0.0, 1.0);
+    }
+
+  private:
+    void add_crossing(const Piece& p, const Piece& q) {
+        // Segments p0 + t (p1 - p0) and q0 + u (q1 - q0) meet strictly inside both.
+        const double px = p.x1 - p.x0, py = p.y1 - p.y0, qx = q.x1 - q.x0, qy = q.y1 - q.y0;
+        const double denom = px * qy - py * qx;
+        if (denom == 0) return;  // parallel or collinear: they never swap order
+        const double rx = double(q.x0) - p.x0, ry = double(q.y0) - p.y0;
+        const double t = (rx * qy - ry * qx) / denom;
+        const double u = (rx * py - ry * px) / denom;
+        if (t > 0 && t < 1 && u > 0 && u < 1) heights_.push_back(p.y0 + t * py);
+    }
+
+    std::vector<double> heights_;
+    std::vector<long long> winding_;
+    std::vector<Crossing> crossings_;
+};
+
+// Composites one layer's coverage into the premultiplied float image and the optional
+// coverage plane.
+struct Painter {
+    float* image;  // height x width x 4, premultiplied
+    float* coverage;
+    int width;
+    float colour[4];  // premultiplied
+
+    void paint(int row, int x0, int x1, double cov) {
+        if (!(cov > 0)) return;
+        const float a = static_cast<float>(cov);
+        const float keep = 1.0f - a * colour[3];
+        float* p = image + (std::size_t(row) * width + x0) * 4;
+        for (int x = x0; x < x1; ++x, p += 4)
+            for (int k = 0; k < 4; ++k) p[k] = colour[k] * a + p[k] * keep;
+        if (coverage) std::fill(coverage + std::size_t(row) * width + x0,
+                                coverage + std::size_t(row) * width + x1, a);
+    }
+};
+
+// Rasterises one layer: its fills' rings into pieces, pieces sorted by row and column,
+// then one sweep per row.
+class LayerRasterizer {
+  public:
+    LayerRasterizer(int width, int height) : width_(width), height_(height) {}
+
+    void run(const RasterDrawing& d, const RasterTarget& t, std::size_t layer, Painter& painter) {
+        const std::size_t f0 = d.layer_offsets[layer], f1 = d.layer_offsets[layer + 1];
+        const std::size_t fills = f1 - f0;
+        if (fills == 0) return;
+        rules_.assign(d.fill_rules + f0, d.fill_rules + f1);
+        pieces_.clear();
+        PieceCutter cutter(width_, height_, pieces_);
+        for (std::size_t f = f0; f < f1; ++f) {
+            for (auto r = d.fill_offsets[f]; r < d.fill_offsets[f + 1]; ++r) {
+                const std::size_t p0 = d.ring_offsets[r], p1 = d.ring_offsets[r + 1];
+                if (p1 - p0 < 2) continue;  // a point: no area
+                cutter.begin_ring(static_cast<int>(f - f0));
+                Vec2 prev = t.scale * d.points[p1 - 1] + t.offset;
+                for (std::size_t p = p0; p < p1; ++p) {
+                    const Vec2 cur = t.scale * d.points[p] + t.offset;
+                    cutter.edge(prev, cur);
+                    prev = cur;
+                }
+                cutter.end_ring();
+            }
+        }
+        if (pieces_.empty()) return;
+        sort_pieces();
+        accumulated_.assign(fills, 0.0);
+        inside_.assign(fills, 0);
+        for (std::size_t k = 0; k + 1 < row_starts_.size(); ++k)
+            sweep_row(row0_ + int(k), row_starts_[k], row_starts_[k + 1], painter);
+    }
+
+  private:
+    void sort_pieces() {
+        int lo = height_, hi = -1;
+        for (const Piece& p : pieces_) {
+            lo = std::min(lo, p.row);
+            hi = std::max(hi, p.row);
+        }
+        row0_ = lo;
+        // Counting sort by row (over the layer's rows only), then by column within a row.
+        row_starts_.assign(std::size_t(hi - lo) + 2, 0);
+        for (const Piece& p : pieces_) ++row_starts_[p.row - lo + 1];
+        for (std::size_t k = 1; k < row_starts_.size(); ++k) row_starts_[k] += row_starts_[k - 1];
+        sorted_.resize(pieces_.size());
+        next_.assign(row_starts_.begin(), row_starts_.end() - 1);
+        for (const Piece& p : pieces_) sorted_[next_[p.row - lo]++] = p;
+        for (std::size_t k = 0; k + 1 < row_starts_.size(); ++k)
+            std::sort(sorted_.begin() + row_starts_[k], sorted_.begin() + row_starts_[k + 1],
+                      [](const Piece& a, const Piece& b) { return a.column < b.column; });
+    }
+
+    void set_inside(int fill) {
+        const bool now = inside(std::llround(accumulated_[fill]), rules_[fill]);
+        inside_count_ += int(now) - int(inside_[fill]);
+        inside_[fill] = now;
+    }
+
+    void sweep_row(int row, std::size_t begin, std::size_t end, Painter& painter) {
+        inside_count_ = 0;
+        int next_column = 0;  // the first column not yet painted
+        std::size_t run_begin = begin;  // first piece of the current run of adjacent cells
+        std::size_t k = begin;
+        while (k < end) {
+            const int column = sorted_[k].column;
+            std::size_t j = k + 1;
+            while (j < end && sorted_[j].column == column) ++j;
+            if (column > next_column) {
+                // A gap: no edge inside, so one winding number over it.
+                if (inside_count_ > 0) painter.paint(row, next_column, column, 1.0);
+                run_begin = k;
+            }
+            painter.paint(row, column, column + 1, cell_coverage(k, j, run_begin));
+            for (std::size_t q = k; q < j; ++q)
+                accumulated_[sorted_[q].fill] += double(sorted_[q].y1) - sorted_[q].y0;
+            for (std::size_t q = k; q < j; ++q) set_inside(sorted_[q].fill);
+            next_column = column + 1;
+            k = j;
+        }
+        if (inside_count_ > 0 && next_column < width_) painter.paint(row, next_column, width_, 1.0);
+        // Closed rings leave every sum at 0 except for their parts right of the image.
+        for (std::size_t q = begin; q < end; ++q) {
+            accumulated_[sorted_[q].fill] = 0.0;
+            inside_[sorted_[q].fill] = 0;
+        }
+    }
+
+    double cell_coverage(std::size_t k, std::size_t j, std::size_t run_begin) {
+        const Piece& first = sorted_[k];
+        bool simple = true, up = false, down = false;
+        for (std::size_t q = k; q < j && simple; ++q) {
+            const Piece& p = sorted_[q];
+            simple = p.fill == first.fill && p.run == first.run;
+            down |= p.y1 > p.y0;
+            up |= p.y1 < p.y0;
+        }
+        if (simple && !(up && down)) {
+            // One pass of one fill's boundary, monotone in y: it splits the pixel in two
+            // regions whose windings differ by one, so the signed area decides.
+            double area = accumulated_[first.fill];
+            for (std::size_t q = k; q < j; ++q) {
+                const Piece& p = sorted_[q];
+                area += (double(p.y1) - p.y0) * (1.0 - 0.5 * (double(p.x0) + p.x1));
+            }
+            if (inside_count_ - inside_[first.fill] > 0) return 1.0;
+            return coverage_from_area(area, rules_[first.fill]);
+        }
+        // The cell's fills, as slots 0..S-1.
+        slot_fill_.clear();
+        slot_of_.resize(j - k);
+        for (std::size_t q = k; q < j; ++q) {
+            const int f = sorted_[q].fill;
+            auto it = std::find(slot_fill_.begin(), slot_fill_.end(), f);
+            if (it == slot_fill_.end()) it = slot_fill_.insert(slot_fill_.end(), f);
+            slot_of_[q - k] = int(it - slot_fill_.begin());
+        }
+        const std::size_t slots = slot_fill_.size();
+        slot_rules_.resize(slots);
+        base_.assign(slots, 0);
+        int others = inside_count_;
+        std::vector<double> left_sum(slots, 0.0);
+        left_.clear();
+        for (std::size_t q = run_begin; q < k; ++q) {
+            const Piece& p = sorted_[q];
+            const auto it = std::find(slot_fill_.begin(), slot_fill_.end(), p.fill);
+            if (it == slot_fill_.end()) continue;
+            const int s = int(it - slot_fill_.begin());
+            left_sum[s] += double(p.y1) - p.y0;
+            left_.push_back({s, p.y1 > p.y0 ? 1 : -1, std::min<double>(p.y0, p.y1),
+                             std::max<double>(p.y0, p.y1)});
+        }
+        for (std::size_t s = 0; s < slots; ++s) {
+            const int f = slot_fill_[s];
+            slot_rules_[s] = rules_[f];
+            others -= inside_[f];
+            // The winding over the gap before this run of cells, a whole number.
+            base_[s] = std::llround(accumulated_[f] - left_sum[s]);
+        }
+        return exact_.area(&sorted_[k], j - k, slot_of_, slot_rules_, base_, left_, others > 0);
+    }
+
+    int width_, height_;
+    std::vector<FillRule> rules_;
+    std::vector<Piece> pieces_, sorted_;
+    std::vector<std::size_t> row_starts_, next_;
+    int row0_ = 0;
+    std::vector<double> accumulated_;  // per fill: signed area so far along the row
+    std::vector<std::uint8_t> inside_;
+    int inside_count_ = 0;
+    std::vector<int> slot_fill_, slot_of_;
+    std::vector<FillRule> slot_rules_;
+    std::vector<long long> base_;
+    std::vector<LeftSpan> left_;
+    ExactCell exact_;
+};
+
+void check_offsets(const std::int64_t* offsets, std::size_t count, std::size_t total,
+                   const char* name, const char* what) {
+    if (offsets[0] != 0)
+        fail(name, std::string("expected 0 first, got ") + std::to_string(offsets[0]));
+    for (std::size_t k = 0; k < count; ++k)
+        if (offsets[k + 1] < offsets[k])
+            fail(name, "expected non-decreasing offsets, got " + std::to_string(offsets[k + 1]) +
+                           " after " + std::to_string(offsets[k]) + " at index " +
+                           std::to_string(k + 1));
+    if (offsets[count] != static_cast<std::int64_t>(total))
+        fail(name, std::string("expected the last offset to be the number of ") + what + ", " +
+                       std::to_string(total) + ", got " + std::to_string(offsets[count]));
+}
+
+void check_colour(const double* c, const std::string& name) {
+    for (int k = 0; k < 4; ++k)
+        if (!(c[k] >= 0.0 && c[k] <= 1.0))
+            fail(name, "expected straight RGBA in 0..1, got component " + std::to_string(k) +
+                           " = " + repr(c[k]));
+}
+
+void check(const RasterDrawing& d, const RasterTarget& t) {
+    if (!(std::isfinite(t.scale) && t.scale > 0))
+        fail("scale", "expected a positive finite number of pixels per canvas unit, got " +
+                          repr(t.scale));
+    if (!(std::isfinite(t.offset.x) && std::isfinite(t.offset.y)))
+        fail("offset", "expected finite (x, y) pixels, got (" + repr(t.offset.x) + ", " +
+                           repr(t.offset.y) + ")");
+    if (t.width < 1 || t.width > kMaxRasterSide)
+        fail("width", "expected 1.." + std::to_string(kMaxRasterSide) + " px, got " +
+                          std::to_string(t.width));
+    if (t.height < 1 || t.height > kMaxRasterSide)
+        fail("height", "expected 1.." + std::to_string(kMaxRasterSide) + " px, got " +
+                           std::to_string(t.height));
+    if (t.background) check_colour(t.background, "background");
+    check_offsets(d.ring_offsets, d.ring_count, d.point_count, "ring_offsets", "points");
+    check_offsets(d.fill_offsets, d.fill_count, d.ring_count, "fill_offsets", "rings");
+    check_offsets(d.layer_offsets, d.layer_count, d.fill_count, "layer_offsets", "fills");
+    for (std::size_t l = 0; l < d.layer_count; ++l)
+        check_colour(d.colours + 4 * l, "colours[" + std::to_string(l) + "]");
+    if (d.point_count && !all_finite(&d.points->x, 2 * d.point_count))
+        for (std::size_t k = 0; k < d.point_count; ++k)
+            if (!(std::isfinite(d.points[k].x) && std::isfinite(d.points[k].y)))
+                fail("points", "point " + std::to_string(k) + ": expected finite canvas "
+                               "coordinates, got (" + repr(d.points[k].x) + ", " +
+                               repr(d.points[k].y) + ")");
+    for (std::size_t k = 0; k < d.point_count; ++k) {
+        const Vec2 p = t.scale * d.points[k] + t.offset;
+        if (!(std::abs(p.x) <= kMaxPixelOffset && std::abs(p.y) <= kMaxPixelOffset))
+            fail("points", "point " + std::to_string(k) + " (" + repr(d.points[k].x) + ", " +
+                           repr(d.points[k].y) + ") maps to pixel (" + repr(p.x) + ", " +
+                           repr(p.y) + "); expected within " + repr(kMaxPixelOffset) +
+                           " px of the image");
+    }
+}
+
+std::uint8_t to_byte(float v) {
+    return static_cast<std::uint8_t>(std::clamp(std::nearbyint(v * 255.0f), 0.0f, 255.0f));
+}
+
+}  // namespace
+
+double coverage_from_area(double area, FillRule rule) {
+    const double a = std::abs(area);
+    if (rule == FillRule::nonzero) return std::min(1.0, a);
+    const double t = std::fmod(a, 2.0);
+    return t > 1.0 ? 2.0 - t : t;
+}
+
+void rasterize(const RasterDrawing& d, const RasterTarget& t) {
+    check(d, t);
+    const std::size_t pixels = std::size_t(t.width) * t.height;
+    // Premultiplied float accumulation, converted to bytes once at the end, so that the
+    // layers do not each round to 8 bits.
+    std::vector<float> image(4 * pixels, 0.0f);
+    if (t.background) {
+        const double a = t.background[3];
+        const float bg[4] = {float(t.background[0] * a), float(t.background[1] * a),
+                             float(t.background[2] * a), float(a)};
+        for (std::size_t p = 0; p < pixels; ++p) std::memcpy(&image[4 * p], bg, sizeof bg);
+    }
+    LayerRasterizer layer(t.width, t.height);
+    for (std::size_t l = 0; l < d.layer_count; ++l) {
+        const double* c = d.colours + 4 * l;
+        Painter painter{image.data(),
+                        t.coverage ? t.coverage + l * pixels : nullptr,
+                        t.width,
+                        {float(c[0] * c[3]), float(c[1] * c[3]), float(c[2] * c[3]), float(c[3])}};
+        layer.run(d, t, l, painter);
+    }
+    for (std::size_t p = 0; p < pixels; ++p) {
+        const float* s = &image[4 * p];
+        std::uint8_t* o = t.image + 4 * p;
+        const float a = s[3];
+        const float div = t.premultiplied ? 1.0f : (a > 0 ? 1.0f / a : 0.0f);
+        for (int k = 0; k < 3; ++k) o[k] = to_byte(s[k] * div);
+        o[3] = to_byte(a);
+    }
+}
+
+}  // namespace lianpu

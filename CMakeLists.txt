@@ -55,6 +55,7 @@ if(LIANPU_BUILD_PYTHON)
     cpp/bindings/bind_accumulate.cpp
     cpp/bindings/bind_flatten.cpp
     cpp/bindings/bind_lattice.cpp
+    cpp/bindings/bind_rasterize.cpp
   )
   target_link_libraries(_core PRIVATE lianpu_core)
   target_compile_options(_core PRIVATE -O3)

@@ -1,6 +1,7 @@
 #include "lianpu/rasterize.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -269,24 +270,32 @@ class ExactCell {
     std::vector<Crossing> crossings_;
 };
 
-// Composites one layer's coverage into the premultiplied float image and the optional
-// coverage plane.
-struct Painter {
-    float* image;  // height x width x 4, premultiplied
-    float* coverage;
-    int width;
-    float colour[4];  // premultiplied
+// A run of pixels of one row with one coverage: what a layer's sweep produces. A layer's
+// spans come in row order and, within a row, left to right.
+struct Span {
+    std::int32_t row, x0, x1;
+    float coverage;
+};
 
+class SpanWriter {
+  public:
+    explicit SpanWriter(std::vector<Span>& out) : out_(out) {}
     void paint(int row, int x0, int x1, double cov) {
         if (!(cov > 0)) return;
-        const float a = static_cast<float>(cov);
-        const float keep = 1.0f - a * colour[3];
-        float* p = image + (std::size_t(row) * width + x0) * 4;
-        for (int x = x0; x < x1; ++x, p += 4)
-            for (int k = 0; k < 4; ++k) p[k] = colour[k] * a + p[k] * keep;
-        if (coverage) std::fill(coverage + std::size_t(row) * width + x0,
-                                coverage + std::size_t(row) * width + x1, a);
+        const float c = static_cast<float>(cov);
+        // Neighbouring cells of one coverage (most often 1) make one span.
+        if (!out_.empty()) {
+            Span& last = out_.back();
+            if (last.row == row && last.x1 == x0 && last.coverage == c) {
+                last.x1 = x1;
+                return;
+            }
+        }
+        out_.push_back({row, x0, x1, c});
     }
+
+  private:
+    std::vector<Span>& out_;
 };
 
 // Rasterises one layer: its fills' rings into pieces, pieces sorted by row and column,
@@ -295,7 +304,7 @@ class LayerRasterizer {
   public:
     LayerRasterizer(int width, int height) : width_(width), height_(height) {}
 
-    void run(const RasterDrawing& d, const RasterTarget& t, std::size_t layer, Painter& painter) {
+    void run(const RasterDrawing& d, const RasterTarget& t, std::size_t layer, SpanWriter& painter) {
         const std::size_t f0 = d.layer_offsets[layer], f1 = d.layer_offsets[layer + 1];
         const std::size_t fills = f1 - f0;
         if (fills == 0) return;
@@ -350,7 +359,7 @@ class LayerRasterizer {
         inside_[fill] = now;
     }
 
-    void sweep_row(int row, std::size_t begin, std::size_t end, Painter& painter) {
+    void sweep_row(int row, std::size_t begin, std::size_t end, SpanWriter& painter) {
         inside_count_ = 0;
         int next_column = 0;  // the first column not yet painted
         std::size_t run_begin = begin;  // first piece of the current run of adjacent cells
@@ -504,8 +513,10 @@ void check(const RasterDrawing& d, const RasterTarget& t) {
     }
 }
 
+// To nearest (halves up), 0..255.
 std::uint8_t to_byte(float v) {
-    return static_cast<std::uint8_t>(std::clamp(std::nearbyint(v * 255.0f), 0.0f, 255.0f));
+    return static_cast<std::uint8_t>(
+        static_cast<int>(std::min(std::max(v * 255.0f + 0.5f, 0.0f), 255.0f)));
 }
 
 }  // namespace
@@ -519,32 +530,90 @@ double coverage_from_area(double area, FillRule rule) {
 
 void rasterize(const RasterDrawing& d, const RasterTarget& t) {
     check(d, t);
-    const std::size_t pixels = std::size_t(t.width) * t.height;
-    // Premultiplied float accumulation, converted to bytes once at the end, so that the
-    // layers do not each round to 8 bits.
-    std::vector<float> image(4 * pixels, 0.0f);
-    if (t.background) {
-        const double a = t.background[3];
-        const float bg[4] = {float(t.background[0] * a), float(t.background[1] * a),
-                             float(t.background[2] * a), float(a)};
-        for (std::size_t p = 0; p < pixels; ++p) std::memcpy(&image[4 * p], bg, sizeof bg);
+    // Every layer as spans first (memory grows with the edges, not the image), then the
+    // image composited a row at a time in premultiplied float32, so that the layers do
+    // not each round to 8 bits and no float image of the whole size is ever held.
+    std::vector<std::vector<Span>> spans(d.layer_count);
+    {
+        LayerRasterizer layer(t.width, t.height);
+        for (std::size_t l = 0; l < d.layer_count; ++l) {
+            SpanWriter writer(spans[l]);
+            layer.run(d, t, l, writer);
+        }
     }
-    LayerRasterizer layer(t.width, t.height);
+    std::vector<std::array<float, 4>> colours(d.layer_count);
     for (std::size_t l = 0; l < d.layer_count; ++l) {
         const double* c = d.colours + 4 * l;
-        Painter painter{image.data(),
-                        t.coverage ? t.coverage + l * pixels : nullptr,
-                        t.width,
-                        {float(c[0] * c[3]), float(c[1] * c[3]), float(c[2] * c[3]), float(c[3])}};
-        layer.run(d, t, l, painter);
+        colours[l] = {float(c[0] * c[3]), float(c[1] * c[3]), float(c[2] * c[3]), float(c[3])};
     }
-    for (std::size_t p = 0; p < pixels; ++p) {
-        const float* s = &image[4 * p];
-        std::uint8_t* o = t.image + 4 * p;
-        const float a = s[3];
-        const float div = t.premultiplied ? 1.0f : (a > 0 ? 1.0f / a : 0.0f);
-        for (int k = 0; k < 3; ++k) o[k] = to_byte(s[k] * div);
-        o[3] = to_byte(a);
+    std::array<float, 4> bg{0, 0, 0, 0};
+    if (t.background) {
+        const double a = t.background[3];
+        bg = {float(t.background[0] * a), float(t.background[1] * a),
+              float(t.background[2] * a), float(a)};
+    }
+    // A row is kept as runs of one colour, not as pixels: a layer's spans split and blend
+    // runs, and each run is converted to bytes once, so that the work per pixel is one
+    // 4-byte store and the rest grows with the spans (the edges), as cairo's fills do.
+    struct Run {
+        int x0, x1;
+        std::array<float, 4> c;  // premultiplied
+    };
+    std::vector<Run> runs, next;
+    const auto push = [&next](int x0, int x1, const std::array<float, 4>& c) {
+        if (!next.empty() && next.back().x1 == x0 && next.back().c == c) {
+            next.back().x1 = x1;
+        } else {
+            next.push_back({x0, x1, c});
+        }
+    };
+    const std::size_t W = std::size_t(t.width);
+    std::vector<std::size_t> cursor(d.layer_count, 0);
+    for (int r = 0; r < t.height; ++r) {
+        runs.assign(1, {0, t.width, bg});
+        for (std::size_t l = 0; l < d.layer_count; ++l) {
+            const std::vector<Span>& s = spans[l];
+            const std::size_t first = cursor[l];
+            std::size_t end = first;
+            while (end < s.size() && s[end].row == r) ++end;
+            cursor[l] = end;
+            if (end == first) continue;
+            if (t.coverage) {
+                float* plane = t.coverage + (l * t.height + r) * W;
+                for (std::size_t k = first; k < end; ++k)
+                    std::fill(plane + s[k].x0, plane + s[k].x1, s[k].coverage);
+            }
+            const std::array<float, 4>& c = colours[l];
+            next.clear();
+            std::size_t k = first;
+            for (const Run& run : runs) {
+                int x = run.x0;
+                while (x < run.x1) {
+                    while (k < end && s[k].x1 <= x) ++k;
+                    if (k < end && s[k].x0 <= x) {
+                        const int stop = std::min(run.x1, s[k].x1);
+                        const float a = s[k].coverage, keep = 1.0f - a * c[3];
+                        push(x, stop, {c[0] * a + run.c[0] * keep, c[1] * a + run.c[1] * keep,
+                                       c[2] * a + run.c[2] * keep, c[3] * a + run.c[3] * keep});
+                        x = stop;
+                    } else {
+                        const int stop = k < end ? std::min(run.x1, s[k].x0) : run.x1;
+                        push(x, stop, run.c);
+                        x = stop;
+                    }
+                }
+            }
+            std::swap(runs, next);
+        }
+        std::uint8_t* o = t.image + 4 * W * std::size_t(r);
+        for (const Run& run : runs) {
+            const float a = run.c[3];
+            // Straight colour: divided by alpha (0 stays 0).
+            const float div = t.premultiplied || a == 1.0f ? 1.0f : (a > 0 ? 1.0f / a : 0.0f);
+            const std::uint8_t px[4] = {to_byte(run.c[0] * div), to_byte(run.c[1] * div),
+                                        to_byte(run.c[2] * div), to_byte(a)};
+            for (int x = run.x0; x < run.x1; ++x) std::memcpy(o + 4 * std::size_t(x), px, 4);
+        }
     }
 }
 

@@ -37,6 +37,11 @@ editor, render, warp
     frame rendered, and exported to GIF and MP4, against the reference rasteriser at 16
     samples; the FFD bitmap warp of 1024 x 1024 end to end against scikit-image's ``warp``
     (``bench_views.py``).
+raster
+    ``lianpu._core.rasterize`` of guan_yu under "angry" at 256..2048 px against cairo's
+    fills of the same polylines (ratio lianpu / cairo time, target <= 1), and at 1024 px
+    against ``lianpu.raster.rasterize_makeup`` (the Python twin, target >= 100x)
+    (``bench_raster.py``).
 pygem
     ``deform`` at 1e6 points against a re-implementation of PyGeM's FFD algorithm
     (``pygem_like.py``: Python loop over control points, NumPy over points).
@@ -75,6 +80,7 @@ import bench_bound  # noqa: E402
 import bench_deform  # noqa: E402
 import bench_flatten  # noqa: E402
 import bench_inverse  # noqa: E402
+import bench_raster  # noqa: E402
 import bench_rig  # noqa: E402
 import bench_scaling  # noqa: E402
 import bench_views  # noqa: E402
@@ -96,6 +102,7 @@ BENCHMARKS = {
     "editor": bench_views.editor,
     "render": bench_views.render,
     "warp": bench_views.warp,
+    "raster": bench_raster.raster,
     "pygem": bench_scaling.pygem,
     "threads": bench_scaling.threads,
 }

@@ -1,0 +1,106 @@
+"""The compiled rasteriser ``lianpu._core.rasterize`` against cairo and the Python twin.
+
+One full makeup, 关羽 guan_yu under "angry", as the polylines :mod:`lianpu.raster`
+flattens (a hundredth of a pixel), at 256, 512, 1024 and 2048 px wide:
+
+- against cairo (cairocffi) filling the same polylines into one ARGB32 surface at the
+  same size: the time of ``rasterize`` (the arrays built before) over the time of cairo's
+  fills (its paths built before the clock, as native ``cairo_path_t``; timed: clear the
+  surface, then per fill append the path, set colour and rule, fill). Target: the ratio
+  lianpu / cairo <= 1. Cairo antialiases by its own coverage estimate; ``rasterize``
+  computes exact areas, and its layers are unions of their fills (cairo paints each fill
+  on its own), so the work is comparable, not identical;
+- against :func:`lianpu.raster.rasterize_makeup` (16 x 16 samples, NumPy) at 1024 px:
+  the speed-up, target >= 100.
+"""
+
+import sys
+from functools import partial
+from pathlib import Path
+
+import cairocffi
+from cairocffi import cairo as cairo_lib
+
+import lianpu
+from lianpu._core import rasterize
+from lianpu.raster import rasterize_makeup
+from report import Row
+
+# The makeup-to-arrays builder lives with the tests until the kernel is wired into
+# lianpu.raster.
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+from makeup_drawing import makeup_drawing  # noqa: E402
+
+SIZES = (256, 512, 1024, 2048)
+CAIRO_TARGET = 1.0  # lianpu time / cairo time
+TWIN_SIZE = 1024
+TWIN_TARGET = 100.0  # speed-up over the Python twin
+
+
+class CairoFills:
+    """A drawing's fills as native cairo paths, and the surface they are filled into."""
+
+    def __init__(self, d):
+        self.surface = cairocffi.ImageSurface(cairocffi.FORMAT_ARGB32, d.width, d.height)
+        self.context = cairocffi.Context(self.surface)
+        self.context.set_antialias(cairocffi.ANTIALIAS_DEFAULT)
+        self.fills = []
+        ctx = self.context
+        for layer, fills in enumerate(d.layer_fills):
+            colour = d.colours[layer]
+            for rings, rule in fills:
+                ctx.new_path()
+                for ring in rings:
+                    ctx.move_to(*ring[0])
+                    for x, y in ring[1:]:
+                        ctx.line_to(x, y)
+                    ctx.close_path()
+                path = cairo_lib.cairo_copy_path(ctx._pointer)
+                even = rule == "evenodd"
+                self.fills.append((path, colour, cairocffi.FILL_RULE_EVEN_ODD if even
+                                   else cairocffi.FILL_RULE_WINDING))
+        ctx.new_path()
+
+    def paint(self):
+        """Clear the surface, then fill every path in order."""
+        ctx = self.context
+        ctx.set_operator(cairocffi.OPERATOR_CLEAR)
+        ctx.paint()
+        ctx.set_operator(cairocffi.OPERATOR_OVER)
+        for path, colour, rule in self.fills:
+            cairo_lib.cairo_append_path(ctx._pointer, path)
+            ctx.set_source_rgba(*colour)
+            ctx.set_fill_rule(rule)
+            ctx.fill()
+
+    def close(self):
+        """Free the native paths."""
+        for path, _, _ in self.fills:
+            cairo_lib.cairo_path_destroy(path)
+        self.fills = []
+
+
+def raster(timer, quick):
+    """Rows: lianpu / cairo per size, and the speed-up over the Python twin."""
+    makeup = lianpu.MakeupRig(lianpu.PatternBank().makeup("guan_yu")).deform(
+        lianpu.preset("angry"))
+    rows = []
+    for size in (256, 1024) if quick else SIZES:
+        d = makeup_drawing(makeup, size)
+        ours = timer.best(partial(rasterize, *d.arguments()))
+        cairo = CairoFills(d)
+        try:
+            theirs = timer.best(cairo.paint)
+        finally:
+            cairo.close()
+        case = f"guan_yu angry {d.width}x{d.height} px, {len(d.points)} points"
+        rows.append(Row("raster", case, ours * 1e3, "ms"))
+        rows.append(Row("raster_vs_cairo", case, ours / theirs, "x cairo time",
+                        f"cairo {cairocffi.cairo_version_string()} fills", theirs / ours,
+                        ("<=", CAIRO_TARGET)))
+        if size == TWIN_SIZE:
+            twin = timer.best(partial(rasterize_makeup, makeup, size))
+            rows.append(Row("raster_vs_twin", case, twin / ours, "x faster",
+                            "lianpu.raster.rasterize_makeup (ss 16)", twin / ours,
+                            (">=", TWIN_TARGET)))
+    return rows

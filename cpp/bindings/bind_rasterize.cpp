@@ -9,6 +9,11 @@ namespace {
 
 using Offsets = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
 
+struct RulesHint {
+    static constexpr auto name = py::detail::const_name("collections.abc.Sequence[str]");
+};
+using Rules = Argument<RulesHint>;
+
 // A 1-D array of count + 1 whole numbers (the core checks their order and ends).
 Offsets offsets(py::handle obj, const char* name, std::size_t count, const char* what) {
     py::array arr = py::module_::import("numpy").attr("asarray")(obj);
@@ -54,7 +59,7 @@ int side(py::handle obj, const char* name) {
 void bind_rasterize(py::module_& m) {
     m.def(
         "rasterize",
-        [](ArrayLike points_obj, ArrayLike ring_obj, ArrayLike fill_obj, py::object rules_obj,
+        [](ArrayLike points_obj, ArrayLike ring_obj, ArrayLike fill_obj, Rules rules_obj,
            ArrayLike layer_obj, ArrayLike colours_obj, Real scale_obj, ArrayLike offset_obj,
            Whole width_obj, Whole height_obj, OptionalArrayLike background_obj,
            bool premultiplied, bool coverage) {

@@ -1,6 +1,7 @@
 # Types of the compiled module lianpu._core (cpp/bindings/), for type checkers and editors,
 # which cannot read the signatures in its docstrings. The docstrings, with units, are the
 # compiled module's own. Checked against the module by `./dev test` (mypy's stubtest).
+from collections.abc import Sequence
 from typing import ClassVar, Literal, overload
 
 import numpy as np
@@ -86,3 +87,10 @@ def flatten_cubics(
 ) -> tuple[_Floats, npt.NDArray[np.int64], _Floats]: ...
 def accumulate(D: npt.ArrayLike, alpha: npt.ArrayLike, box_size: npt.ArrayLike,
                gain: float = 1.0) -> _Floats: ...
+def rasterize(
+    points: npt.ArrayLike, ring_offsets: npt.ArrayLike, fill_offsets: npt.ArrayLike,
+    fill_rules: Sequence[str], layer_offsets: npt.ArrayLike, colours: npt.ArrayLike,
+    scale: float, offset: npt.ArrayLike, width: int, height: int,
+    background: npt.ArrayLike | None = None, premultiplied: bool = False,
+    coverage: bool = False,
+) -> tuple[npt.NDArray[np.uint8], _Floats32 | None]: ...

@@ -304,12 +304,23 @@ class LayerRasterizer {
   public:
     LayerRasterizer(int width, int height) : width_(width), height_(height) {}
 
-    void run(const RasterDrawing& d, const RasterTarget& t, std::size_t layer, SpanWriter& painter) {
+    void run(const RasterDrawing& d, const RasterTarget& t, std::size_t layer,
+             std::vector<Span>& spans) {
+        SpanWriter painter(spans);
         const std::size_t f0 = d.layer_offsets[layer], f1 = d.layer_offsets[layer + 1];
         const std::size_t fills = f1 - f0;
         if (fills == 0) return;
         rules_.assign(d.fill_rules + f0, d.fill_rules + f1);
         pieces_.clear();
+        // About one piece per pixel crossed, per edge: reserved once, not grown by doubling.
+        double length = 0;
+        const std::size_t p_first = d.ring_offsets[d.fill_offsets[f0]];
+        const std::size_t p_last = d.ring_offsets[d.fill_offsets[f1]];
+        for (std::size_t p = p_first + 1; p < p_last; ++p)
+            length += std::abs(d.points[p].x - d.points[p - 1].x) +
+                      std::abs(d.points[p].y - d.points[p - 1].y);
+        const double estimate = 1.1 * t.scale * length + 2.0 * double(p_last - p_first);
+        pieces_.reserve(std::size_t(std::min(estimate, double(kMaxLayerPieces))));
         PieceCutter cutter(width_, height_, pieces_);
         for (std::size_t f = f0; f < f1; ++f) {
             for (auto r = d.fill_offsets[f]; r < d.fill_offsets[f + 1]; ++r) {
@@ -327,6 +338,7 @@ class LayerRasterizer {
         }
         if (pieces_.empty()) return;
         sort_pieces();
+        spans.reserve(pieces_.size() + row_starts_.size());
         accumulated_.assign(fills, 0.0);
         inside_.assign(fills, 0);
         for (std::size_t k = 0; k + 1 < row_starts_.size(); ++k)
@@ -519,6 +531,24 @@ std::uint8_t to_byte(float v) {
         static_cast<int>(std::min(std::max(v * 255.0f + 0.5f, 0.0f), 255.0f)));
 }
 
+// n copies of one 4-byte pixel: a long run by doubling what is already written (memcpy
+// at full speed), a short one pixel by pixel.
+void fill_pixels(std::uint8_t* out, int n, const std::uint8_t* px) {
+    if (n <= 0) return;
+    std::memcpy(out, px, 4);
+    if (n <= 8) {
+        for (int x = 1; x < n; ++x) std::memcpy(out + 4 * x, px, 4);
+        return;
+    }
+    std::size_t done = 4;
+    const std::size_t total = 4 * std::size_t(n);
+    while (done < total) {
+        const std::size_t step = std::min(done, total - done);
+        std::memcpy(out + done, out, step);
+        done += step;
+    }
+}
+
 }  // namespace
 
 double coverage_from_area(double area, FillRule rule) {
@@ -537,8 +567,7 @@ void rasterize(const RasterDrawing& d, const RasterTarget& t) {
     {
         LayerRasterizer layer(t.width, t.height);
         for (std::size_t l = 0; l < d.layer_count; ++l) {
-            SpanWriter writer(spans[l]);
-            layer.run(d, t, l, writer);
+            layer.run(d, t, l, spans[l]);
         }
     }
     std::vector<std::array<float, 4>> colours(d.layer_count);
@@ -584,9 +613,16 @@ void rasterize(const RasterDrawing& d, const RasterTarget& t) {
                     std::fill(plane + s[k].x0, plane + s[k].x1, s[k].coverage);
             }
             const std::array<float, 4>& c = colours[l];
+            // Only the runs under the layer's spans change: those are rebuilt and spliced in.
+            const int lo = s[first].x0, hi = s[end - 1].x1;
+            const auto i0 = std::partition_point(runs.begin(), runs.end(),
+                                                 [lo](const Run& u) { return u.x1 <= lo; });
+            const auto i1 = std::partition_point(i0, runs.end(),
+                                                 [hi](const Run& u) { return u.x0 < hi; });
             next.clear();
             std::size_t k = first;
-            for (const Run& run : runs) {
+            for (auto it = i0; it != i1; ++it) {
+                const Run& run = *it;
                 int x = run.x0;
                 while (x < run.x1) {
                     while (k < end && s[k].x1 <= x) ++k;
@@ -603,7 +639,8 @@ void rasterize(const RasterDrawing& d, const RasterTarget& t) {
                     }
                 }
             }
-            std::swap(runs, next);
+            const auto at = runs.erase(i0, i1);
+            runs.insert(at, next.begin(), next.end());
         }
         std::uint8_t* o = t.image + 4 * W * std::size_t(r);
         for (const Run& run : runs) {
@@ -612,7 +649,7 @@ void rasterize(const RasterDrawing& d, const RasterTarget& t) {
             const float div = t.premultiplied || a == 1.0f ? 1.0f : (a > 0 ? 1.0f / a : 0.0f);
             const std::uint8_t px[4] = {to_byte(run.c[0] * div), to_byte(run.c[1] * div),
                                         to_byte(run.c[2] * div), to_byte(a)};
-            for (int x = run.x0; x < run.x1; ++x) std::memcpy(o + 4 * std::size_t(x), px, 4);
+            fill_pixels(o + 4 * std::size_t(run.x0), run.x1 - run.x0, px);
         }
     }
 }

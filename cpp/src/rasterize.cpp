@@ -169,6 +169,9 @@ class PieceCutter {
     int last_column_ = -1, last_row_ = -1;
 };
 
+// The nearest whole number to a sum of signed heights that should be one (a winding).
+long long whole(double v) { return static_cast<long long>(v + (v >= 0 ? 0.5 : -0.5)); }
+
 bool inside(long long winding, FillRule rule) {
     return rule == FillRule::nonzero ? winding != 0 : (winding & 1) != 0;
 }
@@ -366,7 +369,7 @@ class LayerRasterizer {
     }
 
     void set_inside(int fill) {
-        const bool now = inside(std::llround(accumulated_[fill]), rules_[fill]);
+        const bool now = inside(whole(accumulated_[fill]), rules_[fill]);
         inside_count_ += int(now) - int(inside_[fill]);
         inside_[fill] = now;
     }
@@ -386,9 +389,13 @@ class LayerRasterizer {
                 run_begin = k;
             }
             painter.paint(row, column, column + 1, cell_coverage(k, j, run_begin));
-            for (std::size_t q = k; q < j; ++q)
+            int last_fill = -1;
+            for (std::size_t q = k; q < j; ++q) {
                 accumulated_[sorted_[q].fill] += double(sorted_[q].y1) - sorted_[q].y0;
-            for (std::size_t q = k; q < j; ++q) set_inside(sorted_[q].fill);
+                if (sorted_[q].fill != last_fill && last_fill >= 0) set_inside(last_fill);
+                last_fill = sorted_[q].fill;
+            }
+            set_inside(last_fill);
             next_column = column + 1;
             k = j;
         }
@@ -449,7 +456,7 @@ class LayerRasterizer {
             slot_rules_[s] = rules_[f];
             others -= inside_[f];
             // The winding over the gap before this run of cells, a whole number.
-            base_[s] = std::llround(accumulated_[f] - left_sum[s]);
+            base_[s] = whole(accumulated_[f] - left_sum[s]);
         }
         return exact_.area(&sorted_[k], j - k, slot_of_, slot_rules_, base_, left_, others > 0);
     }

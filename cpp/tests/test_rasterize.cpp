@@ -281,3 +281,14 @@ TEST(Rasterize, ManyVerticesAndEmptyLayers) {
     EXPECT_NEAR(total, M_PI * 1600, 1e-2);
     EXPECT_EQ(coverage({}, 4, 4), std::vector<float>(16, 0.0f));
 }
+
+TEST(Rasterize, DenseBoundaryInsideOnePixel) {
+    // A 101-point star inside one pixel crosses itself thousands of times: more pieces than
+    // the exact slab method takes, so the pixel is cut into uniform slabs instead.
+    for (FillRule rule : {FillRule::nonzero, FillRule::evenodd}) {
+        const std::vector<Fill> fills = {{{star({1.5, 1.5}, 0.45, 101, 50)}, rule}};
+        const auto cov = coverage(fills, 3, 3);
+        EXPECT_LT(max_difference(cov, sampled(fills, 3, 3, 512)), 0.01);
+        EXPECT_GT(cov[4], 0.1f);
+    }
+}

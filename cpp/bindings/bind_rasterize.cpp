@@ -133,7 +133,7 @@ on straight colours, as :func:`lianpu.raster.composite`. Coverage is the exact a
 each pixel inside, computed analytically (no sampling); where the winding number may take
 more than two values in a pixel (overlapping sub-paths, self-intersections, evenodd
 crossings) that pixel is computed exactly from its edges. Work grows with the edges'
-length in pixels plus the covered area.
+length in pixels, plus one 4-byte store per pixel of the image.
 
 Parameters
 ----------

@@ -416,9 +416,10 @@ class LayerRasterizer {
             down |= p.y1 > p.y0;
             up |= p.y1 < p.y0;
         }
-        if (simple && !(up && down)) {
-            // One pass of one fill's boundary, monotone in y: it splits the pixel in two
-            // regions whose windings differ by one, so the signed area decides.
+        // One pass of one fill's boundary, monotone in y or of two pieces (which meet only at
+        // their shared vertex), cannot cross itself: it splits the pixel in two regions whose
+        // windings differ by one, so the signed area decides.
+        if (simple && (!(up && down) || j - k <= 2)) {
             double area = accumulated_[first.fill];
             for (std::size_t q = k; q < j; ++q) {
                 const Piece& p = sorted_[q];

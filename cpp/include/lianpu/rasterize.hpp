@@ -10,10 +10,10 @@
 // each row is swept once over its sorted pieces accumulating signed area (the cell method
 // of font rasterisers). Signed area equals the covered area only where the winding number
 // takes at most two adjacent values inside the pixel; the pixels where it may take more
-// (pieces of two fills, two passes of the boundary, or a boundary turning in y) are
-// computed exactly from their pieces, slab by slab between the pieces' end and crossing
-// heights. Work is proportional to the pieces (edge length in pixels) plus the covered
-// area, never to the image per layer.
+// (pieces of two fills, two passes of the boundary, or a boundary turning in y over more
+// than two pieces) are computed exactly from their pieces, slab by slab between the
+// pieces' end and crossing heights. Work is proportional to the pieces (edge length in
+// pixels) plus one store per pixel of the image, never to the image per layer.
 #pragma once
 
 #include <cstddef>

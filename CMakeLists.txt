@@ -38,6 +38,7 @@ add_library(lianpu_core STATIC
   cpp/src/flatten.cpp
   cpp/src/inverse_map.cpp
   cpp/src/lattice.cpp
+  cpp/src/rasterize.cpp
 )
 target_include_directories(lianpu_core PUBLIC cpp/include)
 target_link_libraries(lianpu_core PUBLIC glm::glm)
@@ -54,6 +55,7 @@ if(LIANPU_BUILD_PYTHON)
     cpp/bindings/bind_accumulate.cpp
     cpp/bindings/bind_flatten.cpp
     cpp/bindings/bind_lattice.cpp
+    cpp/bindings/bind_rasterize.cpp
   )
   target_link_libraries(_core PRIVATE lianpu_core)
   target_compile_options(_core PRIVATE -O3)
@@ -80,6 +82,7 @@ if(LIANPU_BUILD_TESTS)
     cpp/tests/test_errors.cpp
     cpp/tests/test_flatten.cpp
     cpp/tests/test_lattice.cpp
+    cpp/tests/test_rasterize.cpp
   )
   find_package(Threads REQUIRED)
   target_link_libraries(lianpu_tests PRIVATE lianpu_core GTest::gtest GTest::gtest_main

@@ -1,6 +1,6 @@
 """The compiled rasteriser ``lianpu._core.rasterize`` against cairo and the Python twin.
 
-One full makeup, 关羽 guan_yu under "angry", as the polylines :mod:`lianpu.raster`
+One full makeup, 关羽 guan_yu under "angry", as the polylines :mod:`lianpu.render.raster`
 flattens (a hundredth of a pixel), at 256, 512, 1024 and 2048 px wide:
 
 - against cairo (cairocffi) filling the same polylines into one ARGB32 surface at the
@@ -10,7 +10,7 @@ flattens (a hundredth of a pixel), at 256, 512, 1024 and 2048 px wide:
   lianpu / cairo <= 1. Cairo antialiases by its own coverage estimate; ``rasterize``
   computes exact areas, and its layers are unions of their fills (cairo paints each fill
   on its own), so the work is comparable, not identical;
-- against :func:`lianpu.raster.rasterize_makeup` (16 x 16 samples, NumPy) at 1024 px:
+- against :func:`lianpu.render.raster.rasterize_makeup` with ``ss=16`` (16 x 16 samples, NumPy) at 1024 px:
   the speed-up, target >= 100.
 """
 
@@ -23,11 +23,10 @@ from cairocffi import cairo as cairo_lib
 
 import lianpu
 from lianpu._core import rasterize
-from lianpu.raster import rasterize_makeup
+from lianpu.render.raster import rasterize_makeup
 from report import Row
 
-# The makeup-to-arrays builder lives with the tests until the kernel is wired into
-# lianpu.raster.
+# The drawing-to-arguments builder is the tests' (tests/makeup_drawing.py).
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 from makeup_drawing import makeup_drawing  # noqa: E402
 
@@ -82,7 +81,7 @@ class CairoFills:
 
 def raster(timer, quick):
     """Rows: lianpu / cairo per size, and the speed-up over the Python twin."""
-    makeup = lianpu.MakeupRig(lianpu.PatternBank().makeup("guan_yu")).deform(
+    makeup = lianpu.MakeupRig(lianpu.PatternBank().makeup("guan_yu")).drawing(
         lianpu.preset("angry"))
     rows = []
     for size in (256, 1024) if quick else SIZES:
@@ -95,12 +94,60 @@ def raster(timer, quick):
             cairo.close()
         case = f"guan_yu angry {d.width}x{d.height} px, {len(d.points)} points"
         rows.append(Row("raster", case, ours * 1e3, "ms"))
+        # What a user calls: the Drawing to an image, the arrays built on every call.
+        whole = timer.best(partial(rasterize_makeup, makeup, size))
+        rows.append(Row("raster", f"{case} rasterize_makeup (arrays included)", whole * 1e3,
+                        "ms", "cairo fills", theirs / whole))
         rows.append(Row("raster_vs_cairo", case, ours / theirs, "x cairo time",
                         f"cairo {cairocffi.cairo_version_string()} fills", theirs / ours,
                         ("<=", CAIRO_TARGET)))
         if size == TWIN_SIZE:
-            twin = timer.best(partial(rasterize_makeup, makeup, size))
+            twin = timer.best(partial(rasterize_makeup, makeup, size, ss=16))
             rows.append(Row("raster_vs_twin", case, twin / ours, "x faster",
-                            "lianpu.raster.rasterize_makeup (ss 16)", twin / ours,
+                            "the NumPy twin (rasterize_makeup ss=16)", twin / ours,
                             (">=", TWIN_TARGET)))
     return rows
+
+
+CLIP_FRAMES = 100
+CLIP_SIZE = 512
+CLIP_TARGET = 4.0  # s, a 100-frame clip to MP4 at 512 px, end to end
+THREADS_TARGET = 1.7  # frame rate on 2 threads over 1
+
+
+def clip(timer, quick):
+    """Rows: a 100-frame OpenFace clip to MP4 at 512 px (the encoder's share), and frames
+    rendered on 2 threads against 1."""
+    import os
+    import tempfile
+    import time
+    from concurrent.futures import ThreadPoolExecutor
+
+    del timer
+    frames = 25 if quick else CLIP_FRAMES
+    rig = lianpu.MakeupRig(lianpu.PatternBank().makeup("guan_yu"))
+    track = lianpu.to_expressions(lianpu.read_au_file(lianpu.data.sample_track_file()))
+    anim = lianpu.Animation.from_track(rig, track, video_fps=25)
+    anim = lianpu.Animation(rig, anim.alpha[:frames], anim.fps)
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        anim.write_mp4(os.path.join(tmp, "clip.mp4"), size=CLIP_SIZE, progress=False)
+        total = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    for k in range(frames):
+        anim.frame(k, CLIP_SIZE)
+    render = time.perf_counter() - t0
+    with ThreadPoolExecutor(2) as pool:
+        t0 = time.perf_counter()
+        list(pool.map(lambda k: anim.frame(k, CLIP_SIZE), range(frames)))
+        two = time.perf_counter() - t0
+    case = f"guan_yu, {frames} OpenFace frames at {CLIP_SIZE} px"
+    return [
+        Row("clip", f"{case} to MP4, end to end", total, "s",
+            target=("<=", CLIP_TARGET * frames / CLIP_FRAMES)),
+        Row("clip", f"{case}: the frames alone, rendered on 1 thread", render, "s"),
+        Row("clip", f"{case}: the encoder's share (ffmpeg, the pipe; rendering on 2 threads "
+            "overlaps it)", max(0.0, 1 - two / total), "of the time"),
+        Row("clip", f"{case} rendered on 2 threads", render / two, "x 1 thread",
+            "1 thread", render / two, (">=", THREADS_TARGET)),
+    ]

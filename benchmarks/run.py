@@ -44,8 +44,11 @@ editor, render, warp
 raster
     ``lianpu._core.rasterize`` of guan_yu under "angry" at 256..2048 px against cairo's
     fills of the same polylines (ratio lianpu / cairo time, target <= 1), and at 1024 px
-    against ``lianpu.raster.rasterize_makeup`` (the Python twin, target >= 100x)
-    (``bench_raster.py``).
+    against ``rasterize_makeup(..., ss=16)`` (the NumPy twin, target >= 100x), and the
+    whole ``rasterize_makeup`` call (``bench_raster.py``).
+clip
+    A 100-frame OpenFace clip of guan_yu to MP4 at 512 px end to end (target <= 4 s), the
+    encoder's share, and frames rendered on 2 threads against 1 (target >= 1.7x).
 pygem
     ``deform`` at 1e6 points against a re-implementation of PyGeM's FFD algorithm
     (``pygem_like.py``: Python loop over control points, NumPy over points).
@@ -109,6 +112,7 @@ BENCHMARKS = {
     "render": bench_views.render,
     "warp": bench_views.warp,
     "raster": bench_raster.raster,
+    "clip": bench_raster.clip,
     "pygem": bench_scaling.pygem,
     "threads": bench_scaling.threads,
 }

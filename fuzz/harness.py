@@ -1,7 +1,7 @@
 """What the fuzz targets share: the one-input checks, and coverage of lianpu's own code.
 
 The checks are plain functions of bytes, so that the atheris targets (``svg_reader.py``,
-``csv_reader.py``), the regression tests (``tests/test_fuzz.py``) and anyone reproducing a
+``csv_reader.py``), the regression tests (``tests/system/test_fuzz.py``) and anyone reproducing a
 crash by hand run exactly the same code. An input passes when the reader returns or raises
 its documented error; anything else (another exception, a crash, a hang) is a finding.
 """

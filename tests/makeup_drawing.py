@@ -1,8 +1,8 @@
-"""A makeup as the compiled rasteriser's arrays, flattened as :mod:`lianpu.raster` does.
+"""A drawing as the compiled rasteriser's arguments, flattened as lianpu.render.raster does.
 
-The layers are those of :func:`lianpu.raster.layer_coverages`, in its painting order: the
-face groups under the makeup, the makeup's layers (each the union of its patterns'
-shapes), the face groups over it. Each shape is one fill, each of its sub-paths one ring.
+The layers are those of :func:`lianpu.render.raster.kernel_layers`, in painting order: each
+group of the drawing whose shapes share their paint is one layer, the union of its shapes;
+each shape is one fill, each of its rings one ring.
 """
 
 from __future__ import annotations
@@ -12,15 +12,14 @@ from dataclasses import dataclass
 import numpy as np
 
 import lianpu
-from lianpu.face import over, under
-from lianpu.palette import parse_hex
-from lianpu.raster import image_shape
-from lianpu.schema import CANVAS
+from lianpu.bank.palette import parse_hex
+from lianpu.bank.schema import CANVAS
+from lianpu.render.raster import image_shape, kernel_layers
 
 
 @dataclass
-class Drawing:
-    """The arguments of ``lianpu._core.rasterize`` for one makeup at one size."""
+class KernelInput:
+    """The arguments of ``lianpu._core.rasterize`` for one drawing at one size."""
 
     points: np.ndarray
     ring_offsets: np.ndarray
@@ -42,55 +41,34 @@ class Drawing:
                 self.height)
 
 
-def _layers(makeup: lianpu.Makeup):
-    """``("#rrggbb", shapes)`` per layer, painting order."""
-    for _, _, colour, shapes in under(makeup):
-        yield colour, shapes
-    for i, layer in enumerate(makeup.layers):
-        yield makeup.layer_colour(i), [s for p in layer.painted for s in p.shapes]
-    for _, _, colour, shapes in over(makeup):
-        yield colour, shapes
-
-
-def makeup_drawing(makeup: lianpu.Makeup, size: int, tol: float | None = None) -> Drawing:
-    """The drawing of a (deformed) makeup at ``size`` px wide.
+def makeup_drawing(art: lianpu.Makeup | lianpu.Drawing, size: int,
+                   tol: float | None = None) -> KernelInput:
+    """The kernel's input for a makeup or a (deformed) drawing at ``size`` px wide.
 
     Parameters
     ----------
-    makeup : Makeup
-        The makeup, as :meth:`lianpu.MakeupRig.deform` gives it.
+    art : Makeup or Drawing
+        A makeup, or a drawing (:meth:`lianpu.MakeupRig.drawing`).
     size : int
         Image width, px.
     tol : float, optional
-        Flattening tolerance, canvas units; a hundredth of a pixel by default, as
-        :mod:`lianpu.raster`.
+        Flattening tolerance of cubic shapes, canvas units; a hundredth of a pixel by
+        default, as :mod:`lianpu.render.raster`.
 
     Returns
     -------
-    Drawing
+    KernelInput
     """
     scale = size / CANVAS[2]
     tol = 0.01 / scale if tol is None else tol
+    drawing = art.drawing() if isinstance(art, lianpu.Makeup) else art
+    flat = drawing.polylines(tol)
+    layers, offsets = kernel_layers(flat)
+    lay = flat.layout
     rows, cols = image_shape(size)
-    points, rings, fills, rules, layers, colours, hexes, layer_fills = \
-        [], [0], [0], [], [0], [], [], []
-    count = 0
-    for colour, shapes in _layers(makeup):
-        this = []
-        for shape in shapes:
-            px = []
-            for sub in shape.subpaths:
-                ring = lianpu.flatten_cubics(sub, tol)[0]
-                points.append(ring)
-                count += len(ring)
-                rings.append(count)
-                px.append(ring * scale)
-            fills.append(len(rings) - 1)
-            rules.append(shape.fill_rule)
-            this.append((px, shape.fill_rule))
-        layers.append(len(fills) - 1)
-        colours.append([*(np.array(parse_hex(colour)) / 255.0), 1.0])
-        hexes.append(colour)
-        layer_fills.append(this)
-    return Drawing(np.concatenate(points), np.array(rings), np.array(fills), rules,
-                   np.array(layers), np.array(colours), hexes, scale, cols, rows, layer_fills)
+    layer_fills = [[([r * scale for r in flat.rings(k)], lay.fill_rules[k])
+                    for k in range(a, b)] for a, b in zip(offsets[:-1], offsets[1:], strict=True)]
+    colours = np.array([[*(np.array(parse_hex(c)) / 255.0), a] for _, c, a in layers])
+    return KernelInput(flat.points, lay.ring_starts, lay.shape_rings, list(lay.fill_rules),
+                       offsets, colours, [c for _, c, _ in layers], scale, cols, rows,
+                       layer_fills)

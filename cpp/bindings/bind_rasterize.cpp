@@ -19,8 +19,8 @@ Offsets offsets(py::handle obj, const char* name, std::size_t count, const char*
     py::array arr = py::module_::import("numpy").attr("asarray")(obj);
     const char kind = arr.dtype().kind();
     if (kind != 'i' && kind != 'u' && !(kind == 'f' && arr.size() == 0))
-        fail(name, "expected whole numbers, got an array of dtype " +
-                       std::string(py::str(arr.dtype())));
+        fail(name,
+             "expected whole numbers, got an array of dtype " + std::string(py::str(arr.dtype())));
     Offsets a(arr);
     if (a.ndim() != 1 || a.shape(0) != static_cast<py::ssize_t>(count + 1))
         fail(name, "expected shape (" + std::to_string(count + 1) + ",): one more than the " +
@@ -35,8 +35,10 @@ std::vector<FillRule> fill_rules(py::handle obj) {
     std::size_t k = 0;
     for (py::handle item : py::reinterpret_borrow<py::sequence>(obj)) {
         const std::string s = py::isinstance<py::str>(item) ? item.cast<std::string>() : "";
-        if (s == "nonzero") rules.push_back(FillRule::nonzero);
-        else if (s == "evenodd") rules.push_back(FillRule::evenodd);
+        if (s == "nonzero")
+            rules.push_back(FillRule::nonzero);
+        else if (s == "evenodd")
+            rules.push_back(FillRule::evenodd);
         else
             fail("fill_rules", "item " + std::to_string(k) +
                                    ": expected 'nonzero' or 'evenodd', got " +
@@ -49,8 +51,8 @@ std::vector<FillRule> fill_rules(py::handle obj) {
 int side(py::handle obj, const char* name) {
     const long long v = whole_number(obj, name);
     if (v < 1 || v > kMaxRasterSide)
-        fail(name, "expected 1.." + std::to_string(kMaxRasterSide) + " px, got " +
-                       std::to_string(v));
+        fail(name,
+             "expected 1.." + std::to_string(kMaxRasterSide) + " px, got " + std::to_string(v));
     return static_cast<int>(v);
 }
 
@@ -61,8 +63,8 @@ void bind_rasterize(py::module_& m) {
         "rasterize",
         [](ArrayLike points_obj, ArrayLike ring_obj, ArrayLike fill_obj, Rules rules_obj,
            ArrayLike layer_obj, ArrayLike colours_obj, Real scale_obj, ArrayLike offset_obj,
-           Whole width_obj, Whole height_obj, OptionalArrayLike background_obj,
-           bool premultiplied, bool coverage) {
+           Whole width_obj, Whole height_obj, OptionalArrayLike background_obj, bool premultiplied,
+           bool coverage) {
             const Doubles points = shaped(points_obj, "points", {-1, 2}, "(N, 2)");
             const auto rules = fill_rules(rules_obj);
             const Doubles colours = shaped(colours_obj, "colours", {-1, 4}, "(L, 4)");
@@ -119,11 +121,10 @@ void bind_rasterize(py::module_& m) {
             }
             return py::make_tuple(image, cov);
         },
-        py::arg("points"), py::arg("ring_offsets"), py::arg("fill_offsets"),
-        py::arg("fill_rules"), py::arg("layer_offsets"), py::arg("colours"), py::arg("scale"),
-        py::arg("offset"), py::arg("width"), py::arg("height"),
-        py::arg("background") = py::none(), py::arg("premultiplied") = false,
-        py::arg("coverage") = false,
+        py::arg("points"), py::arg("ring_offsets"), py::arg("fill_offsets"), py::arg("fill_rules"),
+        py::arg("layer_offsets"), py::arg("colours"), py::arg("scale"), py::arg("offset"),
+        py::arg("width"), py::arg("height"), py::arg("background") = py::none(),
+        py::arg("premultiplied") = false, py::arg("coverage") = false,
         R"doc(Rasterise a whole drawing of filled polylines into one RGBA image.
 
 Points are grouped into rings (closed polylines; the closing edge is implicit), rings into

@@ -14,7 +14,8 @@ void bind_rasterize(py::module_& m);
 }  // namespace lianpu::bindings
 
 PYBIND11_MODULE(_core, m) {
-    m.doc() = "Compiled kernels of lianpu: flattening, FFD lattices, AU accumulation, rasterisation.";
+    m.doc() =
+        "Compiled kernels of lianpu: flattening, FFD lattices, AU accumulation, rasterisation.";
     // lianpu.errors.InputError is a ValueError; kept alive for the life of the process.
     static py::object* input_error =
         new py::object(py::module_::import("lianpu.errors").attr("InputError"));

@@ -144,7 +144,7 @@ class PieceCutter {
         const auto local = [](double v, int base) {
             return static_cast<float>(std::clamp(v - base, 0.0, 1.0));
         };
-        Piece p{column, row, fill_, 0, local(x0, column), local(y0, row), local(x1, column),
+        Piece p{column,        row, fill_, 0, local(x0, column), local(y0, row), local(x1, column),
                 local(y1, row)};
         if (p.y0 == p.y1 && p.x0 == p.x1) return;  // a point: nothing
         if (column != last_column_ || row != last_row_) {
@@ -155,8 +155,7 @@ class PieceCutter {
         }
         p.run = runs_;
         if (out_.size() >= kMaxLayerPieces)
-            fail("points", "one layer's edges cross more than " +
-                               std::to_string(kMaxLayerPieces) +
+            fail("points", "one layer's edges cross more than " + std::to_string(kMaxLayerPieces) +
                                " pixel cells; expected a drawing of at most that many");
         out_.push_back(p);
     }
@@ -376,7 +375,7 @@ class LayerRasterizer {
 
     void sweep_row(int row, std::size_t begin, std::size_t end, SpanWriter& painter) {
         inside_count_ = 0;
-        int next_column = 0;  // the first column not yet painted
+        int next_column = 0;            // the first column not yet painted
         std::size_t run_begin = begin;  // first piece of the current run of adjacent cells
         std::size_t k = begin;
         while (k < end) {
@@ -500,8 +499,8 @@ void check_colour(const double* c, const std::string& name) {
 
 void check(const RasterDrawing& d, const RasterTarget& t) {
     if (!(std::isfinite(t.scale) && t.scale > 0))
-        fail("scale", "expected a positive finite number of pixels per canvas unit, got " +
-                          repr(t.scale));
+        fail("scale",
+             "expected a positive finite number of pixels per canvas unit, got " + repr(t.scale));
     if (!(std::isfinite(t.offset.x) && std::isfinite(t.offset.y)))
         fail("offset", "expected finite (x, y) pixels, got (" + repr(t.offset.x) + ", " +
                            repr(t.offset.y) + ")");
@@ -520,16 +519,17 @@ void check(const RasterDrawing& d, const RasterTarget& t) {
     if (d.point_count && !all_finite(&d.points->x, 2 * d.point_count))
         for (std::size_t k = 0; k < d.point_count; ++k)
             if (!(std::isfinite(d.points[k].x) && std::isfinite(d.points[k].y)))
-                fail("points", "point " + std::to_string(k) + ": expected finite canvas "
-                               "coordinates, got (" + repr(d.points[k].x) + ", " +
-                               repr(d.points[k].y) + ")");
+                fail("points", "point " + std::to_string(k) +
+                                   ": expected finite canvas "
+                                   "coordinates, got (" +
+                                   repr(d.points[k].x) + ", " + repr(d.points[k].y) + ")");
     for (std::size_t k = 0; k < d.point_count; ++k) {
         const Vec2 p = t.scale * d.points[k] + t.offset;
         if (!(std::abs(p.x) <= kMaxPixelOffset && std::abs(p.y) <= kMaxPixelOffset))
             fail("points", "point " + std::to_string(k) + " (" + repr(d.points[k].x) + ", " +
-                           repr(d.points[k].y) + ") maps to pixel (" + repr(p.x) + ", " +
-                           repr(p.y) + "); expected within " + repr(kMaxPixelOffset) +
-                           " px of the image");
+                               repr(d.points[k].y) + ") maps to pixel (" + repr(p.x) + ", " +
+                               repr(p.y) + "); expected within " + repr(kMaxPixelOffset) +
+                               " px of the image");
     }
 }
 
@@ -586,8 +586,8 @@ void rasterize(const RasterDrawing& d, const RasterTarget& t) {
     std::array<float, 4> bg{0, 0, 0, 0};
     if (t.background) {
         const double a = t.background[3];
-        bg = {float(t.background[0] * a), float(t.background[1] * a),
-              float(t.background[2] * a), float(a)};
+        bg = {float(t.background[0] * a), float(t.background[1] * a), float(t.background[2] * a),
+              float(a)};
     }
     // A row is kept as runs of one colour, not as pixels: a layer's spans split and blend
     // runs, and each run is converted to bytes once, so that the work per pixel is one
@@ -625,8 +625,8 @@ void rasterize(const RasterDrawing& d, const RasterTarget& t) {
             const int lo = s[first].x0, hi = s[end - 1].x1;
             const auto i0 = std::partition_point(runs.begin(), runs.end(),
                                                  [lo](const Run& u) { return u.x1 <= lo; });
-            const auto i1 = std::partition_point(i0, runs.end(),
-                                                 [hi](const Run& u) { return u.x0 < hi; });
+            const auto i1 =
+                std::partition_point(i0, runs.end(), [hi](const Run& u) { return u.x0 < hi; });
             next.clear();
             std::size_t k = first;
             for (auto it = i0; it != i1; ++it) {
@@ -637,8 +637,9 @@ void rasterize(const RasterDrawing& d, const RasterTarget& t) {
                     if (k < end && s[k].x0 <= x) {
                         const int stop = std::min(run.x1, s[k].x1);
                         const float a = s[k].coverage, keep = 1.0f - a * c[3];
-                        push(x, stop, {c[0] * a + run.c[0] * keep, c[1] * a + run.c[1] * keep,
-                                       c[2] * a + run.c[2] * keep, c[3] * a + run.c[3] * keep});
+                        push(x, stop,
+                             {c[0] * a + run.c[0] * keep, c[1] * a + run.c[1] * keep,
+                              c[2] * a + run.c[2] * keep, c[3] * a + run.c[3] * keep});
                         x = stop;
                     } else {
                         const int stop = k < end ? std::min(run.x1, s[k].x0) : run.x1;

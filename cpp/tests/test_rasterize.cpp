@@ -128,7 +128,8 @@ std::vector<Vec2> star(Vec2 centre, double radius, int points, int step, double 
 
 double max_difference(const std::vector<float>& a, const std::vector<float>& b) {
     double worst = 0;
-    for (std::size_t k = 0; k < a.size(); ++k) worst = std::max(worst, double(std::abs(a[k] - b[k])));
+    for (std::size_t k = 0; k < a.size(); ++k)
+        worst = std::max(worst, double(std::abs(a[k] - b[k])));
     return worst;
 }
 
@@ -157,8 +158,7 @@ TEST(Rasterize, RandomSimplePolygonsMatchClippedArea) {
         const auto cov = coverage({{{ring}}}, 20, 20);
         for (int r = 0; r < 20; ++r)
             for (int c = 0; c < 20; ++c)
-                EXPECT_NEAR(cov[r * 20 + c], std::abs(clipped_area(ring, c, r, c + 1, r + 1)),
-                            1e-5)
+                EXPECT_NEAR(cov[r * 20 + c], std::abs(clipped_area(ring, c, r, c + 1, r + 1)), 1e-5)
                     << "trial " << trial << " pixel " << r << ", " << c;
     }
 }
@@ -240,8 +240,8 @@ TEST(Rasterize, RefusesNonFiniteAndBadOffsets) {
     const FillRule rule = FillRule::nonzero;
     const double colour[4] = {1, 0, 0, 1};
     std::vector<std::uint8_t> image(4 * 4);
-    RasterDrawing d{points.data(), 3, rings.data(), 1, fills.data(), &rule, 1,
-                    layers.data(), colour, 1};
+    RasterDrawing d{points.data(), 3, rings.data(),  1,      fills.data(),
+                    &rule,         1, layers.data(), colour, 1};
     RasterTarget t;
     t.width = 2;
     t.height = 2;
@@ -273,8 +273,8 @@ TEST(Rasterize, ManyVerticesAndEmptyLayers) {
     std::vector<Vec2> circle;
     const int n = 1000000;
     for (int k = 0; k < n; ++k)
-        circle.push_back(Vec2(50, 50) + 40.0 * Vec2(std::cos(2 * M_PI * k / n),
-                                                    std::sin(2 * M_PI * k / n)));
+        circle.push_back(Vec2(50, 50) +
+                         40.0 * Vec2(std::cos(2 * M_PI * k / n), std::sin(2 * M_PI * k / n)));
     const auto cov = coverage({{{circle, {{3, 3}}, {{5, 5}, {6, 6}}, {}}}}, 100, 100);
     double total = 0;
     for (float v : cov) total += v;

@@ -11,6 +11,8 @@ from lianpu._core import (
     Rig,
     accumulate,
     flatten_cubics,
+    rasterize,
 )
 
-__all__ = ["BoundPoints", "InverseStatus", "Lattice", "Rig", "accumulate", "flatten_cubics"]
+__all__ = ["BoundPoints", "InverseStatus", "Lattice", "Rig", "accumulate", "flatten_cubics",
+           "rasterize"]

@@ -45,10 +45,10 @@ struct RasterDrawing {
 // Where and how to paint. Pixel (row r, column c) is the square [c, c+1) x [r, r+1) of
 // pixel space, where a canvas point p maps to scale * p + offset.
 struct RasterTarget {
-    double scale = 1.0;      // pixels per canvas unit, > 0
-    Vec2 offset{0.0, 0.0};   // pixels
-    int width = 0;           // columns, 1..kMaxRasterSide
-    int height = 0;          // rows, 1..kMaxRasterSide
+    double scale = 1.0;                  // pixels per canvas unit, > 0
+    Vec2 offset{0.0, 0.0};               // pixels
+    int width = 0;                       // columns, 1..kMaxRasterSide
+    int height = 0;                      // rows, 1..kMaxRasterSide
     const double* background = nullptr;  // straight RGBA 0..1 under everything, or null
     bool premultiplied = false;          // image holds premultiplied RGBA rather than straight
     std::uint8_t* image = nullptr;       // height x width x 4, written entirely

@@ -2,8 +2,8 @@
 
 This package is the *executable specification* of ``docs/core-api.md``. Every public name
 here has the same signature, shapes, dtypes and semantics as its C++ counterpart, and one
-test suite (``tests/test_kernels.py``, plus the property tests in
-``tests/test_properties.py``) runs against both, checking the C++ against this code.
+test suite (``tests/kernels/test_kernels.py``, plus the property tests in
+``tests/kernels/test_properties.py``) runs against both, checking the C++ against this code.
 
 One module per kernel family (:mod:`~lianpu._reference.flatten`,
 :mod:`~lianpu._reference.lattice`, :mod:`~lianpu._reference.accumulate`,

@@ -27,7 +27,7 @@ times (the OpenFace sample of ``shared/samples`` steps by 1 ms): row ``k`` is at
 or a folder of PNGs, one module each in :mod:`lianpu.animate.export`.
 
 Rasters are the reference rasteriser's (:func:`lianpu.render.raster.layer_coverages` and
-:func:`lianpu.render.raster.composite`), at :data:`DEFAULT_SS` samples per pixel axis. GIF and
+:func:`lianpu.render.raster.composite`), exact in area (:data:`DEFAULT_SS`). GIF and
 MP4 have no useful transparency, so they are painted on white unless ``background`` is given.
 """
 
@@ -37,7 +37,9 @@ import functools
 import math
 import os
 import warnings
+from collections import deque
 from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -76,6 +78,11 @@ from lianpu.render.raster import rasterize_makeup
 from lianpu.rig.express import MakeupRig
 
 __all__ = ["Animation"]
+
+#: Threads that render an export's frames (at most; one per core).
+MAX_RENDER_THREADS = 8
+#: Frames rendered ahead of the one being written, per thread.
+FRAMES_AHEAD = 2
 
 
 class Animation:
@@ -324,7 +331,7 @@ class Animation:
         return self.rig.drawing_at(self.rig.rig.evaluate(self.alpha[k:k + 1])[0])
 
     def frame(self, k: int, size: int = DEFAULT_SIZE, *, background: str | None = None,
-              ss: int = DEFAULT_SS) -> np.ndarray:
+              ss: int | None = DEFAULT_SS) -> np.ndarray:
         """Frame ``k`` rendered by the reference rasteriser.
 
         Parameters
@@ -335,8 +342,9 @@ class Animation:
             Width, px (height ``round(1.25 size)``).
         background : str, optional
             Opaque ``#rrggbb`` behind the face; transparent by default.
-        ss : int, default 4
-            Samples per pixel along each axis.
+        ss : int, optional
+            None: exact area (the compiled rasteriser); an integer: ``ss x ss`` samples
+            per pixel (the NumPy twin).
 
         Returns
         -------
@@ -383,7 +391,7 @@ class Animation:
 
     # -- export -----------------------------------------------------------------------------
     def write(self, path: str | os.PathLike, *, size: int = DEFAULT_SIZE,
-              background: str | None = None, ss: int = DEFAULT_SS, overwrite: bool = True,
+              background: str | None = None, ss: int | None = DEFAULT_SS, overwrite: bool = True,
               format: str | None = None, stride: int | None = None,
               precision: int | None = None, crf: int | None = None,
               max_pixels: int = MAX_PIXELS, progress: bool | None = None) -> Path:
@@ -399,8 +407,9 @@ class Animation:
         background : str, optional
             Opaque ``#rrggbb``; by default white for GIF and MP4, transparent for SVG and
             PNG.
-        ss : int, default 4
-            Samples per pixel along each axis of the rasters (not used by SVG).
+        ss : int, optional
+            None: exact area (the compiled rasteriser); an integer: ``ss x ss`` samples
+            per pixel (the NumPy twin); not used by SVG.
         overwrite : bool, default True
             Replace an existing file or PNG folder as a whole, atomically; False refuses
             one.
@@ -448,16 +457,29 @@ class Animation:
                                        overwrite=overwrite, max_pixels=max_pixels,
                                        progress=progress)
 
-    def _frames(self, size: int, background: str | None, ss: int, progress,
+    def _frames(self, size: int, background: str | None, ss: int | None, progress,
                 label: str) -> Iterator[np.ndarray]:
-        """Each frame rendered (RGBA), one at a time, counted by a progress bar."""
-        with bar(len(self), label, progress, unit="frame") as counter:
-            for k in range(len(self)):
-                yield self.frame(k, size, background=background, ss=ss)
+        """Each frame rendered (RGBA), in order, counted by a progress bar.
+
+        Frames render on every core (the compiled rasteriser releases the GIL), at most
+        :data:`FRAMES_AHEAD` per thread ahead of the one handed out, so an export holds a
+        few frames in memory, never the clip.
+        """
+        workers = max(1, min(os.cpu_count() or 1, MAX_RENDER_THREADS))
+        with bar(len(self), label, progress, unit="frame") as counter, \
+                ThreadPoolExecutor(workers) as pool:
+            pending: deque = deque()
+            k = 0
+            while k < len(self) or pending:
+                while k < len(self) and len(pending) < FRAMES_AHEAD * workers:
+                    pending.append(pool.submit(self.frame, k, size, background=background,
+                                               ss=ss))
+                    k += 1
+                yield pending.popleft().result()
                 counter.update()
 
     def write_gif(self, path: str | os.PathLike, *, size: int = DEFAULT_SIZE,
-                  background: str | None = None, ss: int = DEFAULT_SS,
+                  background: str | None = None, ss: int | None = DEFAULT_SS,
                   overwrite: bool = True, max_pixels: int = MAX_PIXELS,
                   progress: bool | None = None) -> Path:
         """A looping GIF with one shared palette (see the module notes).
@@ -470,8 +492,9 @@ class Animation:
             Width, px.
         background : str, optional
             Opaque ``#rrggbb``; white by default.
-        ss : int, default 4
-            Samples per pixel along each axis.
+        ss : int, optional
+            None: exact area (the compiled rasteriser); an integer: ``ss x ss`` samples
+            per pixel (the NumPy twin).
         overwrite : bool, default True
             Replace an existing file, atomically; False refuses one.
         max_pixels : int, default :data:`lianpu._util.budget.MAX_PIXELS`
@@ -497,7 +520,7 @@ class Animation:
                          max_pixels=max_pixels, progress=progress)
 
     def write_mp4(self, path: str | os.PathLike, *, size: int = DEFAULT_SIZE,
-                  background: str | None = None, ss: int = DEFAULT_SS, crf: int = 18,
+                  background: str | None = None, ss: int | None = DEFAULT_SS, crf: int = 18,
                   overwrite: bool = True, max_pixels: int = MAX_PIXELS,
                   progress: bool | None = None) -> Path:
         """An H.264 / yuv420p MP4 through imageio-ffmpeg's ffmpeg (see the module notes).
@@ -510,8 +533,9 @@ class Animation:
             Width, px (padded to even).
         background : str, optional
             Opaque ``#rrggbb``; white by default.
-        ss : int, default 4
-            Samples per pixel along each axis.
+        ss : int, optional
+            None: exact area (the compiled rasteriser); an integer: ``ss x ss`` samples
+            per pixel (the NumPy twin).
         crf : int, default 18
             x264 constant rate factor 0..51: lower is better and larger; 18 keeps the flat
             colours and thin strokes visually lossless.
@@ -596,7 +620,7 @@ class Animation:
         return write_atomic(path, text, overwrite=overwrite)
 
     def write_png_sequence(self, folder: str | os.PathLike, *, size: int = DEFAULT_SIZE,
-                           background: str | None = None, ss: int = DEFAULT_SS,
+                           background: str | None = None, ss: int | None = DEFAULT_SS,
                            overwrite: bool = True, max_pixels: int = MAX_PIXELS,
                            progress: bool | None = None) -> Path:
         """A folder of ``frame_00000.png``, ``frame_00001.png``, ... (RGBA).
@@ -609,8 +633,9 @@ class Animation:
             Width, px.
         background : str, optional
             Opaque ``#rrggbb``; transparent by default.
-        ss : int, default 4
-            Samples per pixel along each axis.
+        ss : int, optional
+            None: exact area (the compiled rasteriser); an integer: ``ss x ss`` samples
+            per pixel (the NumPy twin).
         overwrite : bool, default True
             Replace an existing folder that holds only ``frame_*.png`` files, as a whole;
             False refuses one.

@@ -36,9 +36,9 @@ REPR_FRAMES = 50
 DEFAULT_SIZE = 256
 
 
-#: Default samples per pixel along each axis of export rasters: 17 coverage levels, enough
-#: for video frames, and about 5 times faster at 512 px than the reference rasteriser's 16.
-DEFAULT_SS = 4
+#: Default ``ss`` of export rasters: None, every pixel's exact covered area (the compiled
+#: rasteriser); an integer asks for the NumPy twin's ``ss x ss`` samples instead.
+DEFAULT_SS = None
 
 
 #: Slowest and fastest frame rates accepted, frames per second: a frame a minute and a half
@@ -78,9 +78,9 @@ def check_raster(size, ss, background, max_pixels: int) -> tuple[int, int, str |
     Returns the frame's ``(rows, columns)`` and the background as ``#rrggbb`` (or None).
     """
     rows, cols = check_raster_budget(None, size, max_pixels)
-    if not is_int(ss) or not 1 <= ss <= 32:
-        raise InputError(f"ss: expected an integer 1..32 (samples per pixel along each axis), "
-                         f"got {ss!r}")
+    if ss is not None and (not is_int(ss) or not 1 <= ss <= 32):
+        raise InputError(f"ss: expected None (exact area) or an integer 1..32 (samples per "
+                         f"pixel along each axis, the NumPy twin), got {ss!r}")
     return rows, cols, check_background(background)
 
 

@@ -77,7 +77,6 @@ METHODS = tuple(RESAMPLE_METHODS) + LANDMARK_METHODS
 _RECT = (CANVAS[0], CANVAS[1], CANVAS[0] + CANVAS[2], CANVAS[1] + CANVAS[3])
 _OUTLINE_SAMPLES = 24
 _FIELD_STEP = 8  # px between the nodes of the dense field of ``field_remap``
-_MASK_SS = 4  # samples per pixel of the ownership masks
 
 
 class Scene:
@@ -123,7 +122,7 @@ class Scene:
         for part in makeup.parts(face=True):
             fills = [(_polylines(shape, tol), shape.fill_rule) for shape in part.shapes]
             self.pieces.append((bound_instance(part.pattern, self.au_bank.lattices),
-                                shape_coverage(fills, size, ss=_MASK_SS)))
+                                shape_coverage(fills, size)))
         rows, cols = self.shape
         self._gx, self._gy = np.meshgrid(np.arange(cols, dtype=np.float32),
                                          np.arange(rows, dtype=np.float32))

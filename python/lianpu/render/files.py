@@ -65,7 +65,7 @@ def _pattern_tile(p: Pattern, cell: int) -> np.ndarray:
     cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
     half = 0.55 * max(x1 - x0, (y1 - y0) / 1.25, 20.0)
     view = (cx - half, cy - 1.25 * half, 2 * half, 2.5 * half)
-    img = rasterize_pattern(p, cell, view=view, background=SHEET_BACKGROUND, ss=4)
+    img = rasterize_pattern(p, cell, view=view, background=SHEET_BACKGROUND)
     return np.ascontiguousarray(img[..., :3])
 
 
@@ -123,7 +123,7 @@ def contact_sheet(
             tiles.append(t)
             counter.update()
         for m in makeups:
-            t = rasterize_makeup(m, cell, background=SHEET_BACKGROUND, ss=4)[..., :3]
+            t = rasterize_makeup(m, cell, background=SHEET_BACKGROUND)[..., :3]
             t = np.ascontiguousarray(t)
             ascii_id = m.id if isinstance(m, Makeup) else dict(m.attrs).get("data-makeup", "")
             draw_label(t, m.title, ascii_id)

@@ -1,27 +1,21 @@
-"""The reference rasteriser: patterns and makeups as antialiased numpy RGBA images.
+"""Drawings as antialiased RGBA images: the ground truth every comparison is measured against.
 
-This is the ground truth later comparisons (bitmap warps against vector deformation) are
-measured against, so it is simple, exact about fill rules and deterministic:
+Every picture lianpu makes goes through here: PNG renders, animation frames, the editor's
+PNG, the bank sheet, and the ground truth and neutral raster of every comparison.
 
-1. Every sub-path is flattened by :func:`lianpu.flatten_cubics` within ``tol`` canvas units
+1. Cubic shapes are flattened by :func:`lianpu.flatten_cubics` within ``tol`` canvas units
    (by default a hundredth of a pixel: chords lie inside convex arcs, so a coarse tolerance
-   visibly thins 4-px strokes).
-2. The image is sampled on a regular ``ss x ss`` grid of points per pixel (sample centres at
-   ``((c + (k + 1/2)/ss) / s, (r + (j + 1/2)/ss) / s)`` in canvas units, ``s`` px per unit).
-   At every sample the **winding number** of each ``<path>``'s sub-paths is computed
-   exactly, by scanline: each non-horizontal polyline edge adds its direction (+1 down,
-   -1 up) where it crosses a sample row (half-open in y), and a running sum along the row
-   gives the winding number. A sample is inside under ``nonzero`` when the winding number
-   is not 0, under ``evenodd`` when it is odd; a pattern covers the union of its paths.
-   (OpenCV's ``fillPoly`` cannot be used for this: it fills overlapping contours even-odd.)
-3. A pixel's coverage is the fraction of its samples inside (area averaging), so edges are
-   antialiased with ``ss**2`` levels (257 by default, ``ss = 16``); layers are composited
-   with the "over" operator in sRGB, as SVG renderers do.
-
-Accuracy: against a 32 x 32-sampled, 0.002-unit-tolerance rendering, the coverage IoU of the
-thinnest bank layers (4 px strokes at 512 px) is >= 0.995 with the defaults; cairo at the
-same size reaches about 0.988 (its 0.1 px flattening tolerance), which is why the tests
-compare with cairo rendered at 4x and area-averaged.
+   visibly thins 4-px strokes); the rig's deformed polylines are drawn as they are.
+2. Each pixel's coverage is the **exact area** of it inside each layer, under the layer's
+   fill rules (``nonzero``, ``evenodd``), computed in the compiled core
+   (:func:`lianpu._core.rasterize`): sparse scanline accumulation of signed area, work in
+   proportion to the edge length plus the covered area, and the exact winding of every
+   pixel where sub-paths overlap or cross inside it. All layers are composited there, in
+   painting order, with the "over" operator in sRGB as SVG renderers do, in one call that
+   releases the GIL (so frames render on several threads).
+3. ``ss=`` an integer selects the NumPy twin instead (:mod:`lianpu._reference.raster`):
+   ``ss x ss`` point samples per pixel, the winding number exact at each, composited in
+   Python: the reference the compiled kernel is tested against.
 
 Pixel ``(r, c)`` covers the canvas square ``[c/s, (c+1)/s) x [r/s, (r+1)/s)``, with
 ``s = size / 1000``; the image is ``round(1250 s)`` rows by ``size`` columns.
@@ -35,7 +29,8 @@ from collections.abc import Iterable, Iterator, Sequence
 import cv2
 import numpy as np
 
-from lianpu._kernels import flatten_cubics
+from lianpu._kernels import flatten_cubics, rasterize
+from lianpu._reference.raster import sampled_coverage
 from lianpu._util.budget import MAX_LAYERS, MAX_PIXELS, check, check_layers, limit
 from lianpu._util.validate import is_int
 from lianpu.bank.colour import opaque_hex
@@ -50,6 +45,7 @@ __all__ = [
     "MAX_SIZE",
     "check_raster_budget",
     "drawing_coverages",
+    "kernel_layers",
     "composite",
     "encode_png",
     "image_shape",
@@ -59,12 +55,8 @@ __all__ = [
     "shape_coverage",
 ]
 
-_BAND_SAMPLES = 1 << 23  # samples per band of rows: bounds the memory of one pass
 #: Widest raster accepted, px (as :meth:`lianpu.Lattice.inverse_map`).
 MAX_SIZE = 32768
-# Farthest a polyline point may lie from the view, in samples: beyond, row and column
-# indices no longer fit the integer arithmetic of the scanline.
-_MAX_OFFSET = 1e15
 
 
 def image_shape(size: int, view: tuple[float, float, float, float] | None = None
@@ -121,11 +113,89 @@ def _polylines(shape: Shape, tol: float) -> list[np.ndarray]:
     return [flatten_cubics(s, tol)[0] for s in shape.subpaths]
 
 
+def _kernel(points, rings, fills, rules, layers, colours, size: int, view, *,
+            background=None, coverage: bool = False):
+    """One call of the compiled rasteriser over ``view`` at ``size`` px wide."""
+    rows, cols = image_shape(size, view)
+    vx, vy, vw, _ = _view(view)
+    scale = size / vw
+    return rasterize(points, rings, fills, rules, layers, colours, scale,
+                     (-vx * scale, -vy * scale), cols, rows, background=background,
+                     coverage=coverage)
+
+
+def _coverages(layers: Sequence[Sequence[tuple[Sequence[np.ndarray], str]]], size: int,
+               view) -> np.ndarray:
+    """Exact-area coverage ``(L, rows, cols)`` of layers, each a list of (rings, rule)."""
+    points, rings, fills, rules, offsets = [], [0], [0], [], [0]
+    count = 0
+    for layer in layers:
+        for polylines, rule in layer:
+            for poly in polylines:
+                poly = np.asarray(poly, dtype=np.float64).reshape(-1, 2)
+                points.append(poly)
+                count += len(poly)
+                rings.append(count)
+            fills.append(len(rings) - 1)
+            rules.append(rule)
+        offsets.append(len(fills) - 1)
+    pts = np.concatenate(points) if points else np.zeros((0, 2))
+    colours = np.ones((len(layers), 4))
+    _, cov = _kernel(pts, rings, fills, rules, offsets, colours, size, view, coverage=True)
+    return cov
+
+
+def kernel_layers(drawing: Drawing) -> tuple[list[tuple[str, str, float]], np.ndarray]:
+    """How a polyline drawing is painted by the compiled rasteriser: its layers.
+
+    A group whose shapes share fill and opacity (a makeup layer, its mirror image included)
+    is one layer, the union of its shapes; a group of differently painted shapes (an imported
+    one) gives one layer per shape.
+
+    Parameters
+    ----------
+    drawing : Drawing
+        A polyline drawing.
+
+    Returns
+    -------
+    layers : list of (str, str, float)
+        ``(group id, "#rrggbb", opacity)`` per layer, painting order.
+    layer_offsets : ndarray of shape (L + 1,), int64
+        Shapes (the kernel's fills) ``layer_offsets[i]:layer_offsets[i + 1]`` of layer ``i``.
+    """
+    lay = drawing.layout
+    layers: list[tuple[str, str, float]] = []
+    starts: list[int] = []
+    for k in range(len(lay)):
+        g = int(lay.shape_groups[k])
+        key = (lay.groups[g].id, lay.fills[k], float(lay.opacities[k]))
+        if not layers or layers[-1] != key or int(lay.shape_groups[k - 1]) != g:
+            layers.append(key)
+            starts.append(k)
+    return layers, np.array([*starts, len(lay)], np.int64)
+
+
+def _render(drawing: Drawing, size: int, view, tol, background=None, coverage=False):
+    flat = drawing.polylines(_tol(size, tol) * _view(view)[2] / CANVAS[2])
+    layers, offsets = kernel_layers(flat)
+    colours = np.array([[*(np.array(parse_hex(c)) / 255.0), a] for _, c, a in layers]
+                       ).reshape(-1, 4)
+    bg = None
+    if background is not None:
+        bg = np.array([*(np.array(parse_hex(opaque_hex(background, "background"))) / 255.0),
+                       1.0])
+    lay = flat.layout
+    image, cov = _kernel(flat.points, lay.ring_starts, lay.shape_rings, list(lay.fill_rules),
+                         offsets, colours, size, view, background=bg, coverage=coverage)
+    return layers, image, cov
+
+
 def shape_coverage(
     shapes: Iterable[tuple[Sequence[np.ndarray], str]],
     size: int,
     *,
-    ss: int = 16,
+    ss: int | None = None,
     view: tuple[float, float, float, float] | None = None,
 ) -> np.ndarray:
     """Coverage of the union of filled polygon sets.
@@ -137,8 +207,10 @@ def shape_coverage(
         implicit) and its fill rule, ``"nonzero"`` or ``"evenodd"``.
     size : int
         Image width, px.
-    ss : int, default 16
-        Samples per pixel along each axis.
+    ss : int, optional
+        None: the exact area of each pixel inside (the compiled rasteriser); an integer 1..32:
+        the fraction of ``ss x ss`` point samples inside (the NumPy twin,
+        :func:`lianpu._reference.raster.sampled_coverage`).
     view : tuple of 4 floats, optional
         Canvas rectangle ``(x0, y0, width, height)`` the image shows; the whole canvas by
         default.
@@ -146,83 +218,30 @@ def shape_coverage(
     Returns
     -------
     ndarray of shape (rows, size), float32
-        Fraction of each pixel's samples inside, 0..1.
+        Coverage of each pixel, 0..1.
     """
     rows, cols = image_shape(size, view)
     vx, vy, vw, _ = _view(view)
-    if not isinstance(ss, int) or not 1 <= ss <= 32:
-        raise InputError(f"ss: expected an integer 1..32, got {ss!r}")
-    out = np.zeros((rows, cols), np.float32)
-    scale = size / vw * ss  # samples per canvas unit
-    fills = []
+    if ss is not None and (not is_int(ss) or not 1 <= ss <= 32):
+        raise InputError(f"ss: expected an integer 1..32 or None (exact area), got {ss!r}")
+    shapes = list(shapes)
     for polylines, rule in shapes:
         if rule not in ("nonzero", "evenodd"):
             raise InputError(f"fill rule: expected 'nonzero' or 'evenodd', got {rule!r}")
-        edges = []
         for poly in polylines:
-            p = (np.asarray(poly, dtype=np.float64) - (vx, vy)) * scale
+            p = np.asarray(poly, dtype=np.float64)
             if p.ndim != 2 or p.shape[1] != 2:
-                raise InputError(f"shapes: expected polylines of shape (P, 2), got "
-                                 f"{p.shape}")
-            bad = np.flatnonzero(~(np.abs(p) <= _MAX_OFFSET).all(axis=1))  # NaN, inf too
+                raise InputError(f"shapes: expected polylines of shape (P, 2), got {p.shape}")
+            bad = np.flatnonzero(~np.isfinite(p).all(axis=1))
             if bad.size:
-                got = np.asarray(poly, dtype=np.float64)[bad[0]].tolist()
                 raise InputError(f"shapes: polyline point {bad[0]}: expected finite canvas "
-                                 f"coordinates within {_MAX_OFFSET / scale:g} units of the "
-                                 f"view, got {got}")
-            if len(p) >= 2:
-                edges.append(np.concatenate([p, np.roll(p, -1, axis=0)], axis=1))
-        if edges:
-            fills.append((np.concatenate(edges), rule == "evenodd"))
-    if not fills:
-        return out
-    allpts = np.concatenate([e[:, [0, 1]] for e, _ in fills] + [e[:, [2, 3]] for e, _ in fills])
-    # Pixel box touched (whole pixels, so bands align with the ss x ss blocks).
-    c0 = max(0, math.floor(allpts[:, 0].min() / ss))
-    c1 = min(cols, math.ceil(allpts[:, 0].max() / ss) + 1)
-    r0 = max(0, math.floor(allpts[:, 1].min() / ss))
-    r1 = min(rows, math.ceil(allpts[:, 1].max() / ss) + 1)
-    if c0 >= c1 or r0 >= r1:
-        return out
-    width = (c1 - c0) * ss
-    band_px = max(1, _BAND_SAMPLES // (width * ss * ss))
-    prepared = []
-    for e, evenodd in fills:
-        x0, y0, x1, y1 = (e[:, 0] - c0 * ss, e[:, 1], e[:, 2] - c0 * ss, e[:, 3])
-        keep = y0 != y1
-        x0, y0, x1, y1 = x0[keep], y0[keep], x1[keep], y1[keep]
-        ylo, yhi = np.minimum(y0, y1), np.maximum(y0, y1)
-        # Sample rows k (centre k + 1/2) crossed: ylo <= k + 1/2 < yhi.
-        lo = np.ceil(ylo - 0.5).astype(np.int64)
-        hi = np.ceil(yhi - 0.5).astype(np.int64)
-        direction = np.where(y1 > y0, 1, -1).astype(np.int16)
-        slope = (x1 - x0) / (y1 - y0)
-        prepared.append((x0, y0, lo, hi, direction, slope, evenodd))
-    for pr in range(r0, r1, band_px):
-        pr_end = min(r1, pr + band_px)
-        s0, s1 = pr * ss, pr_end * ss
-        inside = np.zeros((s1 - s0, width), bool)
-        for x0, y0, lo, hi, direction, slope, evenodd in prepared:
-            a = np.maximum(lo, s0)
-            b = np.minimum(hi, s1)
-            n = b - a
-            sel = np.flatnonzero(n > 0)
-            if sel.size == 0:
-                continue
-            counts = n[sel]
-            idx = np.repeat(sel, counts)
-            starts = np.cumsum(counts) - counts
-            k = a[idx] + (np.arange(idx.size) - np.repeat(starts, counts))
-            x = x0[idx] + (k + 0.5 - y0[idx]) * slope[idx]
-            # Samples j with centre j + 1/2 > x lie right of the crossing.
-            j = np.clip(np.ceil(x - 0.5), 0, width).astype(np.int64)
-            diff = np.zeros((s1 - s0, width + 1), np.int16)
-            np.add.at(diff, (k - s0, j), direction[idx])
-            wind = np.cumsum(diff[:, :width], axis=1, dtype=np.int16)
-            inside |= (wind & 1).astype(bool) if evenodd else wind != 0
-        blocks = inside.reshape(pr_end - pr, ss, c1 - c0, ss).sum(axis=(1, 3), dtype=np.int32)
-        out[pr:pr_end, c0:c1] = blocks / np.float32(ss * ss)
-    return out
+                                 f"coordinates, got {p[bad[0]].tolist()}")
+    if ss is not None:
+        try:
+            return sampled_coverage(shapes, rows, cols, vx, vy, size / vw, ss)
+        except ValueError as e:
+            raise InputError(f"shapes: {e}") from None
+    return _coverages([shapes], size, view)[0]
 
 
 def _tol(size: int, tol: float | None) -> float:
@@ -234,14 +253,14 @@ def _pattern_fills(patterns: Iterable[Pattern], tol: float):
 
 
 def drawing_coverages(
-    drawing: Drawing, size: int, *, tol: float | None = None, ss: int = 16,
+    drawing: Drawing, size: int, *, tol: float | None = None, ss: int | None = None,
     view: tuple[float, float, float, float] | None = None,
 ) -> Iterator[tuple[str, str, float, np.ndarray]]:
-    """The coverage of every group of a drawing, before compositing, one at a time.
+    """The coverage of every layer of a drawing, before compositing.
 
     A group whose shapes share fill and opacity (a makeup layer, its mirror image included)
     is one coverage, the union of its shapes; a group of differently painted shapes (an
-    imported one) gives one coverage per shape.
+    imported one) gives one coverage per shape (:func:`kernel_layers`).
 
     Parameters
     ----------
@@ -251,8 +270,9 @@ def drawing_coverages(
         Image width, px.
     tol : float, optional
         Flattening tolerance, canvas units; a hundredth of a pixel by default.
-    ss : int, default 16
-        Samples per pixel along each axis.
+    ss : int, optional
+        None: exact area (the compiled rasteriser, all layers in one call); an integer:
+        ``ss x ss`` samples per pixel (the NumPy twin).
     view : tuple of 4 floats, optional
         Canvas rectangle ``(x0, y0, width, height)`` the image shows; the canvas by default.
 
@@ -261,26 +281,21 @@ def drawing_coverages(
     tuple of (str, str, float, ndarray)
         ``(group id, "#rrggbb", opacity, coverage (rows, columns) float32)``.
     """
-    t = _tol(size, tol) * _view(view)[2] / CANVAS[2]
-    flat = drawing.polylines(t)
-    lay = flat.layout
-    members: dict[int, list[int]] = {}
-    for k, g in enumerate(lay.shape_groups):
-        members.setdefault(int(g), []).append(k)
-    for g, shapes in members.items():
-        gid = lay.groups[g].id
-        paints = {(lay.fills[k], float(lay.opacities[k])) for k in shapes}
-        batches = [shapes] if len(paints) == 1 else [[k] for k in shapes]
-        for batch in batches:
-            fills = [(flat.rings(k), lay.fill_rules[k]) for k in batch]
-            k = batch[0]
-            yield (gid, lay.fills[k], float(lay.opacities[k]),
-                   shape_coverage(fills, size, ss=ss, view=view))
+    if ss is None:
+        layers, _, cov = _render(drawing, size, view, tol, coverage=True)
+        for (gid, fill, opacity), c in zip(layers, cov, strict=True):
+            yield gid, fill, opacity, c
+        return
+    flat = drawing.polylines(_tol(size, tol) * _view(view)[2] / CANVAS[2])
+    layers, offsets = kernel_layers(flat)
+    for (gid, fill, opacity), a, b in zip(layers, offsets[:-1], offsets[1:], strict=True):
+        fills = [(flat.rings(k), flat.layout.fill_rules[k]) for k in range(a, b)]
+        yield gid, fill, opacity, shape_coverage(fills, size, ss=ss, view=view)
 
 
 def layer_coverages(
     art: Makeup | Drawing, size: int, *, face: bool = True, tol: float | None = None,
-    ss: int = 16
+    ss: int | None = None
 ) -> list[tuple[str, str, np.ndarray]]:
     """The coverage of every layer of a makeup or drawing, before compositing.
 
@@ -294,8 +309,8 @@ def layer_coverages(
         Include the face's groups (the skin first, hair and contour last).
     tol : float, optional
         Flattening tolerance, canvas units; a hundredth of a pixel by default.
-    ss : int, default 16
-        Samples per pixel along each axis.
+    ss : int, optional
+        None: exact area (compiled); an integer: ``ss x ss`` samples (the NumPy twin).
 
     Returns
     -------
@@ -359,7 +374,7 @@ def composite(
 
 def rasterize_makeup(
     art: Makeup | Drawing, size: int = 512, *, face: bool = True,
-    background: str | None = None, tol: float | None = None, ss: int = 16,
+    background: str | None = None, tol: float | None = None, ss: int | None = None,
     view: tuple[float, float, float, float] | None = None, max_pixels: int = MAX_PIXELS,
     max_layers: int = MAX_LAYERS,
 ) -> np.ndarray:
@@ -377,8 +392,11 @@ def rasterize_makeup(
         Opaque ``#rrggbb`` behind the face; transparent by default.
     tol : float, optional
         Flattening tolerance of cubic shapes, canvas units; a hundredth of a pixel by default.
-    ss : int, default 16
-        Samples per pixel along each axis.
+    ss : int, optional
+        None (default): every pixel's exact covered area, all layers composited in one call
+        of the compiled rasteriser (:func:`lianpu._core.rasterize`, the GIL released); an
+        integer 1..32: ``ss x ss`` point samples per pixel, composited in Python (the NumPy
+        twin, :mod:`lianpu._reference.raster`).
     view : tuple of 4 floats, optional
         Canvas rectangle ``(x0, y0, width, height)`` shown; the canvas by default.
     max_pixels : int, default :data:`lianpu._util.budget.MAX_PIXELS`
@@ -401,7 +419,9 @@ def rasterize_makeup(
           limit(max_pixels, "max_pixels"), "max_pixels", "pixels")
     check_layers(art, max_layers)  # a makeup's layers, or a drawing's groups
     drawing = as_drawing(art, face=face)
-    # Composited as the groups come: one coverage at a time in memory, not one per group.
+    if ss is None:
+        return _render(drawing, size, view, tol, background=background)[1]
+    # The twin composites as the groups come: one coverage at a time in memory.
     covs = drawing_coverages(drawing, size, tol=tol, ss=ss, view=view)
     return composite(((fill, cov if opacity == 1 else cov * np.float32(opacity))
                       for _, fill, opacity, cov in covs), shape, background)
@@ -435,7 +455,7 @@ def check_raster_budget(makeup: Makeup | None, size: int, max_pixels: int = MAX_
 
 def rasterize_pattern(
     pattern: Pattern, size: int = 512, *, colour: str = "#1a1a1a", mirror: bool = False,
-    background: str | None = None, tol: float | None = None, ss: int = 16,
+    background: str | None = None, tol: float | None = None, ss: int | None = None,
     view: tuple[float, float, float, float] | None = None,
 ) -> np.ndarray:
     """One pattern (and optionally its mirror image) as an RGBA image of the canvas.

@@ -77,29 +77,36 @@ def refine_polyline(ctrl, lattice, dP: np.ndarray, tol: float):
     K = dP.shape[1] * dP.shape[2]
     moving = dP.reshape(len(dP), K, 2)
     moving = moving[np.abs(moving).reshape(len(dP), -1).max(axis=1) > 0]
+    # Only edges not yet certified are checked: those of the last round's splits.
+    todo = np.ones(len(seg), bool)
     for _ in range(_MAX_ROUNDS):
         nxt_seg, nxt_t = np.roll(seg, -1), np.roll(t, -1)
         t_end = np.where(nxt_seg == seg, nxt_t, 1.0)
-        a = _bezier(ctrl, seg, t)
-        b = _bezier(ctrl, seg, t_end)
-        bad = np.zeros(len(seg), bool)
+        idx = np.flatnonzero(todo)
+        s_, t0, t1 = seg[idx], t[idx], t_end[idx]
+        a = _bezier(ctrl, s_, t0)
+        b = _bezier(ctrl, s_, t1)
+        bad_checked = np.zeros(len(idx), bool)
         Ra, Rb = lattice.weights_matrix(a), lattice.weights_matrix(b)
         for u in _SAMPLES:
-            tm = t + u * (t_end - t)
-            c = _bezier(ctrl, seg, tm)
+            c = _bezier(ctrl, s_, t0 + u * (t1 - t0))
             e0 = np.linalg.norm(c - ((1 - u) * a + u * b), axis=1)
             bound = e0
             if len(moving):
                 delta = lattice.weights_matrix(c) - ((1 - u) * Ra + u * Rb)  # (N, K)
-                e = np.einsum("nk,akc->anc", delta, moving)
+                e = delta @ moving  # (A, N, 2): every AU's chord gap, one BLAS product
                 bound = e0 + np.linalg.norm(e, axis=2).sum(axis=0)
-            bad |= bound > tol
+            bad_checked |= bound > tol
+        bad = np.zeros(len(seg), bool)
+        bad[idx[bad_checked]] = True
         if not bad.any():
             break
+        # Split every bad edge at its parameter midpoint; both halves are checked next.
         seg = np.concatenate([seg, seg[bad]])
         t = np.concatenate([t, 0.5 * (t[bad] + t_end[bad])])
+        todo = np.concatenate([bad, np.ones(int(bad.sum()), bool)])
         order = np.lexsort((t, seg))
-        seg, t = seg[order], t[order]
+        seg, t, todo = seg[order], t[order], todo[order]
     return _bezier(ctrl, seg, t)
 
 
@@ -176,9 +183,11 @@ class MakeupRig:
     CACHE_SIZE: ClassVar[int] = 16
     _key: tuple
 
-    def __new__(cls, makeup: Makeup, au_bank: AUBank | None = None, *,
+    def __new__(cls, makeup: Makeup | None = None, au_bank: AUBank | None = None, *,
                 tol: float = DEFAULT_TOL, max_layers: int = MAX_LAYERS):
         """The rig already bound for these objects, or a new one (see the class notes)."""
+        if makeup is None:  # copy.copy and pickle make the object, then fill it
+            return super().__new__(cls)
         bank = au_bank if au_bank is not None else AUBank.bundled()
         key = (id(makeup), id(bank), tol if isinstance(tol, float) else repr(tol))
         with cls._lock:

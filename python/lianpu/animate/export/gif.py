@@ -87,7 +87,7 @@ def _nearest(rgb: np.ndarray, palette: np.ndarray) -> np.ndarray:
 
 
 def write_gif(anim: Animation, path: str | os.PathLike, *, size: int = DEFAULT_SIZE,
-              background: str | None = None, ss: int = DEFAULT_SS,
+              background: str | None = None, ss: int | None = DEFAULT_SS,
               overwrite: bool = True, max_pixels: int = MAX_PIXELS,
               progress: bool | None = None) -> Path:
     """The body of :meth:`Animation.write_gif` (its documentation)."""

@@ -34,7 +34,7 @@ if typing.TYPE_CHECKING:
 
 
 def write_mp4(anim: Animation, path: str | os.PathLike, *, size: int = DEFAULT_SIZE,
-              background: str | None = None, ss: int = DEFAULT_SS, crf: int = 18,
+              background: str | None = None, ss: int | None = DEFAULT_SS, crf: int = 18,
               overwrite: bool = True, max_pixels: int = MAX_PIXELS,
               progress: bool | None = None) -> Path:
     """The body of :meth:`Animation.write_mp4` (its documentation)."""

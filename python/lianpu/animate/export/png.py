@@ -22,8 +22,9 @@ if typing.TYPE_CHECKING:
 
 
 def write_png_sequence(anim: Animation, folder: str | os.PathLike, *, size: int = DEFAULT_SIZE,
-                       background: str | None = None, ss: int = DEFAULT_SS, overwrite: bool = True,
-                       max_pixels: int = MAX_PIXELS, progress: bool | None = None) -> Path:
+                       background: str | None = None, ss: int | None = DEFAULT_SS,
+                       overwrite: bool = True, max_pixels: int = MAX_PIXELS,
+                       progress: bool | None = None) -> Path:
     """The body of :meth:`Animation.write_png_sequence` (its documentation)."""
     folder = Path(folder)
     *_, background = check_raster(size, ss, background, max_pixels)

@@ -3,14 +3,14 @@ identify the character, each mark is drawn, and no two makeups share both brows 
 
 import itertools
 import shutil
-from pathlib import Path
 
 import pytest
 
 from lianpu import PatternBank
 from lianpu.errors import PatternError
+from paths import TESTS
 
-DATA = Path(__file__).parent / "data" / "bank"
+DATA = TESTS / "data" / "bank"
 
 
 @pytest.fixture(scope="module")

@@ -4,8 +4,8 @@ Each case names an entry point (a function, class or command), the input in word
 the outcome: an error of the documented type (a :class:`lianpu.errors.LianpuError`) whose
 message contains a fragment naming what was wrong, an exit status and message for a
 command (never a traceback), or a correct answer. ``tests/BAD_INPUT.md`` is generated from
-:data:`CASES` (``LIANPU_REGENERATE_BAD_INPUT=1 pytest tests/test_reliability_inputs.py``,
-or ``python tests/test_reliability_inputs.py``), and a test keeps it current.
+:data:`CASES` (``LIANPU_REGENERATE_BAD_INPUT=1 pytest tests/system/test_reliability_inputs.py``,
+or ``python tests/system/test_reliability_inputs.py``), and a test keeps it current.
 
 Cases marked *known* are bugs in files this suite's authors may not change (the C++ core,
 the command line, the expression modules); they are strict xfails that pass once fixed.
@@ -59,7 +59,11 @@ from lianpu.render.files import write_render
 from lianpu.render.raster import rasterize_makeup, shape_coverage
 from lianpu.rig.express import MakeupRig, express
 
-HERE = Path(__file__).parent
+if __name__ == "__main__":  # run as a script: the shared helpers of tests/ on the path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from paths import TESTS
+
+HERE = TESTS
 TABLE = HERE / "BAD_INPUT.md"
 BANK = HERE / "data" / "bank"
 REGENERATE = os.environ.get("LIANPU_REGENERATE_BAD_INPUT") == "1"
@@ -1583,9 +1587,9 @@ def table() -> str:
     lines = [
         "# Bad input: the cases tried and their outcomes",
         "",
-        "Generated from `tests/test_reliability_inputs.py` (do not edit by hand: run",
-        "`LIANPU_REGENERATE_BAD_INPUT=1 pytest tests/test_reliability_inputs.py`, or",
-        "`python tests/test_reliability_inputs.py`). Every row is a test. *Expected* is the",
+        "Generated from `tests/system/test_reliability_inputs.py` (do not edit by hand: run",
+        "`LIANPU_REGENERATE_BAD_INPUT=1 pytest tests/system/test_reliability_inputs.py`, or",
+        "`python tests/system/test_reliability_inputs.py`). Every row is a test. *Expected* is the",
         "error type raised (all are `lianpu.errors.LianpuError`, and `ValueError` or",
         "`OSError`), the exit status of a command (2: bad input, 1: the check found",
         "problems, 1 or 130 or 141: the run failed; never a traceback), or a correct",
@@ -1593,7 +1597,7 @@ def table() -> str:
         "stdout or stderr otherwise) must contain. Rows marked",
         "**known** are bugs reported to the owners of the files involved; they are strict",
         "expected failures until fixed. The compiled core's own bad-input tests are in",
-        "`tests/test_bad_input.py`; fuzzing is in `tests/test_fuzz.py` and `fuzz/`.",
+        "`tests/system/test_bad_input.py`; fuzzing is in `tests/system/test_fuzz.py` and `fuzz/`.",
         "",
         f"{len(CASES)} cases, {sum(bool(c.known) for c in CASES)} known bugs.",
     ]
@@ -1616,7 +1620,7 @@ def test_table_is_current():
         TABLE.write_text(text, encoding="utf-8")
     assert TABLE.is_file() and TABLE.read_text(encoding="utf-8") == text, (
         f"{TABLE} is out of date: run LIANPU_REGENERATE_BAD_INPUT=1 pytest "
-        "tests/test_reliability_inputs.py and review the diff")
+        "tests/system/test_reliability_inputs.py and review the diff")
 
 
 # Public names that take no user input worth a case: records the loaders return, an enum.
@@ -1627,7 +1631,7 @@ def test_every_public_name_is_tried():
     tried = {re.split(r"[ .]", c.entry)[0] for c in CASES}
     names = [n for n in lianpu.__all__ if callable(getattr(lianpu, n)) and not (
         isinstance(getattr(lianpu, n), type) and issubclass(getattr(lianpu, n), Exception))]
-    # lianpu.animate has its own bad-input and kill tests (tests/test_animation.py).
+    # lianpu.animate has its own bad-input and kill tests (tests/animate/test_animation.py).
     names = [n for n in names
              if not getattr(getattr(lianpu, n), "__module__", "").startswith("lianpu.animate")]
     untried = sorted(set(names) - tried - NOT_FED)

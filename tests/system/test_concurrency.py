@@ -16,17 +16,17 @@ import textwrap
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
-from pathlib import Path
 
 import cv2
 import numpy as np
 import pytest
 
 import lianpu
+from paths import TESTS
 
 THREADS = 12
 ROUNDS = 4  # calls of every kernel per thread
-DATA = Path(__file__).parent / "data" / "bank"
+DATA = TESTS / "data" / "bank"
 
 
 @pytest.fixture(scope="module")

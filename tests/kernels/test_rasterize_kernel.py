@@ -6,7 +6,7 @@ pixel in float64 (:func:`exact_area.clipped_coverage`); over "edge pixels" (cove
 partly, by the kernel or the truth) the mean absolute error must stay within 0.5/255 and
 the largest within 2/255. Where sub-paths overlap (two rings in a pixel, a ring crossing
 itself) the truth is 64 x 64 winding-exact samples per pixel, and the kernel must be no
-worse there than :func:`lianpu.raster.shape_coverage` at its 16 x 16 samples.
+worse there than :func:`lianpu.render.raster.shape_coverage` at its 16 x 16 samples.
 """
 
 import math
@@ -17,7 +17,7 @@ import pytest
 import lianpu
 from exact_area import clip_to_box, clipped_coverage, overlap_pixels, sampled_coverage
 from lianpu._core import rasterize
-from lianpu.raster import rasterize_makeup, shape_coverage
+from lianpu.render.raster import rasterize_makeup, shape_coverage
 from makeup_drawing import makeup_drawing
 
 MEAN = 0.5 / 255
@@ -77,7 +77,7 @@ def _check_makeup(makeup_id, preset, size):
     where the kernel departs from it beyond the bound join the overlap pixels, which are
     held to the 64 x 64 samples instead.
     """
-    makeup = lianpu.MakeupRig(BANK.makeup(makeup_id)).deform(lianpu.preset(preset))
+    makeup = lianpu.MakeupRig(BANK.makeup(makeup_id)).drawing(lianpu.preset(preset))
     d = makeup_drawing(makeup, size)
     _, cov = rasterize(*d.arguments(), coverage=True)
     assert cov.shape == (len(d.hex_colours), d.height, d.width)
@@ -108,18 +108,18 @@ def test_bank_makeups_at_1024_px(makeup_id, preset):
 
 
 def test_composite_matches_the_python_rasteriser():
-    """Whole RGBA against :func:`lianpu.raster.rasterize_makeup` (16 x 16 samples), 256 px.
+    """Whole RGBA against :func:`lianpu.render.raster.rasterize_makeup` (16 x 16 samples), 256 px.
 
     Compared premultiplied (what a pixel shows over black): the two differ by the 16 x 16
     sampling error of edge pixels only, at most 1/32 of coverage for an edge straight across
     a pixel and a little more at corners; elsewhere by float32 rounding (1 in 255).
     """
-    makeup = lianpu.MakeupRig(BANK.makeup("guan_yu")).deform(lianpu.preset("angry"))
+    makeup = lianpu.MakeupRig(BANK.makeup("guan_yu")).drawing(lianpu.preset("angry"))
     d = makeup_drawing(makeup, 256)
     for background in (None, "#ffffff"):
         ours, _ = rasterize(*d.arguments(), background=None if background is None else
                             [1.0, 1.0, 1.0, 1.0])
-        theirs = rasterize_makeup(makeup, 256, background=background)
+        theirs = rasterize_makeup(makeup, 256, background=background, ss=16)
         assert ours.shape == theirs.shape == (320, 256, 4)
 
         def shown(img):

@@ -37,8 +37,9 @@ from lianpu.data import keyframes_file
 from lianpu.errors import AUBankError, InputError, LianpuWarning
 from lianpu.render.raster import rasterize_makeup
 from lianpu.rig.express import MakeupRig
+from paths import TESTS
 
-DATA = Path(__file__).parent / "data"
+DATA = TESTS / "data"
 OF1 = DATA / "au" / "openface1_excerpt.csv"
 PF2 = DATA / "au" / "pyfeat_v2_excerpt.csv"
 KEYS = DATA / "anim_keyframes.toml"

@@ -1,14 +1,14 @@
 """Safe loading of pattern SVG files: good files load, bad ones give the promised errors."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from lianpu.bank.svgfile import parse_pattern_svg, read_pattern_svg
 from lianpu.errors import PatternError, SvgError
+from paths import TESTS
 
-DATA = Path(__file__).parent / "data" / "bank"
+DATA = TESTS / "data" / "bank"
 
 ATTRS = {
     "viewBox": "0 0 1000 1250",

@@ -25,8 +25,9 @@ import lianpu
 from lianpu._util.files import write_atomic
 from lianpu.cli.main import main
 from lianpu.errors import InputError, LianpuError, WriteError
+from paths import TESTS
 
-DATA = Path(__file__).parent / "data" / "bank"
+DATA = TESTS / "data" / "bank"
 PACKAGE = Path(lianpu.__file__).parent
 SIZE = 64 << 20  # bytes the killed writer writes: long enough to be caught in the middle
 

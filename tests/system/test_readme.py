@@ -7,13 +7,13 @@ an import it does not show) fails here instead of in a reader's hands.
 import os
 import re
 import shlex
-from pathlib import Path
 
 import pytest
 
 from lianpu.cli.main import main
+from paths import ROOT
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+README = ROOT / "README.md"
 TEXT = README.read_text(encoding="utf-8")
 
 pytestmark = pytest.mark.slow

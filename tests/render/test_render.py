@@ -4,7 +4,6 @@ import copy
 import io
 import re
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 import cairosvg
 import cv2
@@ -36,7 +35,9 @@ from lianpu.render.labels import cjk_font
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-DATA = Path(__file__).parent / "data" / "bank"
+from paths import TESTS
+
+DATA = TESTS / "data" / "bank"
 NS = "{http://www.w3.org/2000/svg}"
 NCNAME = re.compile(r"[A-Za-z_][A-Za-z0-9_.-]*")
 

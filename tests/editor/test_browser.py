@@ -25,9 +25,10 @@ from pathlib import Path
 import pytest
 
 from lianpu.bank.patternbank import PatternBank
+from paths import TESTS
 
 CHROMIUM = Path("/usr/bin/chromium")
-NOTEBOOK = Path(__file__).parent / "data" / "editor_app.ipynb"
+NOTEBOOK = TESTS / "data" / "editor_app.ipynb"
 START_TIMEOUT = 60.0  # s: Voilà up and answering
 RENDER_TIMEOUT = 90_000  # ms: kernel started, lianpu imported, makeup bound, SVG drawn
 STEP_TIMEOUT = 30_000  # ms: one slider change to the kernel and the new SVG back

@@ -1,7 +1,6 @@
 """One-sided patterns (``data-side="left"``, patterns/SIDES.md): reading, boxes, binding."""
 
 import shutil
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,9 +13,10 @@ from lianpu.bank.svgfile import parse_pattern_svg
 from lianpu.errors import SvgError
 from lianpu.render.files import rasterize_makeup
 from lianpu.rig.express import MakeupRig
+from paths import ROOT, TESTS
 
-REPO = Path(__file__).resolve().parents[1]
-DATA = Path(__file__).parent / "data" / "bank"
+REPO = ROOT
+DATA = TESTS / "data" / "bank"
 
 
 @pytest.fixture(scope="module")

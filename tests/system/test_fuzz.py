@@ -27,8 +27,8 @@ from lianpu.au.lattices import load_lattices
 from lianpu.bank.canvas import load_canvas
 from lianpu.bank.palette import load_palette
 from lianpu.errors import AUBankError, InputError, PatternError
+from paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "fuzz"))
 from harness import check_csv, check_svg  # noqa: E402
 

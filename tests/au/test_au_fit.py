@@ -4,7 +4,6 @@ import importlib.util
 import itertools
 import re
 import shutil
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,8 +15,8 @@ from lianpu.au.fit import MOVED, TARGET_MEDIAN, TARGET_MIN, fit_table, load_fit,
 from lianpu.cli.main import main
 from lianpu.errors import AUBankError
 from lianpu.rig.express import MakeupRig
+from paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 TOOL = ROOT / "au_bank" / "authoring" / "fit_facekit.py"
 PRESETS = ["neutral", "happy", "sad", "angry", "surprise", "fear", "disgust", "contempt"]
 # Known misses of the min-cosine target (moved > 2 units, cosine < 0.8): the eye-lid raise

@@ -1,6 +1,5 @@
 """Readers of real AU files (OpenFace, Py-Feat), the channel map, mirroring and smoothing."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,8 +14,9 @@ from lianpu.au.tracks import (
     read_pyfeat,
 )
 from lianpu.errors import AUBankError, InputError
+from paths import ROOT, TESTS
 
-DATA = Path(__file__).parent / "data" / "au"
+DATA = TESTS / "data" / "au"
 OF1 = DATA / "openface1_excerpt.csv"
 PF2 = DATA / "pyfeat_v2_excerpt.csv"
 
@@ -85,7 +85,7 @@ def test_samples_to_expressions():
 
 
 def test_shared_samples_when_present():
-    shared = Path(__file__).resolve().parents[2] / "shared" / "samples"
+    shared = ROOT.parent / "shared" / "samples"
     if not shared.is_dir():
         pytest.skip("shared/samples not beside the repo")
     assert len(read_openface(shared / "openface_pyfeat_OpenFace_Test.csv")) == 100

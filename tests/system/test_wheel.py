@@ -15,7 +15,8 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+from paths import ROOT
+
 LOCK = ROOT / "constraints.txt"
 CORE = ["numpy", "opencv-python-headless", "scikit-image", "defusedxml"]
 MAX_EXTRA_BYTES = 10 * 2**20

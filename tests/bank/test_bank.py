@@ -1,7 +1,6 @@
 """The pattern bank: loading, listing, validation, mirroring, makeups, canvas and palette."""
 
 import shutil
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,9 +15,10 @@ from lianpu.bank.schema import LAYERS
 from lianpu.cli.main import main
 from lianpu.errors import InputError, PatternError, SvgError
 from lianpu.render.raster import shape_coverage
+from paths import ROOT, TESTS
 
-DATA = Path(__file__).parent / "data" / "bank"
-REPO_PATTERNS = Path(__file__).resolve().parents[1] / "patterns"
+DATA = TESTS / "data" / "bank"
+REPO_PATTERNS = ROOT / "patterns"
 
 
 @pytest.fixture(scope="module")

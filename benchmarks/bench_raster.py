@@ -10,8 +10,8 @@ flattens (a hundredth of a pixel), at 256, 512, 1024 and 2048 px wide:
   lianpu / cairo <= 1. Cairo antialiases by its own coverage estimate; ``rasterize``
   computes exact areas, and its layers are unions of their fills (cairo paints each fill
   on its own), so the work is comparable, not identical;
-- against :func:`lianpu.render.raster.rasterize_makeup` with ``ss=16`` (16 x 16 samples, NumPy) at 1024 px:
-  the speed-up, target >= 100.
+- against :func:`lianpu.render.raster.rasterize_makeup` with ``ss=16`` (16 x 16 samples,
+  the NumPy twin) at 1024 px: the speed-up, target >= 100.
 """
 
 import sys

@@ -279,8 +279,8 @@ def main():
                          "the hand-authored AUs from these pulls), or pass --pulls-only")
     bank = lianpu.PatternBank()
     specs = load_lattices(ROOT / "au_bank" / "lattices.toml")
-    from lianpu.au.aubank import _catalogue
-    cat = _catalogue(ROOT / "au_bank" / "action_units.toml")
+    from lianpu.au.aubank import read_catalogue
+    cat = read_catalogue(ROOT / "au_bank" / "action_units.toml")
     points = {c: [pts for p in bank.patterns(class_=c) for pts in p.flatten(1.0)]
               for c in specs}
     folder = ROOT / "au_bank" / "actions"

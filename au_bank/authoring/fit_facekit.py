@@ -460,7 +460,7 @@ def run_fit(write: bool = True) -> dict:
     from author import fmt_matrix
 
     import lianpu
-    from lianpu.au.aubank import AUBank, _catalogue, mirror_displacement
+    from lianpu.au.aubank import AUBank, read_catalogue, mirror_displacement
     from lianpu.au.lattices import load_lattices
 
     front = load_front()
@@ -469,7 +469,7 @@ def run_fit(write: bool = True) -> dict:
     sampler = Sampler(front, reg["warp"])
     bank = lianpu.PatternBank()
     specs = load_lattices(ROOT / "au_bank" / "lattices.toml")
-    cat = _catalogue(ROOT / "au_bank" / "action_units.toml")
+    cat = read_catalogue(ROOT / "au_bank" / "action_units.toml")
     points = class_points(bank, specs)
     bary = {k: sampler.weights(q) for k, q in points.items()}
     bary_m = {k: sampler.weights(mirror_points(q)) for k, q in points.items()}

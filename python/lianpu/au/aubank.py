@@ -138,7 +138,8 @@ def _read(path: Path) -> dict:
     return read_toml(path, error=AUBankError)
 
 
-def _catalogue(path: Path) -> dict[str, ActionUnit]:
+def read_catalogue(path: Path) -> dict[str, ActionUnit]:
+    """The AU catalogue of ``action_units.toml`` by name, every entry checked (the file named)."""
     doc = _read(path)
     entries = doc.get("au")
     if set(doc) != {"au"} or not isinstance(entries, list) or not entries:
@@ -257,7 +258,7 @@ class AUBank:
             self.lattices: Mapping[str, LatticeSpec] = MappingProxyType(
                 load_lattices(self.folder / "lattices.toml"))
             self.aus: Mapping[str, ActionUnit] = MappingProxyType(
-                _catalogue(self.folder / "action_units.toml"))
+                read_catalogue(self.folder / "action_units.toml"))
             # (au, class) -> {instance: D}, relative displacements, as stored or derived.
             self._actions: dict[tuple[str, str], dict[str, np.ndarray]] = {}
             self._load_actions()

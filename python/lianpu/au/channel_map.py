@@ -31,9 +31,9 @@ _DEFAULT_SECTION = {"openface1": "openface", "openface2": "openface", "pyfeat": 
 
 
 def _bank_names(folder: Path) -> dict:
-    from lianpu.au.aubank import _catalogue
+    from lianpu.au.aubank import read_catalogue
 
-    return _catalogue(folder / "action_units.toml")
+    return read_catalogue(folder / "action_units.toml")
 
 
 def load_channel_map(path: str | os.PathLike | None = None

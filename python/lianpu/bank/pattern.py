@@ -51,6 +51,10 @@ class Shape(NamedTuple):
             out.append(_frozen(m))
         return Shape(tuple(out), self.fill_rule)
 
+    def flatten(self, tol: float) -> list[np.ndarray]:
+        """Each sub-path as a closed polyline ``(P, 2)`` within ``tol`` canvas units."""
+        return [flatten_cubics(s, tol)[0] for s in self.subpaths]
+
 
 def cubic_bounds(ctrl) -> tuple[float, float, float, float]:
     """Exact bounding box ``(x0, y0, x1, y1)`` of cubic Bézier segments.

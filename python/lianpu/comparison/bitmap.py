@@ -50,7 +50,7 @@ from lianpu.au.expression import Expression
 from lianpu.bank.makeup import Makeup
 from lianpu.bank.schema import CANVAS
 from lianpu.errors import InputError
-from lianpu.render.raster import _polylines, image_shape, rasterize_makeup, shape_coverage
+from lianpu.render.raster import image_shape, rasterize_makeup, shape_coverage
 from lianpu.rig.bind import bound_instance
 from lianpu.rig.express import MakeupRig
 
@@ -120,7 +120,7 @@ class Scene:
         tol = 0.05 * CANVAS[2] / size
         self.pieces: list[tuple[tuple[str, str] | None, np.ndarray]] = []
         for part in makeup.parts(face=True):
-            fills = [(_polylines(shape, tol), shape.fill_rule) for shape in part.shapes]
+            fills = [(shape.flatten(tol), shape.fill_rule) for shape in part.shapes]
             self.pieces.append((bound_instance(part.pattern, self.au_bank.lattices),
                                 shape_coverage(fills, size)))
         rows, cols = self.shape
@@ -128,22 +128,6 @@ class Scene:
                                          np.arange(rows, dtype=np.float32))
 
     # -- the expression's lattices -----------------------------------------------------------
-    def displacements(self, expression: Expression) -> dict[tuple[str, str], np.ndarray]:
-        """Absolute control-point displacements of every class instance, canvas units.
-
-        Parameters
-        ----------
-        expression : Expression
-            Intensities and global intensity.
-
-        Returns
-        -------
-        dict of (str, str) to ndarray of shape (l+1, m+1, 2)
-            Keyed by ``(class, instance)``, every instance the makeup binds
-            (:meth:`lianpu.MakeupRig.displacements`).
-        """
-        return self.rig.displacements(expression)
-
     def _lattice(self, key):
         return self.au_bank.lattices[key[0]].lattice(key[1])
 
@@ -160,7 +144,7 @@ class Scene:
         map_x, map_y : ndarray of shape (rows, size), float32
             Source pixel coordinates for ``cv2.remap``.
         """
-        dPs: dict = self.displacements(expression)
+        dPs: dict = self.rig.displacements(expression)
         maps: dict = {}
 
         def inverse(key):
@@ -228,7 +212,7 @@ class Scene:
             Moved points, canvas units.
         """
         pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-        dPs = self.displacements(expression)
+        dPs = self.rig.displacements(expression)
         s = self.size / CANVAS[2]
         rows, cols = self.shape
         c = np.clip(np.floor(pts[:, 0] * s).astype(int), 0, cols - 1)

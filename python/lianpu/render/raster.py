@@ -29,7 +29,7 @@ from collections.abc import Iterable, Iterator, Sequence
 import cv2
 import numpy as np
 
-from lianpu._kernels import flatten_cubics, rasterize
+from lianpu._kernels import rasterize
 from lianpu._reference.raster import sampled_coverage
 from lianpu._util.budget import MAX_LAYERS, MAX_PIXELS, check, check_layers, limit
 from lianpu._util.validate import is_int
@@ -37,7 +37,7 @@ from lianpu.bank.colour import opaque_hex
 from lianpu.bank.drawing import Drawing
 from lianpu.bank.makeup import Makeup, as_drawing
 from lianpu.bank.palette import parse_hex
-from lianpu.bank.pattern import Pattern, Shape
+from lianpu.bank.pattern import Pattern
 from lianpu.bank.schema import CANVAS
 from lianpu.errors import InputError
 
@@ -107,10 +107,6 @@ def _view(view) -> tuple[float, float, float, float]:
         raise InputError(f"view: expected (x0, y0, width, height) with width, height > 0, "
                          f"got {view!r}")
     return v
-
-
-def _polylines(shape: Shape, tol: float) -> list[np.ndarray]:
-    return [flatten_cubics(s, tol)[0] for s in shape.subpaths]
 
 
 def _kernel(points, rings, fills, rules, layers, colours, size: int, view, *,
@@ -249,7 +245,7 @@ def _tol(size: int, tol: float | None) -> float:
 
 
 def _pattern_fills(patterns: Iterable[Pattern], tol: float):
-    return [(_polylines(shape, tol), shape.fill_rule) for p in patterns for shape in p.shapes]
+    return [(shape.flatten(tol), shape.fill_rule) for p in patterns for shape in p.shapes]
 
 
 def drawing_coverages(

@@ -485,7 +485,7 @@ def test_output_names_refused(anim, tmp_path):
         anim.write(tmp_path / "one.gif", background="#ff000080")
     with pytest.raises(InputError, match="size: expected a positive integer"):
         anim.write(tmp_path / "frames", size=0)
-    with pytest.raises(InputError, match="ss: expected an integer 1..32"):
+    with pytest.raises(InputError, match="ss: expected None .exact area. or an integer 1..32"):
         anim.write(tmp_path / "one.mp4", ss=0)
     assert not list(tmp_path.iterdir())
 

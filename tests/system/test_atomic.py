@@ -301,8 +301,9 @@ def test_au_bank_lattices_replaces_only_the_lattices_atomically(tmp_path, monkey
     assert status == 0 and "unchanged" in out and writes == []
 
     lattices = folder / "lattices.toml"
-    edited = lattices.read_text(encoding="utf-8").replace("pad = 8\nbox = [84, 0, 916, 1251]",
-                                                          "pad = 9\nbox = [84, 0, 916, 1251]")
+    # The field's pad widened by one unit: its box grows, the others stay.
+    edited = lattices.read_text(encoding="utf-8").replace("pad = 8\nbox = [83, 0, 917, 1250]",
+                                                          "pad = 9\nbox = [83, 0, 917, 1250]")
     assert edited != lattices.read_text(encoding="utf-8")
     lattices.write_text(edited, encoding="utf-8")
     before = {p.name: p.read_bytes() for p in folder.rglob("*") if p.is_file()}

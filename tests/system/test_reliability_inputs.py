@@ -1014,7 +1014,7 @@ case("coverage-nan", "shape_coverage", "a polyline with NaN", InputError,
      "shapes: polyline point 1: expected finite canvas coordinates",
      lambda tmp: shape_coverage([([np.array([[0, 0], [np.nan, 1], [1, 1]])], "nonzero")], 16))
 case("coverage-huge", "shape_coverage", "a polyline point at 1e300", InputError,
-     "shapes: polyline point 1: expected finite canvas coordinates",
+     "points: point 1 (1e+300, 1.0) maps to pixel (1.6e+298, 0.016); expected within",
      lambda tmp: shape_coverage([([np.array([[0, 0], [1e300, 1], [1, 1]])], "nonzero")], 16))
 case("compare-intensity", "compare", "intensity 2", InputError,
      "intensities: expected a number 0..1", lambda tmp: lianpu.compare("guan_yu", "angry", 2.0))
@@ -1360,6 +1360,12 @@ def _shape(**kw):
     return lianpu.FilledShape(**{**base, **kw})
 
 
+case("editor-makeup", "EditorModel", "a makeup the bank lacks", PatternError,
+     "makeup 'no_such': not in the bank (expected one of",
+     lambda tmp: lianpu.EditorModel("no_such"))
+case("editor-tol", "EditorModel", "tol -1", InputError,
+     "tol: expected a positive number (canvas units), got -1",
+     lambda tmp: lianpu.EditorModel("guan_yu", tol=-1))
 case("drawing-fill-rule", "FilledShape", "fill_rule 'winding'", InputError,
      "fill_rule: expected one of ('nonzero', 'evenodd'), got 'winding'",
      lambda tmp: lianpu.Drawing.from_shapes([_shape(fill_rule="winding")]))

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from lianpu import PatternBank
+from lianpu._util.toml import read_toml
 from lianpu.errors import PatternError
 
 DATA = Path(__file__).parent / "data" / "bank"
@@ -24,9 +25,15 @@ def _keys(makeup, class_):
 
 
 def test_every_makeup_follows_a_description_and_lists_drawn_marks(real):
-    for m in real.makeups():
-        doc = m.file.read_text(encoding="utf-8")
-        assert "follows = " in doc and "[marks]" in doc, m.id
+    makeups = real.makeups()
+    assert len(makeups) == 20
+    for m in makeups:
+        doc = read_toml(m.file)
+        assert isinstance(doc.get("follows"), str) and doc["follows"].strip(), m.id
+        marks = doc.get("marks")
+        assert isinstance(marks, dict) and len(marks) >= 3, m.id
+        drawn = {layer.pattern.key for layer in m.layers}
+        assert set(marks.values()) <= drawn, m.id  # the loader checks it too
 
 
 def test_no_two_makeups_share_brows_and_sockets(real):

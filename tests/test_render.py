@@ -17,6 +17,7 @@ from lianpu.bank.face import over, under
 from lianpu.bank.pattern import Pattern, Shape
 from lianpu.bank.patternbank import PatternBank
 from lianpu.bank.svgpath import parse_path
+from lianpu.errors import InputError
 from lianpu.render.files import (
     composite,
     contact_sheet,
@@ -356,6 +357,40 @@ def test_contact_sheet(bank, real):
     sheet = contact_sheet(bank.patterns()[:3], bank.makeups(), cell=32, columns=2)
     assert sheet.shape == (2 * 40, 64, 3) and sheet.dtype == np.uint8
     assert encode_png(sheet)[:4] == b"\x89PNG"
+
+
+@pytest.mark.parametrize("font", ["found", "missing"])
+def test_contact_sheet_row_headings(monkeypatch, bank, font):
+    from lianpu.render import labels
+
+    if font == "missing":
+        monkeypatch.setattr(labels, "cjk_font", lambda: None)  # the ASCII fallback
+    elif labels.cjk_font() is None:
+        pytest.skip("no CJK font on this machine")
+    makeups = bank.makeups() * 3  # 3 tiles, 2 columns: 2 rows, the second half empty
+    plain = contact_sheet((), makeups, cell=64, columns=2)
+    rows = contact_sheet((), makeups, cell=64, columns=2, row_labels=["关羽\nGuan Yu", "二"])
+    band = rows.shape[1] - plain.shape[1]
+    assert band >= 2 * labels.label_height(64) and rows.shape[0] == plain.shape[0]
+    assert np.array_equal(rows[:, band:], plain)  # the tiles are untouched
+    for r in (0, 1):  # each row's heading is drawn on the band beside it
+        assert np.ptp(rows[r * 80:(r + 1) * 80, :band].astype(int)) > 100
+    both = contact_sheet((), makeups, cell=64, columns=2, row_labels=["关羽\nGuan Yu", "二"],
+                         column_labels=["喜 happy", "怒 angry"])
+    head = labels.label_height(64)
+    assert both.shape == (rows.shape[0] + head, rows.shape[1], 3)
+    assert np.ptp(both[:head, :band].astype(int)) < 60  # the corner stays blank
+    assert np.ptp(both[:head, band:band + 64].astype(int)) > 100  # the heading over column 0
+    with pytest.raises(InputError, match="row_labels: expected at most 2"):
+        contact_sheet((), makeups, cell=64, columns=2, row_labels=["a"] * 3)
+
+
+def test_contact_sheet_view_crops_makeup_tiles(bank):
+    m = bank.makeups()[:1]
+    sheet = contact_sheet((), m, cell=50, columns=1, view=(100.0, 300.0, 400.0, 200.0))
+    assert sheet.shape == (25, 50, 3)
+    with pytest.raises(InputError, match="view: applies to makeup tiles only"):
+        contact_sheet(bank.patterns()[:1], m, cell=50, view=(0.0, 0.0, 100.0, 100.0))
 
 
 def test_encode_png_refuses_bad_images():

@@ -24,7 +24,7 @@ from lianpu.bank.makeup import Makeup
 from lianpu.bank.pattern import Pattern
 from lianpu.bank.svgwrite import pattern_svg
 from lianpu.errors import InputError
-from lianpu.render.labels import draw_label, label_height
+from lianpu.render.labels import draw_label, draw_lines, label_height, text_width
 from lianpu.render.plot import plot
 from lianpu.render.raster import (
     composite,
@@ -72,7 +72,8 @@ def _pattern_tile(p: Pattern, cell: int) -> np.ndarray:
 def contact_sheet(
     patterns: Sequence[Pattern], makeups: Sequence[Makeup | Drawing] = (), *, cell: int = 128,
     columns: int = 8, max_pixels: int = MAX_PIXELS, progress: bool | None = None,
-    column_labels: Sequence[str] | None = None,
+    column_labels: Sequence[str] | None = None, row_labels: Sequence[str] | None = None,
+    view: tuple[float, float, float, float] | None = None,
 ) -> np.ndarray:
     """One RGB image with every pattern (zoomed to its box) and every makeup, labelled.
 
@@ -96,22 +97,38 @@ def contact_sheet(
     column_labels : sequence of str, optional
         A heading over each column (Chinese allowed, as the tile labels), on a band above
         the first row; at most ``columns`` of them.
+    row_labels : sequence of str, optional
+        A heading left of each row, drawn as the column headings; a newline breaks a
+        heading into lines, centred on a band as wide as the widest line; at most one per
+        row.
+    view : tuple of 4 floats, optional
+        The canvas rectangle ``(x0, y0, width, height)`` every makeup tile shows (canvas
+        units; the whole canvas by default); tiles are ``cell * height / width`` px tall.
+        Only for sheets of makeups (pattern tiles are zoomed to each pattern).
 
     Returns
     -------
-    ndarray of shape (rows, columns * cell, 3), uint8
-        The sheet (its first rows the headings' band when ``column_labels`` is given).
+    ndarray of shape (rows, width, 3), uint8
+        The sheet: ``columns * cell`` px wide, plus the row headings' band when
+        ``row_labels`` is given; its first rows the column headings' band when
+        ``column_labels`` is given.
 
     Raises
     ------
     InputError
-        A bad cell size, or a sheet over the budget.
+        A bad cell size, too many headings, or a sheet over the budget.
     """
     if column_labels is not None and len(column_labels) > columns:
         raise InputError(f"column_labels: expected at most {columns} (columns), got "
                          f"{len(column_labels)}")
-    rows_px, _ = image_shape(cell)
     tiles_n = max(1, len(patterns) + len(makeups))
+    if row_labels is not None and len(row_labels) > -(-tiles_n // columns):
+        raise InputError(f"row_labels: expected at most {-(-tiles_n // columns)} (rows of "
+                         f"{tiles_n} tiles in {columns} columns), got {len(row_labels)}")
+    if view is not None and len(patterns):
+        raise InputError("view: applies to makeup tiles only; expected no patterns with it, "
+                         f"got {len(patterns)}")
+    rows_px, _ = image_shape(cell, view)
     sheet_px = -(-tiles_n // columns) * rows_px * columns * cell
     check(f"cell {cell} ({tiles_n} tiles of {cell} x {rows_px} px)", sheet_px,
           limit(max_pixels, "max_pixels"), "max_pixels", "pixels")
@@ -123,7 +140,8 @@ def contact_sheet(
             tiles.append(t)
             counter.update()
         for m in makeups:
-            t = rasterize_makeup(m, cell, background=SHEET_BACKGROUND, ss=4)[..., :3]
+            t = rasterize_makeup(m, cell, view=view, background=SHEET_BACKGROUND,
+                                 ss=4)[..., :3]
             t = np.ascontiguousarray(t)
             ascii_id = m.id if isinstance(m, Makeup) else dict(m.attrs).get("data-makeup", "")
             draw_label(t, m.title, ascii_id)
@@ -137,12 +155,25 @@ def contact_sheet(
         sheet[r * rows_px:(r + 1) * rows_px, c * cell:(c + 1) * cell] = t
         cv2.rectangle(sheet, (c * cell, r * rows_px), ((c + 1) * cell - 1, (r + 1) * rows_px - 1),
                       _GRID, 1)
+    px = label_height(cell) - 6  # the tile labels' size, for every heading
+    if row_labels is not None:
+        lines = [str(text).split("\n") for text in row_labels]
+        width = max([2 * label_height(cell)]
+                    + [text_width(s, px) + 16 for ls in lines for s in ls])
+        band = np.full((sheet.shape[0], width, 3), _GRID, np.uint8)
+        for r, ls in enumerate(lines):
+            box = np.ascontiguousarray(band[r * rows_px:(r + 1) * rows_px])
+            draw_lines(box, ls, px)
+            band[r * rows_px:(r + 1) * rows_px] = box
+        sheet = np.concatenate([band, sheet], axis=1)
     if column_labels is not None:
-        heading = np.full((label_height(cell), columns * cell, 3), _GRID, np.uint8)
+        left = sheet.shape[1] - columns * cell  # the row headings' band, if any
+        heading = np.full((label_height(cell), sheet.shape[1], 3), _GRID, np.uint8)
         for c, text in enumerate(column_labels):
-            box = np.ascontiguousarray(heading[:, c * cell:(c + 1) * cell])  # OpenCV draws in
-            draw_label(box, str(text))                                       # contiguous arrays
-            heading[:, c * cell:(c + 1) * cell] = box
+            x = left + c * cell
+            box = np.ascontiguousarray(heading[:, x:x + cell])  # OpenCV draws in
+            draw_label(box, str(text))                          # contiguous arrays
+            heading[:, x:x + cell] = box
         sheet = np.concatenate([heading, sheet])
     return sheet
 

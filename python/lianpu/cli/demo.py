@@ -6,10 +6,17 @@
   (方角直眼窝) from the bank, flattened and bound to one 4 x 3 lattice over both, neutral and
   under the "angry" action of Cai & Yu's Fig. 9(d) (inner brow end pressed down, outer end
   raised), with the lattice drawn over them;
-- ``gallery.png``: every classic makeup of the bank, rendered by the reference rasteriser;
-- ``expressions.png``: three makeups under the presets neutral, happy, sad, angry and
-  surprise (rows: makeups; columns: presets);
-- ``presets/<preset>.png``: the gallery of every classic makeup under every preset;
+- ``gallery.png``: every makeup of the bank, rendered by the reference rasteriser, one row
+  per family of face types (谱式; the row headings), each tile labelled with the
+  character's Chinese and English names;
+- ``expressions.png``: five makeups under the presets neutral, happy, sad, angry and
+  surprise (rows: makeups; columns: presets; both headed);
+- ``fig9.png``: Cai & Yu's Fig. 9, one action on two pattern sets: a straight brow with a
+  square-cornered socket and a club brow with a pointed one (rows), at rest, inner brow
+  pressed down (AU4R), outer brow raised (AU2R) and both (columns), cropped to the eye;
+- ``fig11.png``: Cai & Yu's Fig. 11, a red and a yellow makeup (姜维, 典韦) under the same
+  presets, and anger at 0, 30, 60 and 100 % on the red one;
+- ``presets/<preset>.png``: the gallery under every preset;
 - ``compare/``: the FFD-versus-bitmap report (``compare.csv``, ``regions.csv`` and figures)
   for 关羽 angry at 50 % and 100 %, every bitmap method, 256 px, zoom 1 and 4;
 - ``makeups/<id>.svg``: each makeup as a layered SVG.
@@ -26,16 +33,45 @@ from lianpu._kernels import Lattice, flatten_cubics
 from lianpu._util.files import write_atomic
 from lianpu.errors import InputError
 
-__all__ = ["ANGRY_BROW", "DEGREE", "render_demo"]
+__all__ = ["ANGRY_BROW", "DEGREE", "fig9_sheet", "fig11_sheet", "gallery_order", "render_demo"]
 
 DEGREE = (3, 2)  # 4 x 3 = 12 control points, as the paper's eye-socket lattice
 DEMO_PATTERNS = ("zhi_mei", "fang_jiao_zhi_yan_wo")
-EXPRESSION_MAKEUPS = ("jiang_wei", "guan_yu", "zhang_fei")
+# Rows of expressions.png: red, date-red, black, white and the asymmetric face.
+EXPRESSION_MAKEUPS = ("jiang_wei", "guan_yu", "zhang_fei", "cao_cao", "zheng_ziming")
 PRESETS = ("neutral", "happy", "sad", "angry", "surprise")
-# The column headings of expressions.png: the presets' names in Chinese (平静 calm, 喜 joy,
-# 哀 sorrow, 怒 anger, 惊 surprise: the emotions' usual one-character names).
+# The headings of the sheets: the presets' names in Chinese (平静 calm, 喜 joy, 哀 sorrow,
+# 怒 anger, 惊 surprise, 恐 fear, 厌 disgust, 蔑 contempt: the emotions' usual
+# one-character names).
 PRESET_NAMES_ZH = {"neutral": "平静", "happy": "喜", "sad": "哀", "angry": "怒",
-                   "surprise": "惊"}
+                   "surprise": "惊", "fear": "恐", "disgust": "厌", "contempt": "蔑"}
+# The gallery's rows: families of face types (谱式, after 翁偶虹's terms), five makeups each.
+GALLERY_ROWS = (
+    ("整脸 太监脸\nwhole faces", ("guan_yu", "bao_zheng", "cao_cao", "sima_yi", "liu_jin")),
+    ("三块瓦 老脸\nthree-tile faces", ("jiang_wei", "dou_er_dun", "dian_wei", "cheng_yaojin",
+                                   "lian_po")),
+    ("十字门 六分 僧道 丑\ncross, six-tenths,\nmonk, clown", ("zhang_fei", "xiang_yu",
+                                                        "huang_gai", "lu_zhishen",
+                                                        "jiang_gan")),
+    ("碎脸 歪脸 象形 神仙\nbroken, slanting,\nbeast, god", ("ma_wu", "zheng_ziming",
+                                                       "sun_wukong", "jin_qian_bao",
+                                                       "yang_jian")),
+)
+# Fig. 9: the two brow/socket pairs (rows) and the four settings (columns) of the paper.
+FIG9_PAIRS = (("zhi_mei", "fang_jiao_zhi_yan_wo", "直眉 方角直眼窝\nstraight brow,\nsquare socket"),
+              ("bang_chui_mei", "jian_jiao_zhi_yan_wo",
+               "棒槌眉 尖角直眼窝\nclub brow,\npointed socket"))
+FIG9_SETTINGS: tuple[tuple[str, dict[str, float]], ...] = (
+    ("(a) 原状 rest", {}),
+    ("(b) 眉头下压 AU4R", {"AU4R": 1.0}),
+    ("(c) 眉梢上扬 AU2R", {"AU2R": 1.0}),
+    ("(d) 怒 AU4R+AU2R", {"AU4R": 1.0, "AU2R": 1.0}),
+)
+FIG9_VIEW = (100.0, 280.0, 424.0, 530.0)  # the subject's right brow and eye, canvas units
+# Fig. 11: a red and a yellow makeup under the same presets; the ramp on the red one.
+FIG11_MAKEUPS = ("jiang_wei", "dian_wei")
+FIG11_PRESETS = ("neutral", "happy", "sad", "angry")
+FIG11_RAMP = (0.0, 0.3, 0.6, 1.0)
 COMPARE_MAKEUP, COMPARE_EXPRESSION, COMPARE_INTENSITIES = "guan_yu", "angry", (0.5, 1.0)
 
 # Relative displacements (dx / W, dy / H), paper eq. 3. On the subject's right side the
@@ -100,8 +136,8 @@ def render_demo(out_dir: str | Path, *, tol: float = 0.25, overwrite: bool = Tru
         # Every target before any work, so a refused run writes nothing at all (the
         # comparison report checks its own figures too, but only once it is reached).
         targets = [out_dir / n for n in ("demo.svg", "demo.png", "gallery.png",
-                                         "expressions.png", "compare/compare.csv",
-                                         "compare/regions.csv")]
+                                         "expressions.png", "fig9.png", "fig11.png",
+                                         "compare/compare.csv", "compare/regions.csv")]
         targets += [out_dir / "presets" / f"{n}.png" for n in presets()]
         targets += [out_dir / "makeups" / f"{m}.svg" for m in bank.makeup_ids()]
         existing = [t for t in targets if t.exists()]
@@ -163,14 +199,23 @@ def render_demo(out_dir: str | Path, *, tol: float = 0.25, overwrite: bool = Tru
         raise RuntimeError("OpenCV could not encode the demo PNG")
     png_path = write_atomic(out_dir / "demo.png", png.tobytes(), overwrite=overwrite)
     makeups = bank.makeups()
-    gallery = contact_sheet((), makeups, cell=200, columns=5)
+    ordered = gallery_order(bank)
+    row_labels = [label for label, _ in GALLERY_ROWS]
+    gallery = contact_sheet((), ordered, cell=200, columns=5, row_labels=row_labels)
     gallery_path = write_atomic(out_dir / "gallery.png", encode_png(gallery), overwrite=overwrite)
-    expressed = [express(bank.makeup(m), p) for m in EXPRESSION_MAKEUPS for p in PRESETS]
+    expressed = [_titled(express(bank.makeup(m), p),
+                         f"{bank.makeup(m).name_zh} {PRESET_NAMES_ZH[p]} {p}")
+                 for m in EXPRESSION_MAKEUPS for p in PRESETS]
     sheet = contact_sheet((), expressed, cell=200, columns=len(PRESETS),
-                          column_labels=[f"{PRESET_NAMES_ZH[p]} {p}" for p in PRESETS])
+                          column_labels=[_preset_label(p) for p in PRESETS],
+                          row_labels=[_name_label(bank.makeup(m)) for m in EXPRESSION_MAKEUPS])
     write_atomic(out_dir / "expressions.png", encode_png(sheet), overwrite=overwrite)
+    write_atomic(out_dir / "fig9.png", encode_png(fig9_sheet(bank)), overwrite=overwrite)
+    write_atomic(out_dir / "fig11.png", encode_png(fig11_sheet(bank)), overwrite=overwrite)
     for name in presets():
-        sheet = contact_sheet((), [express(m, name) for m in makeups], cell=160, columns=5)
+        sheet = contact_sheet((), [express(m, name) for m in ordered], cell=160, columns=5,
+                              row_labels=[f"{_preset_label(name)}\n\n{label}"
+                                          for label in row_labels])
         write_atomic(out_dir / "presets" / f"{name}.png", encode_png(sheet), overwrite=overwrite)
     table = compare(COMPARE_MAKEUP, COMPARE_EXPRESSION, COMPARE_INTENSITIES,
                     resolutions=(256,), zooms=(1, 4), out=out_dir / "compare", overwrite=overwrite)
@@ -185,6 +230,129 @@ def render_demo(out_dir: str | Path, *, tol: float = 0.25, overwrite: bool = Tru
         "compare_rows": len(table),
         "vertices": {name: len(pts) for name, pts in shapes.items()},
     }
+
+
+def gallery_order(bank) -> list:
+    """The bank's makeups in the gallery's order.
+
+    Returns
+    -------
+    list of Makeup
+        The rows of :data:`GALLERY_ROWS`, then any makeup of the bank they do not name.
+    """
+    named = [m for _, ids in GALLERY_ROWS for m in ids]
+    rest = [m for m in bank.makeup_ids() if m not in named]
+    return [bank.makeup(m) for m in named if m in bank.makeup_ids()] + [
+        bank.makeup(m) for m in rest]
+
+
+def _preset_label(name: str) -> str:
+    return f"{PRESET_NAMES_ZH.get(name, '')} {name}".strip()
+
+
+def _name_label(makeup) -> str:
+    return f"{makeup.name_zh}\n{makeup.name_en}"
+
+
+def _titled(drawing, title: str):
+    import dataclasses
+
+    return dataclasses.replace(drawing, title=title)
+
+
+def fig9_sheet(bank, au_bank=None, *, cell: int = 200) -> np.ndarray:
+    """Cai & Yu's Fig. 9 as a labelled sheet: one action on two pattern sets.
+
+    Each row is a red face with one brow and socket pair of :data:`FIG9_PAIRS` (and the
+    common eye), each column one setting of :data:`FIG9_SETTINGS`; tiles are cropped to
+    :data:`FIG9_VIEW`.
+
+    Parameters
+    ----------
+    bank : PatternBank
+        Where the patterns come from.
+    au_bank : AUBank, optional
+        The bundled AU bank by default.
+    cell : int, default 200
+        Tile width, px.
+
+    Returns
+    -------
+    ndarray of shape (rows, columns, 3), uint8
+        The sheet, row and column headings included.
+    """
+    from lianpu.au.aubank import AUBank
+    from lianpu.au.expression import Expression
+    from lianpu.render.files import contact_sheet
+    from lianpu.rig.express import MakeupRig
+
+    aus = au_bank if au_bank is not None else AUBank.bundled()
+    colours = {"main": "zhu_hong", "white": "fen_bai", "black": "mo_hei",
+               "eye_white": "yan_bai", "pupil": "tong_ren", "skin": "rou_se"}
+    tiles = []
+    for brow, socket, _ in FIG9_PAIRS:
+        m = (bank.new_makeup("fig9", "图9", "Fig. 9", colours)
+             .add("field/field/zheng_lian", role="main").add(f"eye/socket/{socket}")
+             .add(f"brow/brow/{brow}").add("eye/eyeball/yan_qiu").add("eye/pupil/tong_kong")
+             .add("eye/lid/shang_jian"))
+        rig = MakeupRig(m, aus)
+        for title, weights in FIG9_SETTINGS:
+            tiles.append(_titled(rig.drawing(Expression(weights)), f"{title.split()[0]} {brow}"))
+    return contact_sheet((), tiles, cell=cell, columns=len(FIG9_SETTINGS), view=FIG9_VIEW,
+                         column_labels=[title for title, _ in FIG9_SETTINGS],
+                         row_labels=[label for *_, label in FIG9_PAIRS])
+
+
+def fig11_sheet(bank, au_bank=None, *, cell: int = 200) -> np.ndarray:
+    """Cai & Yu's Fig. 11 as a labelled sheet: the same settings on a red and a yellow face.
+
+    Rows one and two: :data:`FIG11_MAKEUPS` under :data:`FIG11_PRESETS`; row three: the
+    first of them angry at the global intensities :data:`FIG11_RAMP` (the paper's slider),
+    headed by its own column labels.
+
+    Parameters
+    ----------
+    bank : PatternBank
+        Where the makeups come from.
+    au_bank : AUBank, optional
+        The bundled AU bank by default.
+    cell : int, default 200
+        Tile width, px.
+
+    Returns
+    -------
+    ndarray of shape (rows, columns, 3), uint8
+        The two sheets one above the other, their tiles aligned.
+    """
+    from lianpu.au.aubank import AUBank
+    from lianpu.render.files import contact_sheet
+    from lianpu.rig.express import MakeupRig
+
+    aus = au_bank if au_bank is not None else AUBank.bundled()
+    table = aus.presets()
+    rigs = [MakeupRig(bank.makeup(m), aus) for m in FIG11_MAKEUPS]
+    top = contact_sheet(
+        (), [_titled(r.drawing(table[p]), f"{r.makeup.name_zh} {_preset_label(p)}")
+             for r in rigs for p in FIG11_PRESETS],
+        cell=cell, columns=len(FIG11_PRESETS),
+        column_labels=[_preset_label(p) for p in FIG11_PRESETS],
+        row_labels=[_name_label(r.makeup) for r in rigs])
+    red = rigs[0]
+    frames = red.frames([table["angry"].at(g) for g in FIG11_RAMP])
+    ramp = [_titled(frames[k], f"{red.makeup.name_zh} 怒 {100 * g:.0f} %")
+            for k, g in enumerate(FIG11_RAMP)]
+    bottom = contact_sheet((), ramp, cell=cell, columns=len(FIG11_RAMP),
+                           column_labels=[f"怒 angry {100 * g:.0f} %" for g in FIG11_RAMP],
+                           row_labels=[f"{red.makeup.name_zh} {red.makeup.name_en}\n"
+                                       "怒 anger ramp"])
+    width = max(top.shape[1], bottom.shape[1])
+
+    def pad(sheet):  # widen the row headings' band on its left, so the tiles align
+        band = np.empty((sheet.shape[0], width - sheet.shape[1], 3), np.uint8)
+        band[:] = sheet[0, 0]
+        return np.concatenate([band, sheet], axis=1)
+
+    return np.ascontiguousarray(np.concatenate([pad(top), pad(bottom)]))
 
 
 def _bgr(hex_colour: str) -> tuple[int, int, int]:

@@ -25,8 +25,8 @@ def _png(fig) -> bytes:
     return buf.getvalue()
 
 
-def crops_figure(images: Mapping[str, tuple[np.ndarray, np.ndarray]], *, title: str = ""
-                 ) -> bytes:
+def crops_figure(images: Mapping[str, tuple[np.ndarray, np.ndarray]], *, title: str = "",
+                 makeup=None) -> bytes:
     """Side-by-side crops: per method the truth, the bitmap warp and their difference.
 
     Parameters
@@ -34,7 +34,11 @@ def crops_figure(images: Mapping[str, tuple[np.ndarray, np.ndarray]], *, title: 
     images : mapping of str to (ndarray, ndarray)
         Method -> (truth, bitmap), uint8 RGB of one shape.
     title : str, optional
-        Figure title.
+        Figure title (after the makeup's names, when ``makeup`` is given).
+    makeup : Makeup, optional
+        The makeup shown: the title begins with its Chinese and English names and its id,
+        ``"关羽 Guan Yu (guan_yu)"``, drawn in the CJK font of the contact sheets
+        (:func:`lianpu.render.plot.use_cjk_font`).
 
     Returns
     -------
@@ -43,6 +47,12 @@ def crops_figure(images: Mapping[str, tuple[np.ndarray, np.ndarray]], *, title: 
     """
     Figure = require("matplotlib.figure", "comparison figures").Figure
 
+    if makeup is not None:
+        from lianpu.render.plot import use_cjk_font
+
+        use_cjk_font()
+        title = f"{makeup.name_zh} {makeup.name_en} ({makeup.id})" + (f", {title}" if title
+                                                                       else "")
     n = len(images)
     fig = Figure(figsize=(7.5, 2.5 * n + 0.4), layout="constrained")
     axes = fig.subplots(n, 3, squeeze=False)

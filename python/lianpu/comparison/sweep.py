@@ -434,14 +434,18 @@ def _publish(out: Path, kwargs: list[dict], results: list[dict], rows: list[dict
         write_atomic(tmp / "compare.csv", _csv(rows, COLUMNS))
         write_atomic(tmp / "regions.csv", _csv(regions, REGION_COLUMNS))
         if figures:
+            from lianpu.bank.patternbank import PatternBank
             from lianpu.comparison.figures import crops_figure, intensity_figure
 
             for kw, res in zip(kwargs, results, strict=True):
                 if "images" in res:
+                    makeup = (PatternBank(kw["bank"]) if kw["bank"] else PatternBank()
+                              ).makeup(kw["makeup"])  # for its names in the title
                     write_atomic(tmp / "figures" / _crops_name(kw),
-                                 crops_figure(res["images"], title=f"{kw['makeup']}, "
-                                              f"{kw['expression']} at {kw['intensity']:g}, "
-                                              f"{kw['resolution']} px"))
+                                 crops_figure(res["images"], makeup=makeup,
+                                              title=f"{kw['expression']} at "
+                                                    f"{kw['intensity']:g}, "
+                                                    f"{kw['resolution']} px"))
             write_atomic(tmp / "figures" / "metrics-vs-intensity.png", intensity_figure(rows))
 
 

@@ -209,7 +209,7 @@ P("cheek", "zhua_hen", "left", "accent", "爪痕", "claw scar",
 # ================================================================ 蒋干 (文丑, 豆腐块)
 S_J = SRC + " 蒋干 [GEBD][KATO2][CRIROLE]; shapes drawn for lianpu"
 P("nose_ground", "fang_dou_fu", "centre", "white", "方豆腐块", "square tofu patch (文丑)",
-  [rounded_rect(412, 584, 588, 810, 18)], S_J + " (square patch x = ±0.22)")
+  [rounded_rect(414, 590, 586, 762, 14)], S_J + " (square patch x = ±0.215, on the bridge)")
 P("socket", "chou_san_jiao_wo", "right", "black", "丑三角眼窝", "clown triangle socket",
   [smooth([(456, 560), (460, 652), (360, 656), (258, 644), (300, 622), (384, 590)],
           corners=[0, 1, 3])], S_J + " (base on the lower lid, apex at the inner brow)")

@@ -119,3 +119,20 @@ def test_cli(tmp_path, capsys):
     assert "exists" in capsys.readouterr().err
     assert main(argv + ["--force", "--no-figures"]) == 0
     assert main(["compare", "--intensity", "x", "--out", str(tmp_path)]) == 2
+
+
+def test_crops_title_names_the_makeup_in_chinese(monkeypatch):
+    import matplotlib.figure
+    import numpy as np
+
+    from lianpu.comparison.figures import crops_figure
+
+    titles = []
+    original = matplotlib.figure.Figure.suptitle
+    monkeypatch.setattr(matplotlib.figure.Figure, "suptitle",
+                        lambda self, t, **kw: titles.append(t) or original(self, t, **kw))
+    image = np.zeros((8, 8, 3), np.uint8)
+    png = crops_figure({"nearest": (image, image)}, makeup=lianpu.PatternBank().makeup("guan_yu"),
+                       title="angry at 1, 64 px")
+    assert png[:4] == b"\x89PNG"
+    assert titles == ["关羽 Guan Yu (guan_yu), angry at 1, 64 px"]

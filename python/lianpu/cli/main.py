@@ -12,7 +12,7 @@ from lianpu._util.files import excerpt
 from lianpu._version import __version__
 from lianpu.errors import LianpuError, LianpuWarning
 
-__all__ = ["main"]
+__all__ = ["build_parser", "main"]
 
 
 def _bank(folder: str | None):
@@ -327,8 +327,14 @@ def _budgets(parser, *names: str) -> None:
                                               ")")
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Run the ``lianpu`` command; returns the exit status."""
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of the ``lianpu`` command, with every subcommand.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        What :func:`main` parses its arguments with (the documentation renders it too).
+    """
     parser = argparse.ArgumentParser(prog="lianpu", description=__doc__)
     parser.add_argument("--version", action="version", version=f"lianpu {__version__}")
     commands = parser.add_subparsers(dest="command", required=True)
@@ -494,7 +500,12 @@ def main(argv: list[str] | None = None) -> int:
 
     parser.add_argument("--debug", action="store_true",
                         help="show the traceback of an unexpected error (also LIANPU_DEBUG=1)")
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the ``lianpu`` command; returns the exit status."""
+    args = build_parser().parse_args(argv)
     debug = args.debug or os.environ.get("LIANPU_DEBUG") == "1"
     try:
         status = _run(args)

@@ -4,7 +4,7 @@ A 4x4 lattice (degree (3, 3)) over a box; the image covers exactly the box
 (``rect=box``). The four inner control points move by 8 % of the box width in random
 directions, the boundary stays fixed; the map is checked fold-free (Jacobian > 0 on a
 dense grid). Accuracy: ``map_x, map_y`` against the exact ``Lattice.invert`` of every 7th
-pixel centre in each direction, converted to pixels as in docs/core-api.md
+pixel centre in each direction, converted to pixels as in docs/reference/kernels.md
 (``(xs - rx0)/sx - 0.5``). Baselines: ``Lattice.invert`` of every pixel (the exact
 route), and ``cv2.remap`` of a 1024 x 1024 RGB uint8 image with the maps (the warp).
 """

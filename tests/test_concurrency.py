@@ -1,6 +1,6 @@
 """Many threads on the compiled kernels, many processes on one folder.
 
-The kernels release the GIL around their whole inner loops (docs/core-api.md), so threads
+The kernels release the GIL around their whole inner loops (docs/reference/kernels.md), so threads
 really run them at once. Shared read-only inputs must give results bit-identical to the
 single-threaded ones, leave the inputs as they were, and let nothing of one call (scratch
 buffers, ``out`` arrays) leak into another. Processes that render and write into the same

@@ -1,4 +1,4 @@
-"""One test suite for the compiled kernels and their NumPy twin (docs/core-api.md).
+"""One test suite for the compiled kernels and their NumPy twin (docs/reference/kernels.md).
 
 Every test taking the ``impl`` fixture runs against both ``lianpu._core`` and
 ``lianpu._reference``; ``test_core_matches_twin`` compares the two directly. Random

@@ -1,9 +1,10 @@
 """Readable NumPy twin of the compiled kernels in ``lianpu._core``.
 
-This package is the *executable specification* of ``docs/core-api.md``. Every public name
-here has the same signature, shapes, dtypes and semantics as its C++ counterpart, and one
-test suite (``tests/test_kernels.py``, plus the property tests in
-``tests/test_properties.py``) runs against both, checking the C++ against this code.
+This package is the *executable specification* of the kernels' contract
+(``docs/reference/kernels.md``). Every public name here has the same signature, shapes,
+dtypes and semantics as its C++ counterpart, and one test suite (``tests/test_kernels.py``,
+plus the property tests in ``tests/test_properties.py``) runs against both, checking the
+C++ against this code.
 
 One module per kernel family (:mod:`~lianpu._reference.flatten`,
 :mod:`~lianpu._reference.lattice`, :mod:`~lianpu._reference.accumulate`,

@@ -8,8 +8,9 @@ from lianpu._kernels import InverseStatus
 
 __all__ = ["FOLD", "INSIDE", "NONE", "OUTSIDE", "OVERLAP"]
 
-#: :meth:`Lattice.invert` statuses: the compiled core's :class:`lianpu.InverseStatus` codes,
-#: so that the twin and the core are compared on one set of numbers.
+#: :meth:`~lianpu._reference.Lattice.invert` statuses: the compiled core's
+#: :class:`lianpu.InverseStatus` codes, so that the twin and the core are compared on one
+#: set of numbers.
 #: Pre-image in the box with positive Jacobian determinant.
 INSIDE = int(InverseStatus.INSIDE)
 #: Target outside the box and no pre-image inside: the source is the target itself.

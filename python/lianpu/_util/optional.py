@@ -15,7 +15,7 @@ from lianpu.errors import MissingExtraError
 
 __all__ = ["EXTRAS", "available", "require"]
 
-# Top-level module -> (the extra of pyproject.toml that installs it, the PyPI name).
+#: Top-level module -> (the extra of pyproject.toml that installs it, the PyPI name).
 EXTRAS = {
     "matplotlib": ("plot", "matplotlib"),
     "ipywidgets": ("jupyter", "ipywidgets"),

@@ -31,7 +31,7 @@ from lianpu._util.toml import check_fields, read_toml
 from lianpu._util.validate import is_number
 from lianpu.errors import AUBankError, InputError
 
-__all__ = ["Expression", "parse_expression", "preset", "presets"]
+__all__ = ["Expression", "parse_expression", "preset", "preset_descriptions", "presets"]
 
 _AU = re.compile(r"AU[1-9][0-9]?[RL]?")
 

@@ -39,8 +39,9 @@ __all__ = ["FitRow", "MOVED", "TARGET_MEDIAN", "TARGET_MIN", "fit_table", "forma
 #: Canvas units: an action that moves a class instance by more than this must meet
 #: :data:`TARGET_MIN`.
 MOVED = 2.0
-#: Targets of the fit: median cosine over every row, least cosine over the moved rows.
+#: Target of the fit: the median cosine over every row.
 TARGET_MEDIAN = 0.95
+#: Target of the fit: the least cosine over the moved rows.
 TARGET_MIN = 0.8
 
 

@@ -22,7 +22,7 @@ __all__ = ["FILES", "keyframes_file", "path", "sample_track_file"]
 
 HERE = Path(__file__).resolve().parent
 
-# The name `lianpu data` takes -> the shipped file.
+#: The name `lianpu data` takes -> the shipped file.
 FILES = {"sample-track": "openface_sample.csv", "keyframes": "keyframes.toml"}
 
 

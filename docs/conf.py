@@ -114,6 +114,11 @@ html_sidebars = {"index": [], "benchmarks": [], "cite": []}
 # no web fonts are needed).
 lianpu_mathjax_source = os.environ.get("LIANPU_MATHJAX", "/usr/share/javascript/mathjax")
 mathjax_path = "mathjax/MathJax.js?config=TeX-AMS_SVG-full"
+# MyST marks its pages mathjax_ignore and its maths with the class "math" (MathJax 3's
+# processHtmlClass, which it would set); MathJax 2 says the same with processClass.
+myst_update_mathjax = False
 mathjax2_config = {"tex2jax": {"inlineMath": [["\\(", "\\)"]], "displayMath": [["\\[", "\\]"]],
-                               "processEscapes": True},
+                               "processEscapes": True,
+                               "ignoreClass": "tex2jax_ignore|mathjax_ignore",
+                               "processClass": "tex2jax_process|mathjax_process|math|output_area"},
                    "SVG": {"font": "TeX"}}

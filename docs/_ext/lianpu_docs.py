@@ -32,8 +32,9 @@ from sphinx.util import logging
 logger = logging.getLogger(__name__)
 
 #: What MathJax 2's ``TeX-AMS_SVG-full`` configuration loads, relative to its folder.
-MATHJAX_PARTS = ("MathJax.js", "config/TeX-AMS_SVG-full.js", "jax/output/SVG",
-                 "jax/element", "jax/input/TeX", "extensions")
+MATHJAX_PARTS = ("MathJax.js", "config/TeX-AMS_SVG-full.js", "jax/output/SVG/jax.js",
+                 "jax/output/SVG/config.js", "jax/output/SVG/autoload",
+                 "jax/output/SVG/fonts/TeX", "jax/element", "jax/input/TeX", "extensions")
 
 
 def reexports() -> dict[str, str]:

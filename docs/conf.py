@@ -92,6 +92,8 @@ nb_execution_timeout = 900
 nb_execution_raise_on_error = True
 nb_execution_show_tb = True
 nb_merge_streams = True
+# No widget JavaScript from a CDN: the site is offline; an editor output shows its text.
+nb_ipywidgets_js = {}
 os.environ.setdefault("MPLBACKEND", "module://matplotlib_inline.backend_inline")
 
 # --- HTML ---------------------------------------------------------------------------------

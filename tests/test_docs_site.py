@@ -60,9 +60,10 @@ def test_the_link_check_finds_dangling_links(tmp_path):
     (tmp_path / "index.html").write_text(
         '<a href="sub/page.html#there">ok</a> <a href="sub/page.html#gone">bad id</a>'
         '<img src="missing.png"> <a href="https://example.org/x">external</a>'
-        '<a href="#top" id="top">self</a>')
+        '<a href="#top" id="top">self</a><script src="https://cdn.example.org/x.js"></script>')
     (tmp_path / "sub" / "page.html").write_text('<p id="there"></p><a href="../index.html">up</a>')
     bad = check_links(tmp_path)
-    assert len(bad) == 2
+    assert len(bad) == 3
+    assert any("cdn.example.org" in b and "offline" in b for b in bad)
     assert "sub/page.html#gone" in bad[0] or "sub/page.html#gone" in bad[1]
     assert any("missing.png" in b for b in bad)

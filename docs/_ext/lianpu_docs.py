@@ -11,7 +11,8 @@
 - ``build-finished``: copies the parts of Debian's MathJax 2 that SVG output needs into
   ``_static/mathjax`` (a missing install is a warning, hence an error under ``-W``), then
   checks every internal link of the written HTML: each relative ``href``/``src`` must name a
-  file of the site, and each ``#fragment`` an ``id`` in that file. A dangling one is a
+  file of the site, and each ``#fragment`` an ``id`` in that file, and no page may load a
+  script, style or image from the network. A dangling one is a
   warning, so the build fails (``-b linkcheck`` checks external links, which an offline
   build cannot).
 """
@@ -142,6 +143,7 @@ class _Links(html.parser.HTMLParser):
         super().__init__()
         self.ids: set[str] = set()
         self.links: list[str] = []
+        self.remote: list[str] = []  # resources a page would load from the network
 
     def handle_starttag(self, tag, attrs):
         attrs = dict(attrs)
@@ -153,6 +155,8 @@ class _Links(html.parser.HTMLParser):
             value = attrs.get(key)
             if value and tag in ("a", "img", "link", "script", "source", "iframe"):
                 self.links.append(value)
+                if tag != "a" and urllib.parse.urlsplit(value).scheme in ("http", "https"):
+                    self.remote.append(value)
 
 
 def check_links(outdir: Path) -> list[str]:
@@ -166,6 +170,9 @@ def check_links(outdir: Path) -> list[str]:
         pages[page.resolve()] = parser
     bad = []
     for page, parsed in sorted(pages.items()):
+        for link in parsed.remote:
+            bad.append(f"{page.relative_to(outdir.resolve())}: {link} (loaded from the "
+                       "network: the site must work offline)")
         for link in parsed.links:
             url = urllib.parse.urlsplit(link)
             if url.scheme or url.netloc or link.startswith(("mailto:", "data:")):

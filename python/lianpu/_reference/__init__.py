@@ -1,8 +1,9 @@
 """Readable NumPy twin of the compiled kernels in ``lianpu._core``.
 
-This package is the *executable specification* of ``docs/core-api.md``. Every public name
-here has the same signature, shapes, dtypes and semantics as its C++ counterpart, and one
-test suite (``tests/kernels/test_kernels.py``, plus the property tests in
+This package is the *executable specification* of the kernels' contract
+(``docs/reference/kernels.md``). Every public name here has the same signature, shapes,
+dtypes and semantics as its C++ counterpart, and one test suite
+(``tests/kernels/test_kernels.py``, plus the property tests in
 ``tests/kernels/test_properties.py``) runs against both, checking the C++ against this code.
 
 One module per kernel family (:mod:`~lianpu._reference.flatten`,

@@ -216,6 +216,13 @@ class ExactCell {
         } else {
             for (int k = 1; k < 256; ++k) heights_.push_back(k / 256.0);
         }
+        // The left spans' ends too: a slab's mid-height must never be a span's end (a
+        // boundary's vertex in a cell to the left), or the strict tests below would count
+        // neither of the two spans meeting there.
+        for (const LeftSpan& s : left) {
+            heights_.push_back(s.lo);
+            heights_.push_back(s.hi);
+        }
         std::sort(heights_.begin(), heights_.end());
         heights_.erase(std::unique(heights_.begin(), heights_.end()), heights_.end());
 

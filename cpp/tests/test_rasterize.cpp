@@ -292,3 +292,18 @@ TEST(Rasterize, DenseBoundaryInsideOnePixel) {
         EXPECT_GT(cov[4], 0.1f);
     }
 }
+
+TEST(Rasterize, VertexInTheCellLeftAtASlabsMidHeight) {
+    // The left vertex (0.75, 1.5) lies in pixel (1, 0); its two edges cross into pixel
+    // (1, 1) at heights 1.25 and 1.75 and leave it through its top and bottom, so that
+    // pixel holds two passes of the boundary and is computed by slabs. The slab between
+    // the crossings has its mid-height at the vertex, where the two pieces of the cell on
+    // the left meet: both must count there (a lens of 马武's once lost 0.36 of a pixel).
+    const std::vector<Vec2> ring = {{0.75, 1.5}, {1.25, 1.0}, {3, 1}, {3, 2}, {1.25, 2.0}};
+    const auto cov = coverage({{{ring}}}, 4, 3);
+    EXPECT_FLOAT_EQ(cov[1 * 4 + 1], 0.9375f);
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 4; ++c)
+            EXPECT_NEAR(cov[r * 4 + c], std::abs(clipped_area(ring, c, r, c + 1, r + 1)), 1e-6)
+                << "pixel " << r << ", " << c;
+}

@@ -94,15 +94,23 @@ def _check_makeup(makeup_id, preset, size):
             _check_overlaps(cov[layer], fills, pixels, ref16)
 
 
-@pytest.mark.parametrize("preset", PRESETS)
-@pytest.mark.parametrize("makeup_id", BANK.makeup_ids())
+# Every makeup once, the presets taken in turn, so that all of them and every makeup's
+# patterns are held to the truths within a minute (the clipped-area truth is pure Python),
+# and again at 1024 px with other presets (slow);
+# ma_wu neutral once broke the slab method at a vertex in the cell to the left.
+CASES = [(m, PRESETS[k % len(PRESETS)]) for k, m in enumerate(BANK.makeup_ids())]
+CASES += [("ma_wu", "neutral")] if ("ma_wu", "neutral") not in CASES else []
+
+
+@pytest.mark.parametrize(("makeup_id", "preset"), CASES)
 def test_bank_makeups_at_256_px(makeup_id, preset):
     _check_makeup(makeup_id, preset, 256)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("preset", PRESETS)
-@pytest.mark.parametrize("makeup_id", BANK.makeup_ids())
+@pytest.mark.parametrize(("makeup_id", "preset"),
+                         [(m, PRESETS[(k + 3) % len(PRESETS)])
+                          for k, m in enumerate(BANK.makeup_ids())])
 def test_bank_makeups_at_1024_px(makeup_id, preset):
     _check_makeup(makeup_id, preset, 1024)
 

@@ -6,10 +6,10 @@ settings and at the exact ones, on the bundled guan_yu and on the makeup with th
 points; against binding the makeup anew for the same update (:func:`lianpu.rig.express`, what
 a script without a kept rig does).
 
-``render``: one frame of an animation (:meth:`lianpu.Animation.frame`, the reference
-rasteriser at 4 samples per pixel axis) at 256 and 512 px, and the whole per-frame cost of
-a GIF and an MP4 export (render, quantise or pipe, encode) over a short clip; against
-:func:`lianpu.render.raster.rasterize_makeup` at its default 16 samples.
+``render``: one frame of an animation (:meth:`lianpu.Animation.frame`, the compiled
+exact-area rasteriser) at 256 and 512 px, and the whole per-frame cost of a GIF and an MP4
+export (render, quantise or pipe, encode) over a short clip; against the same frame through
+:func:`lianpu.render.raster.rasterize_makeup` with ``ss=4`` (the sampling twin).
 
 ``warp``: the FFD bitmap warp of a 1024 x 1024 RGB image end to end (``inverse_map`` then
 ``cv2.remap``, bilinear), against scikit-image's ``warp`` with the same coordinate map
@@ -81,11 +81,11 @@ def render(timer, quick):
     anim = Animation.from_keyframes(rig, [(0, "neutral"), (1, "happy"), (2, "angry")], fps=12)
     rows = []
     for size in (256,) if quick else (256, 512):
-        makeup = anim.makeup(len(anim) // 2)
+        drawing = anim.drawing(len(anim) // 2)
         t_frame = timer.best(partial(anim.frame, len(anim) // 2, size))
-        t_reference = timer.best(partial(rasterize_makeup, makeup, size))
-        rows.append(Row("render", f"guan_yu frame {size} px (ss 4)", t_frame * 1e3, "ms",
-                        "rasterize_makeup (ss 16)", t_reference / t_frame))
+        t_reference = timer.best(partial(rasterize_makeup, drawing, size, ss=4))
+        rows.append(Row("render", f"guan_yu frame {size} px (exact area)", t_frame * 1e3, "ms",
+                        "the sampling twin (ss 4)", t_reference / t_frame))
     clip = Animation(rig, anim.alpha[:CLIP_FRAMES], anim.fps)
     with tempfile.TemporaryDirectory() as folder:
         for suffix in (".gif", ".mp4"):

@@ -38,7 +38,7 @@ pipeline
     ``MakeupRig.points`` of the same work.
 editor, render, warp
     One slider move in the editor (deform + SVG) against re-binding for it; one animation
-    frame rendered, and exported to GIF and MP4, against the reference rasteriser at 16
+    frame rendered, and exported to GIF and MP4, against the sampling twin at 4
     samples; the FFD bitmap warp of 1024 x 1024 end to end against scikit-image's ``warp``
     (``bench_views.py``).
 raster

@@ -9,6 +9,7 @@ import importlib.util
 import sys
 
 import pytest
+
 from paths import ROOT
 
 DOCS = ROOT / "docs"

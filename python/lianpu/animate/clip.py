@@ -26,7 +26,7 @@ times (the OpenFace sample of ``shared/samples`` steps by 1 ms): row ``k`` is at
 **Export** (:meth:`Animation.write` chooses by the suffix): ``.gif``, ``.mp4``, ``.svg`` (SMIL)
 or a folder of PNGs, one module each in :mod:`lianpu.animate.export`.
 
-Rasters are the reference rasteriser's (:func:`lianpu.render.raster.layer_coverages` and
+Rasters are the exact-area rasteriser's (:func:`lianpu.render.raster.layer_coverages` and
 :func:`lianpu.render.raster.composite`), exact in area (:data:`DEFAULT_SS`). GIF and
 MP4 have no useful transparency, so they are painted on white unless ``background`` is given.
 """
@@ -332,7 +332,7 @@ class Animation:
 
     def frame(self, k: int, size: int = DEFAULT_SIZE, *, background: str | None = None,
               ss: int | None = DEFAULT_SS) -> np.ndarray:
-        """Frame ``k`` rendered by the reference rasteriser.
+        """Frame ``k`` rendered by the exact-area rasteriser.
 
         Parameters
         ----------

@@ -6,7 +6,7 @@
   (方角直眼窝) from the bank, flattened and bound to one 4 x 3 lattice over both, neutral and
   under the "angry" action of Cai & Yu's Fig. 9(d) (inner brow end pressed down, outer end
   raised), with the lattice drawn over them;
-- ``gallery.png``: every makeup of the bank, rendered by the reference rasteriser, one row
+- ``gallery.png``: every makeup of the bank, rendered by the exact-area rasteriser, one row
   per family of face types (谱式; the row headings), each tile labelled with the
   character's Chinese and English names;
 - ``expressions.png``: five makeups under the presets neutral, happy, sad, angry and

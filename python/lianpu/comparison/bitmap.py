@@ -98,7 +98,7 @@ class Scene:
     Attributes
     ----------
     image : ndarray of shape (rows, size, 3), uint8
-        The neutral raster (the reference rasteriser).
+        The neutral raster (the exact-area rasteriser).
     pieces : list of (tuple or None, ndarray)
         Painted patterns bottom first: ``(class, instance)`` of the lattice (None for a
         pattern nothing moves) and its neutral coverage ``(rows, size)`` float32.

@@ -3,7 +3,7 @@
 A sweep is makeups x expressions x intensities x resolutions (one *job* each, run serially,
 in local processes or on Dask) x methods x zooms (one *row* each). A job renders the
 neutral makeup once (:class:`lianpu.comparison.bitmap.Scene`), deforms the vector makeup and
-renders the ground truth with the reference rasteriser, then warps the neutral raster by
+renders the ground truth with the exact-area rasteriser, then warps the neutral raster by
 every method and measures it (:mod:`lianpu.comparison.metrics`):
 
 - ``zoom = 1``: the whole image.

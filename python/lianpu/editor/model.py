@@ -514,7 +514,7 @@ class EditorModel:
         return "\n".join(out) + "\n"
 
     def png(self, size: int = 512) -> bytes:
-        """The deformed face as PNG bytes (the reference rasteriser), lattices as in :meth:`svg`.
+        """The deformed face as PNG bytes (the exact-area rasteriser), lattices as in :meth:`svg`.
 
         Parameters
         ----------

@@ -1,7 +1,7 @@
 """Rendering, in one place: SVG documents, reference rasters, figures and contact sheets.
 
 The work is done in :mod:`lianpu.bank.svgwrite` (layered SVG), :mod:`lianpu.render.raster` (the
-reference rasteriser, ground truth for comparisons) and :mod:`lianpu.render.plot` (matplotlib);
+exact-area rasteriser, ground truth for comparisons) and :mod:`lianpu.render.plot` (matplotlib);
 this module re-exports them and adds :func:`contact_sheet` (every pattern and every makeup
 of a bank on one image) and :func:`write_render` (a makeup to an ``.svg`` or ``.png``
 file, never overwriting silently).

@@ -3,7 +3,7 @@
 ``.gif`` (Pillow): one **shared palette** for all frames, so colours do not flicker between
 frames: every flat colour of the makeup (background, skin, each layer) is an exact entry,
 and the remaining entries are blends of every pair of them at 1/2, then 1/4 and 3/4, and so
-on until 256 -- the antialiased edge pixels, which the reference rasteriser composites as
+on until 256 -- the antialiased edge pixels, which the rasteriser composites as
 exactly such blends in sRGB. Each pixel takes the nearest entry (no dithering, which would
 speckle the flat areas). Delays are whole centiseconds, rounded cumulatively so that frame
 ``k`` starts at ``round(100 k / fps)`` cs and the clip keeps its length; browsers play

@@ -10,6 +10,7 @@ worse there than :func:`lianpu.render.raster.shape_coverage` at its 16 x 16 samp
 """
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -96,10 +97,15 @@ def _check_makeup(makeup_id, preset, size):
 
 # Every makeup once, the presets taken in turn, so that all of them and every makeup's
 # patterns are held to the truths within a minute (the clipped-area truth is pure Python),
-# and again at 1024 px with other presets (slow);
-# ma_wu neutral once broke the slab method at a vertex in the cell to the left.
-CASES = [(m, PRESETS[k % len(PRESETS)]) for k, m in enumerate(BANK.makeup_ids())]
+# and again at 1024 px with other presets (slow); ma_wu neutral once broke the slab method
+# at a vertex in the cell to the left. LIANPU_KERNEL_SWEEP=full: every makeup under every
+# preset at both sizes (280 cases, about ten minutes on 2 cores).
+FULL = os.environ.get("LIANPU_KERNEL_SWEEP") == "full"
+GRID = [(m, p) for m in BANK.makeup_ids() for p in PRESETS]
+CASES = GRID if FULL else [(m, PRESETS[k % len(PRESETS)]) for k, m in enumerate(BANK.makeup_ids())]
 CASES += [("ma_wu", "neutral")] if ("ma_wu", "neutral") not in CASES else []
+CASES_1024 = GRID if FULL else [(m, PRESETS[(k + 3) % len(PRESETS)])
+                                for k, m in enumerate(BANK.makeup_ids())]
 
 
 @pytest.mark.parametrize(("makeup_id", "preset"), CASES)
@@ -108,9 +114,7 @@ def test_bank_makeups_at_256_px(makeup_id, preset):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("makeup_id", "preset"),
-                         [(m, PRESETS[(k + 3) % len(PRESETS)])
-                          for k, m in enumerate(BANK.makeup_ids())])
+@pytest.mark.parametrize(("makeup_id", "preset"), CASES_1024)
 def test_bank_makeups_at_1024_px(makeup_id, preset):
     _check_makeup(makeup_id, preset, 1024)
 

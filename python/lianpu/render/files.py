@@ -1,4 +1,4 @@
-"""Rendering, in one place: SVG documents, reference rasters, figures and contact sheets.
+"""Rendering, in one place: SVG documents, rasters, figures and contact sheets.
 
 The work is done in :mod:`lianpu.bank.svgwrite` (layered SVG), :mod:`lianpu.render.raster` (the
 exact-area rasteriser, ground truth for comparisons) and :mod:`lianpu.render.plot` (matplotlib);

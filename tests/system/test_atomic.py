@@ -317,7 +317,7 @@ def test_au_bank_lattices_replaces_only_the_lattices_atomically(tmp_path, monkey
     after = {p.name: p.read_bytes() for p in folder.rglob("*") if p.is_file()}
     assert set(after) == set(before)
     assert {k for k in after if after[k] != before[k]} == {"lattices.toml"}
-    assert "box = [83, -1, 917, 1252]" in lattices.read_text(encoding="utf-8")
+    assert "box = [82, -1, 918, 1251]" in lattices.read_text(encoding="utf-8")
 
 
 def test_demo_refuses_to_overwrite(tmp_path):

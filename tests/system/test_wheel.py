@@ -70,7 +70,7 @@ import importlib.util, lianpu
 from lianpu.render.files import rasterize_makeup, write_render
 assert "site-packages" in lianpu.__file__, lianpu.__file__
 makeup = lianpu.PatternBank().makeup("guan_yu")
-image = rasterize_makeup(lianpu.rig.express(makeup, "angry"), 96)
+image = rasterize_makeup(lianpu.express(makeup, "angry"), 96)
 assert image.shape == (120, 96, 4) and image[..., 3].max() == 255
 write_render(makeup, "guan_yu.svg")
 assert len(lianpu.read_au_file(lianpu.data.sample_track_file())) == 100

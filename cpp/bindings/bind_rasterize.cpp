@@ -130,7 +130,7 @@ void bind_rasterize(py::module_& m) {
 Points are grouped into rings (closed polylines; the closing edge is implicit), rings into
 fills (one fill rule each, as an SVG ``<path>``), fills into layers (one colour each; a
 layer covers the union of its fills). Layers are composited in order with "over" in sRGB
-on straight colours, as :func:`lianpu.raster.composite`. Coverage is the exact area of
+on straight colours, as :func:`lianpu.render.raster.composite`. Coverage is the exact area of
 each pixel inside, computed analytically (no sampling); where the winding number may take
 more than two values in a pixel (overlapping sub-paths, self-intersections, evenodd
 crossings) that pixel is computed exactly from its edges. Work grows with the edges'
@@ -173,8 +173,10 @@ coverage : ndarray of float32, shape (L, height, width), or None
 Notes
 -----
 Pixel ``(r, c)`` is the square ``[c, c+1) x [r, r+1)`` in pixels, the convention of
-:func:`lianpu.raster.shape_coverage`. Parts of the drawing outside the image are clipped
-exactly; points must map within 1e15 px. Its NumPy twin is ``tests/exact_area.py``.
+:func:`lianpu.render.raster.shape_coverage`. Parts of the drawing outside the image are clipped
+exactly; points must map within 1e15 px. Its NumPy twins: the sampled coverage of
+:func:`lianpu._reference.raster.sampled_coverage`, and the clipped areas of the tests'
+``tests/exact_area.py``.
 
 Examples
 --------

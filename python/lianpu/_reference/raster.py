@@ -1,6 +1,6 @@
 """Twin of ``rasterize``: coverage by ``ss x ss`` point samples per pixel, winding exact.
 
-The reference the compiled exact-area rasteriser (:func:`lianpu._core.rasterize`) is held
+The reference the compiled exact-area rasteriser (:func:`lianpu._kernels.rasterize`) is held
 to, and what :func:`lianpu.rasterize_makeup` uses when it is given ``ss``. At every sample
 centre ``((c + (k + 1/2)/ss), (r + (j + 1/2)/ss))`` px the **winding number** of a fill's
 rings is computed exactly, by scanline: each non-horizontal polyline edge adds its direction

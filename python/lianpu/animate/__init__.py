@@ -1,9 +1,9 @@
 """Expressions over time: keyframes and tracker clips, exported as GIF, MP4, SVG or PNGs.
 
-- :mod:`~lianpu.animate.keyframes`: keyframes and easings (:class:`Keyframe`);
+- :mod:`~lianpu.animate.keyframes`: keyframes and easings (:class:`lianpu.Keyframe`);
 - :mod:`~lianpu.animate.clip`: the clip (:class:`Animation`): its frames, from keyframes or
   from a tracker's track, in one core call;
-- :mod:`~lianpu.animate.keyframe_file`: keyframe files (:func:`read_keyframes`);
+- :mod:`~lianpu.animate.keyframe_file`: keyframe files (:func:`lianpu.read_keyframes`);
 - :mod:`~lianpu.animate.export`: one module per format (GIF, MP4, SVG, PNG sequence), and
   :mod:`~lianpu.animate.outputs`, the rules they share (no file half-written or silently
   replaced).

@@ -41,12 +41,10 @@ DEFAULT_SIZE = 256
 DEFAULT_SS = None
 
 
-#: Slowest and fastest frame rates accepted, frames per second: a frame a minute and a half
-#: (a GIF delay has 16 bits of centiseconds; ffmpeg's rate a denominator of 1001) to a
-#: thousand a second.
+#: Slowest frame rate accepted, frames per second: a frame a minute and a half (a GIF delay
+#: has 16 bits of centiseconds; ffmpeg's rate a denominator of 1001).
 MIN_FPS = 0.01
-
-
+#: Fastest frame rate accepted, frames per second: a thousand a second.
 MAX_FPS = 1000.0
 
 

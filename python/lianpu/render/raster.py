@@ -8,7 +8,7 @@ PNG, the bank sheet, and the ground truth and neutral raster of every comparison
    visibly thins 4-px strokes); the rig's deformed polylines are drawn as they are.
 2. Each pixel's coverage is the **exact area** of it inside each layer, under the layer's
    fill rules (``nonzero``, ``evenodd``), computed in the compiled core
-   (:func:`lianpu._core.rasterize`): sparse scanline accumulation of signed area, work in
+   (:func:`lianpu._kernels.rasterize`): sparse scanline accumulation of signed area, work in
    proportion to the edge length plus the covered area, and the exact winding of every
    pixel where sub-paths overlap or cross inside it. All layers are composited there, in
    painting order, with the "over" operator in sRGB as SVG renderers do, in one call that
@@ -390,7 +390,7 @@ def rasterize_makeup(
         Flattening tolerance of cubic shapes, canvas units; a hundredth of a pixel by default.
     ss : int, optional
         None (default): every pixel's exact covered area, all layers composited in one call
-        of the compiled rasteriser (:func:`lianpu._core.rasterize`, the GIL released); an
+        of the compiled rasteriser (:func:`lianpu._kernels.rasterize`, the GIL released); an
         integer 1..32: ``ss x ss`` point samples per pixel, composited in Python (the NumPy
         twin, :mod:`lianpu._reference.raster`).
     view : tuple of 4 floats, optional

@@ -3,8 +3,8 @@
 ``editor``: one AU slider move on a full makeup through :class:`lianpu.editor.model.EditorModel`
 (``set_au`` then ``svg``: the rig's one core call and the SVG text), at the live view's
 settings and at the exact ones, on the bundled guan_yu and on the makeup with the most
-points; against binding the makeup anew for the same update (:func:`lianpu.rig.express`, what
-a script without a kept rig does).
+points; against :func:`lianpu.express` of the same expression (its rig bound and cached, so
+the deformed Drawing alone, no SVG text): what the SVG costs on top of the deformation.
 
 ``render``: one frame of an animation (:meth:`lianpu.Animation.frame`, the compiled
 exact-area rasteriser) at 256 and 512 px, and the whole per-frame cost of a GIF and an MP4
@@ -61,16 +61,16 @@ def editor(timer, quick):
         live(), exact()  # bind both tolerances once, as the editor does on its first draw
         t_live, t_exact = timer.best(live), timer.best(exact)
         neutral = bank.makeup(makeup)
-        t_rebind = timer.best(lambda neutral=neutral, model=model: express(
+        t_express = timer.best(lambda neutral=neutral, model=model: express(
             neutral, model.expression()))
         points = model.rig(LIVE_TOL).rig.size
         case = f"{makeup} {points} pts AU4R slider"
         rows += [
             Row("editor", f"{case} live (tol {LIVE_TOL}, {LIVE_PRECISION} decimals)",
-                t_live * 1e3, "ms", "express() per update (re-bind)", t_rebind / t_live,
+                t_live * 1e3, "ms", "express() warm (no SVG)", t_express / t_live,
                 ("<=", EDITOR_TARGET)),
             Row("editor", f"{case} exact (tol 0.1, round-trip floats)", t_exact * 1e3, "ms",
-                "express() per update (re-bind)", t_rebind / t_exact, ("<=", EDITOR_TARGET)),
+                "express() warm (no SVG)", t_express / t_exact, ("<=", EDITOR_TARGET)),
         ]
     return rows
 

@@ -37,7 +37,7 @@ pipeline
     held bank, the README's Expressions block, 100 tracker frames to Drawings; each against
     ``MakeupRig.points`` of the same work.
 editor, render, warp
-    One slider move in the editor (deform + SVG) against re-binding for it; one animation
+    One slider move in the editor (deform + SVG) against the deformation alone; one animation
     frame rendered, and exported to GIF and MP4, against the sampling twin at 4
     samples; the FFD bitmap warp of 1024 x 1024 end to end against scikit-image's ``warp``
     (``bench_views.py``).

@@ -7,7 +7,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lianpu.bank.svgpath import arc_error_bound, arc_to_cubics, line_cubics, parse_path, path_data
+from lianpu.bank.svgpath import (
+    arc_error_bound,
+    arc_to_cubics,
+    line_cubics,
+    number,
+    number_texts,
+    parse_path,
+    path_data,
+    polyline_data,
+)
 from lianpu.errors import SvgError
 
 
@@ -312,3 +321,31 @@ def test_malformed(d, position, expected):
 def test_not_a_string():
     with pytest.raises(SvgError, match="expected a string"):
         parse_path(None)
+
+
+EDGE_VALUES = [0.0, -0.0, 1.0, -1.0, 2.5, -0.001, 0.004999, 0.005, -0.005, 10.0, 100.0, 1e-05,
+               1.5e-07, 1e16, 1e20, -1e20, 123456.789, 0.1, 1 / 3, -2 / 3, 999.9999]
+
+
+@pytest.mark.parametrize("precision", [None, 0, 1, 2, 3, 6])
+def test_number_texts_is_number_of_each_value(precision):
+    rng = np.random.default_rng(3)
+    values = EDGE_VALUES + list(rng.normal(0, 500, 300)) + list(np.round(rng.normal(0, 50, 100)))
+    assert number_texts(values, precision) == [number(v, precision) for v in values]
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(allow_nan=False, allow_infinity=False, width=64), max_size=20),
+       st.sampled_from([None, 0, 1, 2, 4]))
+def test_number_texts_matches_number_for_any_floats(values, precision):
+    assert number_texts(values, precision) == [number(v, precision) for v in values]
+
+
+def test_polyline_data_reads_back_as_its_rings():
+    rings = [np.array([[0.5, -0.0], [3.25, 1e-05], [0.0, 3.0]]), np.array([[10.0, 20.0]])]
+    d = polyline_data(rings)
+    assert d == "M0.5 0L3.25 1e-05L0 3L0.5 0ZM10 20L10 20Z"
+    # A one-point ring draws nothing: the path reads back as the first ring's edges.
+    (edges,) = parse_path(d)
+    np.testing.assert_array_equal(edges[:, 0], rings[0])
+    np.testing.assert_array_equal(edges[:, 3], np.roll(rings[0], -1, axis=0))

@@ -22,8 +22,8 @@ import numpy as np
 
 from lianpu.errors import InputError, SvgError
 
-__all__ = ["arc_error_bound", "arc_to_cubics", "line_cubics", "number", "parse_path",
-           "path_data"]
+__all__ = ["arc_error_bound", "arc_to_cubics", "line_cubics", "number", "number_texts",
+           "parse_path", "path_data", "polyline_data"]
 
 _ARITY = {"M": 2, "L": 2, "H": 1, "V": 1, "C": 6, "S": 4, "Q": 4, "T": 2, "A": 7, "Z": 0}
 _COMMANDS = frozenset(_ARITY) | frozenset(c.lower() for c in _ARITY)
@@ -500,6 +500,52 @@ def number(v: float, precision: int | None = None) -> str:
     return "0" if s in ("-0", "") else s
 
 
+# What number() strips, for many numbers at once: a ".0" that repr gives integral floats,
+# zeros after the last significant decimal (then a bare "."), and the sign of a zero.
+_POINT_ZERO = re.compile(r"\.0(?![0-9])")
+_TRAILING_ZEROS = re.compile(r"(\.[0-9]*?)0+(?![0-9])")
+_BARE_POINT = re.compile(r"\.(?![0-9])")
+_NEGATIVE_ZERO = re.compile(r"(?<![0-9.e])-0(?![0-9.])")
+
+
+def number_texts(values, precision: int | None = None) -> list[str]:
+    """Many coordinates as SVG text: ``[number(v, precision) for v in values]``, faster.
+
+    One ``repr`` or ``format`` per value and a few regular-expression passes over the joined
+    text, instead of a Python call per value (deformed drawings have thousands of points).
+
+    Parameters
+    ----------
+    values : array-like of float
+        The values, flattened.
+    precision : int, optional
+        As :func:`number`.
+
+    Returns
+    -------
+    list of str
+        One text per value.
+
+    Examples
+    --------
+    >>> number_texts([2.0, -0.0, 1 / 3, -0.001, 12.5], 2)
+    ['2', '0', '0.33', '0', '12.5']
+    >>> number_texts([2.0, -0.0, 0.1, 1e-05])
+    ['2', '0', '0.1', '1e-05']
+    """
+    v = (np.asarray(values, dtype=float).ravel() + 0.0).tolist()  # + 0.0: -0.0 becomes 0.0
+    if not v:
+        return []
+    if precision is None:
+        text = _POINT_ZERO.sub("", " ".join(map(repr, v)))
+    else:
+        text = " ".join(map(f"{{:.{int(precision)}f}}".format, v))
+        if precision > 0:
+            text = _BARE_POINT.sub("", _TRAILING_ZEROS.sub(r"\1", text))
+        text = _NEGATIVE_ZERO.sub("0", text)
+    return text.split(" ")
+
+
 def path_data(subpaths: Iterable, *, precision: int | None = None) -> str:
     """Absolute ``M C L Z`` path data for cubic sub-paths.
 
@@ -580,6 +626,7 @@ def polyline_data(rings: Iterable, *, precision: int | None = None) -> str:
         ring = np.asarray(ring, dtype=float)
         if len(ring) == 0:
             continue
-        text = [f"{number(x, precision)} {number(y, precision)}" for x, y in ring]
-        parts.append("M" + text[0] + "".join("L" + t for t in text[1:]) + "L" + text[0] + "Z")
+        t = number_texts(ring, precision)
+        text = [x + " " + y for x, y in zip(t[0::2], t[1::2], strict=True)]
+        parts.append("M" + text[0] + "".join("L" + p for p in text[1:]) + "L" + text[0] + "Z")
     return "".join(parts)

@@ -151,3 +151,37 @@ def clip(timer, quick):
         Row("clip", f"{case} rendered on 2 threads", render / two, "x 1 thread",
             "1 thread", render / two, (">=", THREADS_TARGET)),
     ]
+
+
+COMPARE_TARGET = 0.10  # the render stage's share of a comparison job
+
+
+def compare_stages(timer, quick):
+    """Rows: the time of each stage of one ``lianpu compare`` job (guan_yu angry at full
+    intensity, 256 px, every bitmap method, zooms 1, 4 and 8 as the defaults), from the
+    job's own timings; the render stage's share of the job, target <= 10 %."""
+    from lianpu.comparison.bitmap import METHODS
+    from lianpu.comparison.sweep import DEFAULT_ZOOMS, run_job
+
+    del timer
+    zooms = (1, 4) if quick else DEFAULT_ZOOMS
+    run_job("guan_yu", "angry", 1.0, 256, METHODS, zooms)  # the scene and the rig, once
+    best = None
+    for _ in range(1 if quick else 3):
+        rows = run_job("guan_yu", "angry", 1.0, 256, METHODS, zooms)["rows"]
+        render = rows[0]["render_seconds"]
+        warp = sum(r["seconds"] for r in rows if r["zoom"] == zooms[0])
+        metrics = sum(r["metrics_seconds"] for r in rows)
+        total = render + warp + metrics
+        if best is None or total < best[-1]:
+            best = (render, warp, metrics, total)
+    render, warp, metrics, total = best
+    case = f"guan_yu angry 256 px, {len(METHODS)} methods, zooms {zooms}"
+    return [
+        Row("compare", f"{case}: one job", total, "s"),
+        Row("compare", f"{case}: render (deform + every ground truth)", render, "s"),
+        Row("compare", f"{case}: warps", warp, "s"),
+        Row("compare", f"{case}: metrics", metrics, "s"),
+        Row("compare", f"{case}: the render stage's share", render / total, "of the job",
+            target=("<=", COMPARE_TARGET)),
+    ]

@@ -49,6 +49,10 @@ raster
 clip
     A 100-frame OpenFace clip of guan_yu to MP4 at 512 px end to end (target <= 4 s), the
     encoder's share, and frames rendered on 2 threads against 1 (target >= 1.7x).
+compare
+    One ``lianpu compare`` job (guan_yu angry, 256 px, every method, the default zooms): the
+    time of each stage from the job's own timing columns, and the render stage's share
+    (target <= 10 %).
 pygem
     ``deform`` at 1e6 points against a re-implementation of PyGeM's FFD algorithm
     (``pygem_like.py``: Python loop over control points, NumPy over points).
@@ -113,6 +117,7 @@ BENCHMARKS = {
     "warp": bench_views.warp,
     "raster": bench_raster.raster,
     "clip": bench_raster.clip,
+    "compare": bench_raster.compare_stages,
     "pygem": bench_scaling.pygem,
     "threads": bench_scaling.threads,
 }

@@ -61,6 +61,25 @@ def test_values(serial):
         assert hi["psnr"] < lo["psnr"]
 
 
+def test_stage_timings_add_up_per_job(serial):
+    # Each job (makeup, expression, intensity, size) reports one render time covering its
+    # zoom-1 truth; every row its own warp and measurement.
+    _, rows = serial
+    jobs = {}
+    for r in rows:
+        jobs.setdefault((r["makeup"], r["expression"], r["intensity"], r["resolution"]),
+                        []).append(r)
+    assert len(jobs) == 4
+    for job in jobs.values():
+        assert len({r["render_seconds"] for r in job}) == 1
+        assert len({r["vector_seconds"] for r in job}) == 1
+        assert job[0]["render_seconds"] >= job[0]["vector_seconds"] > 0
+        assert all(r["metrics_seconds"] > 0 and r["seconds"] >= 0 for r in job)
+        # A method's warp is timed once and shared by its zooms.
+        for m in {r["method"] for r in job}:
+            assert len({r["seconds"] for r in job if r["method"] == m}) == 1
+
+
 def test_rerun_is_deterministic_and_refuses_overwrite(serial, tmp_path):
     out, rows = serial
     with pytest.raises(InputError, match="exists; pass overwrite=True"):

@@ -11,10 +11,14 @@ every method and measures it (:mod:`lianpu.comparison.metrics`):
   snapped to whole pixels): the vector makeup re-rendered at ``z`` times the resolution over
   that window, against the bitmap's crop upscaled ``z`` times (bicubic, as a viewer zooms).
 
-Columns of the table (:data:`COLUMNS`): the case, the metrics, ``seconds`` (the warp: map
-building and resampling, the neutral raster excluded) and ``vector_seconds`` (deforming the
-vector makeup and rendering it). Every value but the two timings is deterministic, whatever
-the backend.
+Columns of the table (:data:`COLUMNS`): the case, the metrics, and the time of each stage,
+seconds: ``seconds`` (this row's warp: map building and resampling, the neutral raster
+excluded), ``vector_seconds`` (deforming the vector makeup and rendering it at zoom 1),
+``render_seconds`` (all of the job's ground truth: the deformation, the whole image and every
+zoom view; the same on each row of a job) and ``metrics_seconds`` (this row's measurement,
+with its equal share of the truth's reference features at its zoom). The render stage's share
+of a job is ``render_seconds`` over itself plus the job's warps and measurements. Every value
+but the timings is deterministic, whatever the backend.
 """
 
 from __future__ import annotations
@@ -42,7 +46,8 @@ __all__ = ["COLUMNS", "CROP", "REGION_COLUMNS", "compare", "equal_tables", "read
 
 COLUMNS = ("makeup", "expression", "intensity", "method", "resolution", "zoom", "psnr",
            "ssim", "off_palette", "off_palette_truth", "edge_width", "edge_width_truth",
-           "contour_mean", "contour_hausdorff", "seconds", "vector_seconds")
+           "contour_mean", "contour_hausdorff", "seconds", "vector_seconds", "render_seconds",
+           "metrics_seconds")
 REGION_COLUMNS = ("makeup", "expression", "intensity", "method", "resolution", "zoom",
                   "colour", "length", "edge_width", "edge_width_truth", "contour_mean",
                   "contour_hausdorff")
@@ -51,7 +56,7 @@ CROP = (200.0, 450.0, 250.0, 250.0)
 DEFAULT_INTENSITIES = (0.5, 1.0)
 DEFAULT_RESOLUTIONS = (256,)
 DEFAULT_ZOOMS = (1, 4, 8)
-_TIMING = ("seconds", "vector_seconds")
+_TIMING = ("seconds", "vector_seconds", "render_seconds", "metrics_seconds")
 #: Seconds to wait for a Dask scheduler to answer before the address is refused.
 DASK_CONNECT_TIMEOUT = 5.0
 
@@ -141,7 +146,12 @@ def run_job(makeup: str, expression: str, intensity: float, resolution: int,
     for z in zooms:
         if z != 1:
             truths[z] = _render_view(deformed, (c1 - c0) * z, view, scene.background)
-    refs = {z: Reference(t, palette) for z, t in truths.items()}
+    render_seconds = time.perf_counter() - t0
+    refs, ref_seconds = {}, {}
+    for z, t in truths.items():
+        t1 = time.perf_counter()
+        refs[z] = Reference(t, palette)
+        ref_seconds[z] = (time.perf_counter() - t1) / max(1, len(methods))
     fig_zoom = next((z for z in zooms if z != 1), 1)
     rows: list[dict] = []
     regions: list[dict] = []
@@ -158,10 +168,12 @@ def run_job(makeup: str, expression: str, intensity: float, resolution: int,
             else:
                 test = cv2.resize(image[r0:r1, c0:c1], truths[z].shape[1::-1],
                                   interpolation=cv2.INTER_CUBIC)
+            t1 = time.perf_counter()
             overall, per = measure(truths[z], test, palette, refs[z])
+            metrics_seconds = time.perf_counter() - t1 + ref_seconds[z]
             key = dict(case, method=method, zoom=int(z))
-            rows.append({**key, **overall, "seconds": seconds,
-                         "vector_seconds": vector_seconds})
+            rows.append({**key, **overall, "seconds": seconds, "vector_seconds": vector_seconds,
+                         "render_seconds": render_seconds, "metrics_seconds": metrics_seconds})
             regions.extend({**key, **r, "colour": _hex(palette[int(r["colour"])])} for r in per)
             if figure and z == fig_zoom:
                 images[method] = (truths[z], test)

@@ -447,3 +447,25 @@ def test_composite_over_layer_boxes_is_composite_everywhere_bit_for_bit(backgrou
     layers.append(("#00ff00", np.zeros(shape, np.float32)))  # an empty layer
     assert np.array_equal(composite(layers, shape, background),
                           _composite_everywhere(layers, shape, background))
+
+
+def test_plot_fit_draws_the_measured_and_the_fitted_field():
+    from matplotlib.collections import Collection
+
+    from lianpu.au.fit import fit_fields
+    from lianpu.render.plot import plot_fit
+
+    fig, ax = plt.subplots()
+    plot_fit("AU12R", ax=ax, every=1)
+    quivers = [c for c in ax.collections if isinstance(c, Collection)]
+    assert len(quivers) == 2  # measured, fitted
+    measured, fitted = quivers
+    n = sum(int((np.maximum(np.hypot(*f.measured.T), np.hypot(*f.fitted.T)) > 0.5).sum())
+            for f in fit_fields() if f.au == "AU12R")
+    assert len(measured.U) == len(fitted.U) == n > 0
+    assert ax.get_title().startswith("AU12R: cosine 0.9")
+    plt.close(fig)
+    with pytest.raises(InputError, match=r"au: expected a fitted AU.*'AU43'"):
+        plot_fit("AU43")
+    with pytest.raises(InputError, match="every: expected a positive integer"):
+        plot_fit("AU12R", every=0)

@@ -33,8 +33,8 @@ from lianpu._util.toml import read_toml
 from lianpu.au.aubank import AUBank
 from lianpu.errors import AUBankError
 
-__all__ = ["FitRow", "MOVED", "TARGET_MEDIAN", "TARGET_MIN", "fit_table", "format_fit_table",
-           "load_fit"]
+__all__ = ["FitField", "FitRow", "MOVED", "TARGET_MEDIAN", "TARGET_MIN", "fit_fields", "fit_table",
+           "format_fit_table", "load_fit"]
 
 #: Canvas units: an action that moves a class instance by more than this must meet
 #: :data:`TARGET_MIN`.
@@ -123,8 +123,35 @@ def _gain(doc: dict, au: str, where: Path) -> float:
     return float(gain)
 
 
-def fit_table(au_bank: AUBank | None = None) -> list[FitRow]:
-    """The fidelity of every fitted (AU, class instance) action of a bank.
+@dataclasses.dataclass(frozen=True)
+class FitField:
+    """The measured and the fitted motion of one (AU, class instance) at its pattern points.
+
+    Attributes
+    ----------
+    au, class_, instance : str
+        The action.
+    gain : float
+        Opera gain of the AU's region.
+    points : ndarray of shape (n, 2)
+        The class's pattern points on the canvas, canvas units.
+    measured : ndarray of shape (n, 2)
+        ``gain`` times the FaceKit's motion there, canvas units.
+    fitted : ndarray of shape (n, 2)
+        The fitted lattice action's motion there, canvas units.
+    """
+
+    au: str
+    class_: str
+    instance: str
+    gain: float
+    points: np.ndarray
+    measured: np.ndarray
+    fitted: np.ndarray
+
+
+def fit_fields(au_bank: AUBank | None = None) -> list[FitField]:
+    """Every fitted (AU, class instance) action beside the motion it was fitted to.
 
     Parameters
     ----------
@@ -133,7 +160,7 @@ def fit_table(au_bank: AUBank | None = None) -> list[FitRow]:
 
     Returns
     -------
-    list of FitRow
+    list of FitField
         In the order of ``fit/measured.npz``.
 
     Raises
@@ -141,11 +168,17 @@ def fit_table(au_bank: AUBank | None = None) -> list[FitRow]:
     AUBankError
         The bank has no fit data, or it names an AU, class or instance the bank lacks, or
         its arrays do not match.
+
+    Examples
+    --------
+    >>> f = fit_fields()[0]
+    >>> f.points.shape == f.measured.shape == f.fitted.shape
+    True
     """
     au_bank = AUBank() if au_bank is None else au_bank
     doc, arrays = load_fit(au_bank.folder)
     where = au_bank.folder / "fit" / "measured.npz"
-    rows = []
+    fields = []
     for key, m in arrays.items():
         parts = key.split("/")
         if parts[0] != "field":
@@ -164,12 +197,36 @@ def fit_table(au_bank: AUBank | None = None) -> list[FitRow]:
         gain = _gain(doc, au, au_bank.folder / "fit" / "fit.toml")
         D = au_bank.displacement(au, cls, inst) * np.array(spec.size)
         fitted = spec.lattice(inst).deform(q, D) - q
-        target = gain * m
+        fields.append(FitField(au, cls, inst, gain, q, gain * m, fitted))
+    return fields
+
+
+def fit_table(au_bank: AUBank | None = None) -> list[FitRow]:
+    """The fidelity of every fitted (AU, class instance) action of a bank.
+
+    Parameters
+    ----------
+    au_bank : AUBank, optional
+        The bank; the bundled one by default.
+
+    Returns
+    -------
+    list of FitRow
+        In the order of ``fit/measured.npz``.
+
+    Raises
+    ------
+    AUBankError
+        As :func:`fit_fields`.
+    """
+    rows = []
+    for f in fit_fields(au_bank):
+        fitted, target = f.fitted, f.measured
         nf, nt = np.linalg.norm(fitted), np.linalg.norm(target)
         cosine = float((fitted * target).sum() / (nf * nt)) if nf > 0 and nt > 0 else 0.0
         residual = float(np.linalg.norm(fitted - target) / nt) if nt > 0 else math.inf
-        rows.append(FitRow(au, cls, inst, gain, float(np.hypot(*target.T).max()), cosine,
-                           residual, len(q)))
+        rows.append(FitRow(f.au, f.class_, f.instance, f.gain,
+                           float(np.hypot(*target.T).max()), cosine, residual, len(f.points)))
     return rows
 
 

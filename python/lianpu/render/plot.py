@@ -21,7 +21,7 @@ from lianpu.errors import InputError
 from lianpu.render.labels import cjk_font
 from lianpu.render.raster import rasterize_makeup, rasterize_pattern
 
-__all__ = ["plot", "use_cjk_font"]
+__all__ = ["plot", "plot_fit", "use_cjk_font"]
 
 
 def use_cjk_font() -> str | None:
@@ -167,4 +167,78 @@ def plot(
         full = obj.title if isinstance(obj, (Pattern, Makeup, Drawing)) else ""
         name = obj.name_en if isinstance(obj, (Pattern, Makeup)) else full.split(" ", 1)[-1]
         ax.set_title(full if cjk else name, fontsize=9)
+    return ax
+
+
+def plot_fit(au: str, au_bank=None, *, ax=None, every: int = 4, scale: float = 1.0):
+    """The fitted action of one AU beside the measured motion it was fitted to: quivers.
+
+    At every ``every``-th pattern point that moves by more than half a canvas unit, of each
+    class the AU moves (the left instances are the right ones mirrored, so only the fitted
+    instances are drawn): the measured FaceKit motion times the opera gain as broad grey
+    arrows, the fitted lattice action's motion as thin red ones on top, at true length
+    (``scale`` 1), over the canvas outline. The title gives the cosine of the two fields
+    over all their points (:func:`lianpu.au.fit.fit_table` gives it per class).
+
+    Parameters
+    ----------
+    au : str
+        A fitted AU, e.g. ``"AU12R"`` (``au_bank/fit/fit.toml`` lists them).
+    au_bank : AUBank, optional
+        The bank; the bundled one by default.
+    ax : matplotlib Axes, optional
+        Where to draw; a new figure by default.
+    every : int, default 4
+        Draw every n-th point.
+    scale : float, default 1
+        Arrow length per canvas unit of motion.
+
+    Returns
+    -------
+    matplotlib Axes
+
+    Raises
+    ------
+    InputError
+        ``au`` is not fitted in the bank, or ``every`` or ``scale`` is not positive.
+    """
+    from lianpu._kernels import flatten_cubics
+    from lianpu.au.fit import fit_fields
+    from lianpu.bank.patternbank import PatternBank
+
+    plt = require("matplotlib.pyplot", "lianpu.render.plot")
+    if not (isinstance(every, int) and not isinstance(every, bool) and every >= 1):
+        raise InputError(f"every: expected a positive integer, got {every!r}")
+    if not (isinstance(scale, (int, float)) and not isinstance(scale, bool) and scale > 0):
+        raise InputError(f"scale: expected a positive number, got {scale!r}")
+    fields = [f for f in fit_fields(au_bank) if f.au == au]
+    if not fields:
+        fitted = sorted({f.au for f in fit_fields(au_bank)})
+        raise InputError(f"au: expected a fitted AU, one of {fitted}, got {au!r}")
+    if ax is None:
+        _, ax = plt.subplots(figsize=(4, 5))
+    for sub in PatternBank().canvas.outline:
+        line = flatten_cubics(sub, 1.0)[0]
+        ax.plot(line[:, 0], line[:, 1], color="0.6", lw=0.8)
+    p = np.vstack([f.points for f in fields])
+    m = np.vstack([f.measured for f in fields])
+    d = np.vstack([f.fitted for f in fields])
+    # Points that move by less than half a unit would be dots: left out, then every n-th.
+    keep = np.flatnonzero(np.maximum(np.hypot(*m.T), np.hypot(*d.T)) > 0.5)[::every]
+    p, m, d = p[keep], m[keep] * scale, d[keep] * scale
+    kw = dict(angles="xy", scale_units="xy", scale=1.0)
+    # Measured: broad and grey underneath; fitted: thin and red on top, so both show.
+    ax.quiver(p[:, 0], p[:, 1], m[:, 0], m[:, 1], color="0.55", width=0.009, alpha=0.8,
+              label="measured", **kw)
+    ax.quiver(p[:, 0], p[:, 1], d[:, 0], d[:, 1], color="#c0392b", width=0.003,
+              label="fitted", **kw)
+    all_m = np.vstack([f.measured for f in fields])
+    all_d = np.vstack([f.fitted for f in fields])
+    cos = float((all_m * all_d).sum() / (np.linalg.norm(all_m) * np.linalg.norm(all_d)))
+    ax.set_title(f"{au}: cosine {cos:.2f}", fontsize=9)
+    ax.set_xlim(0, CANVAS[2])
+    ax.set_ylim(CANVAS[3], 0)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
     return ax

@@ -150,13 +150,15 @@ class FitField:
     fitted: np.ndarray
 
 
-def fit_fields(au_bank: AUBank | None = None) -> list[FitField]:
+def fit_fields(au_bank: AUBank | None = None, au: str | None = None) -> list[FitField]:
     """Every fitted (AU, class instance) action beside the motion it was fitted to.
 
     Parameters
     ----------
     au_bank : AUBank, optional
         The bank; the bundled one by default.
+    au : str, optional
+        Only this AU's actions (none when it is not fitted); every AU's by default.
 
     Returns
     -------
@@ -185,8 +187,10 @@ def fit_fields(au_bank: AUBank | None = None) -> list[FitField]:
             continue
         if len(parts) != 4:
             raise AUBankError(f"{where}: {key}: expected field/<AU>/<class>/<instance>")
-        _, au, cls, inst = parts
-        if au not in au_bank.aus or cls not in au_bank.lattices:
+        _, name, cls, inst = parts
+        if au is not None and name != au:
+            continue
+        if name not in au_bank.aus or cls not in au_bank.lattices:
             raise AUBankError(f"{where}: {key}: no such AU or class in {au_bank.folder}")
         spec = au_bank.lattices[cls]
         q = arrays.get(f"points/{cls}/{inst}")
@@ -194,10 +198,10 @@ def fit_fields(au_bank: AUBank | None = None) -> list[FitField]:
             raise AUBankError(f"{where}: {key}: expected points/{cls}/{inst} of the same "
                               f"shape (n, 2), got {None if q is None else q.shape} and "
                               f"{m.shape}")
-        gain = _gain(doc, au, au_bank.folder / "fit" / "fit.toml")
-        D = au_bank.displacement(au, cls, inst) * np.array(spec.size)
+        gain = _gain(doc, name, au_bank.folder / "fit" / "fit.toml")
+        D = au_bank.displacement(name, cls, inst) * np.array(spec.size)
         fitted = spec.lattice(inst).deform(q, D) - q
-        fields.append(FitField(au, cls, inst, gain, q, gain * m, fitted))
+        fields.append(FitField(name, cls, inst, gain, q, gain * m, fitted))
     return fields
 
 

@@ -13,6 +13,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from lianpu._util.optional import require
+from lianpu._util.validate import is_int, is_number
 from lianpu.bank.drawing import Drawing
 from lianpu.bank.makeup import Makeup
 from lianpu.bank.pattern import Pattern
@@ -207,11 +208,11 @@ def plot_fit(au: str, au_bank=None, *, ax=None, every: int = 4, scale: float = 1
     from lianpu.bank.patternbank import PatternBank
 
     plt = require("matplotlib.pyplot", "lianpu.render.plot")
-    if not (isinstance(every, int) and not isinstance(every, bool) and every >= 1):
+    if not is_int(every) or every < 1:
         raise InputError(f"every: expected a positive integer, got {every!r}")
-    if not (isinstance(scale, (int, float)) and not isinstance(scale, bool) and scale > 0):
+    if not is_number(scale) or not scale > 0:
         raise InputError(f"scale: expected a positive number, got {scale!r}")
-    fields = [f for f in fit_fields(au_bank) if f.au == au]
+    fields = fit_fields(au_bank, au)
     if not fields:
         fitted = sorted({f.au for f in fit_fields(au_bank)})
         raise InputError(f"au: expected a fitted AU, one of {fitted}, got {au!r}")

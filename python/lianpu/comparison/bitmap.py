@@ -5,11 +5,15 @@ Two families, both aiming at exactly the expression lianpu deforms in vector spa
 1. **Same deformation, resampled** (``nearest``, ``bilinear``, ``bicubic``, ``lanczos``).
    The neutral raster is warped by the expression's own FFD through one backward map and
    ``cv2.remap``; only resampling differs from the vector result.
-2. **Landmark-driven whole-image warps** (``tps``, ``piecewise_affine``, ``field_remap``),
-   as morphing tools do: facial feature points (the canvas landmarks, both sides, and points
-   along the face outline) are moved by the same vector deformation, then a thin-plate
-   spline (scikit-image), a piecewise-affine mesh (scikit-image) or OpenCV's remap of a
-   dense field (the spline evaluated every 8 px and upsampled bicubically) warps the image.
+2. **Landmark-driven whole-image warps** (``tps``, ``piecewise_affine``, ``field_remap``,
+   ``mls_affine``, ``mls_similarity``, ``mls_rigid``, ``arap``), as morphing and puppet tools
+   do: facial feature points (the canvas landmarks, both sides, and points along the face
+   outline) are moved by the same vector deformation, then a thin-plate spline
+   (scikit-image), a piecewise-affine mesh (scikit-image), OpenCV's remap of a dense field
+   (the spline evaluated every 8 px and upsampled bicubically), moving least squares
+   (:mod:`lianpu.comparison.mls`, exact per pixel) or an as-rigid-as-possible mesh
+   (:mod:`lianpu.comparison.arap`) warps the image. All of them hold the image frame fixed
+   by the same 16 anchor points just outside it.
 
 One backward map for several lattices. An expression moves every class instance's lattice
 on its own (a brow, each eye socket, the face field, ...), and the lattices overlap. The
@@ -49,6 +53,8 @@ from lianpu.au.aubank import AUBank
 from lianpu.au.expression import Expression
 from lianpu.bank.makeup import Makeup
 from lianpu.bank.schema import CANVAS
+from lianpu.comparison.arap import ArapMesh
+from lianpu.comparison.mls import mls_backward_map
 from lianpu.errors import InputError
 from lianpu.render.raster import image_shape, rasterize_makeup, shape_coverage
 from lianpu.rig.bind import bound_instance
@@ -70,13 +76,15 @@ RESAMPLE_METHODS = {
     "lanczos": cv2.INTER_LANCZOS4,
 }
 #: Landmark-driven whole-image warps.
-LANDMARK_METHODS = ("tps", "piecewise_affine", "field_remap")
+LANDMARK_METHODS = ("tps", "piecewise_affine", "field_remap", "mls_affine", "mls_similarity",
+                    "mls_rigid", "arap")
 #: Every bitmap method, in table order.
 METHODS = tuple(RESAMPLE_METHODS) + LANDMARK_METHODS
 
 _RECT = (CANVAS[0], CANVAS[1], CANVAS[0] + CANVAS[2], CANVAS[1] + CANVAS[3])
 _OUTLINE_SAMPLES = 24
 _FIELD_STEP = 8  # px between the nodes of the dense field of ``field_remap``
+_ARAP_CELLS = 32  # mesh cells across the image width of ``arap``
 
 
 class Scene:
@@ -124,6 +132,7 @@ class Scene:
             self.pieces.append((bound_instance(part.pattern, self.au_bank.lattices),
                                 shape_coverage(fills, size)))
         rows, cols = self.shape
+        self._arap: ArapMesh | None = None  # the rest mesh of ``arap``, built on first use
         self._gx, self._gy = np.meshgrid(np.arange(cols, dtype=np.float32),
                                          np.arange(rows, dtype=np.float32))
 
@@ -244,14 +253,28 @@ def _anchors(shape) -> np.ndarray:
     return np.asarray(border, dtype=np.float64)
 
 
-def _landmark_transform(scene: Scene, expression: Expression, kind: str):
-    from skimage.transform import PiecewiseAffineTransform, ThinPlateSplineTransform
-
+def _landmark_pixels(scene: Scene, expression: Expression) -> tuple[np.ndarray, np.ndarray]:
+    """Neutral and moved landmarks in pixels, each followed by the fixed frame anchors."""
     src = scene.landmarks()
     dst = scene.move_points(src, expression)
     anchors = _anchors(scene.shape)
-    src_px = np.concatenate([scene.pixel(src), anchors])
-    dst_px = np.concatenate([scene.pixel(dst), anchors])
+    return (np.concatenate([scene.pixel(src), anchors]),
+            np.concatenate([scene.pixel(dst), anchors]))
+
+
+def _arap_mesh(scene: Scene, neutral_px: np.ndarray) -> ArapMesh:
+    # The rest mesh depends on the neutral landmarks only: one triangulation and
+    # factorisation per scene, reused by every expression.
+    if scene._arap is None:
+        rows, cols = scene.shape
+        scene._arap = ArapMesh(neutral_px, cols / _ARAP_CELLS, box=(-1.0, -1.0, cols, rows))
+    return scene._arap
+
+
+def _landmark_transform(scene: Scene, expression: Expression, kind: str):
+    from skimage.transform import PiecewiseAffineTransform, ThinPlateSplineTransform
+
+    src_px, dst_px = _landmark_pixels(scene, expression)
     cls = ThinPlateSplineTransform if kind == "tps" else PiecewiseAffineTransform
     # Backward: from deformed (output) pixels to neutral (input) pixels.
     tform = cls.from_estimate(dst_px, src_px)
@@ -302,6 +325,15 @@ def warp(scene: Scene, expression: Expression, method: str) -> np.ndarray:
                 .astype(np.float32) for k in (0, 1)]
         return cv2.remap(scene.image, fine[0], fine[1], cv2.INTER_LINEAR,
                          borderMode=cv2.BORDER_REPLICATE)
+    if method in ("mls_affine", "mls_similarity", "mls_rigid", "arap"):
+        src_px, dst_px = _landmark_pixels(scene, expression)
+        if method == "arap":
+            mx, my = _arap_mesh(scene, src_px).backward_map(scene.shape, dst_px)
+        else:
+            mx, my = mls_backward_map(scene.shape, dst_px, src_px, method[4:])
+        # Bilinear sampling, as the other landmark warps.
+        return cv2.remap(scene.image, mx.astype(np.float32), my.astype(np.float32),
+                         cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
     if method in ("tps", "piecewise_affine"):
         from skimage.transform import warp as sk_warp
 

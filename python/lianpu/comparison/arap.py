@@ -2,8 +2,9 @@
 
 The mesh. Its vertices are the handles, then a regular grid of spacing ``h`` over a box (the
 handles' bounding box by default; the image frame in the bitmap warp) with nodes along the
-box's edges as well as inside; a grid node nearer than ``h / 2`` to a handle is left out, so
-that no sliver joins a node to a handle beside it. The Delaunay triangulation of these
+box's edges as well as inside; a grid node nearer than ``h`` to a handle is left out, so that
+no sliver joins a node to a handle beside it and a point handle drags no node lagging close
+behind it across a triangle (the box's corners stay). The Delaunay triangulation of these
 points (:class:`scipy.spatial.Delaunay`) covers the box with triangles of about ``h``. The
 handles are fixed at their targets; every other vertex is free.
 
@@ -44,6 +45,8 @@ from lianpu.errors import InputError
 
 __all__ = ["ArapMesh"]
 
+#: Least distance from a grid node to a handle, in grid spacings.
+_CLEARANCE = 1.0
 #: Candidate pixels per chunk of the rasterisation.
 _CHUNK_PIXELS = 1 << 20
 
@@ -225,8 +228,10 @@ def _grid(lo, hi, h, handles) -> np.ndarray:
     nx, ny = (max(1, int(np.ceil(n))) for n in (hi - lo) / h)
     xs, ys = np.linspace(lo[0], hi[0], nx + 1), np.linspace(lo[1], hi[1], ny + 1)
     nodes = np.stack(np.meshgrid(xs, ys), axis=-1).reshape(-1, 2)
-    far = cdist(nodes, handles).min(axis=1) >= h / 2
-    return nodes[far]
+    gap = cdist(nodes, handles).min(axis=1)
+    # The box's corners stay (unless a handle is one), so that the mesh covers the box.
+    corner = np.isin(nodes[:, 0], xs[[0, -1]]) & np.isin(nodes[:, 1], ys[[0, -1]])
+    return nodes[(gap >= _CLEARANCE * h) | (corner & (gap > 0))]
 
 
 def _triangulate(points) -> np.ndarray:

@@ -12,8 +12,9 @@ Two families, both aiming at exactly the expression lianpu deforms in vector spa
    (scikit-image), a piecewise-affine mesh (scikit-image), OpenCV's remap of a dense field
    (the spline evaluated every 8 px and upsampled bicubically), moving least squares
    (:mod:`lianpu.comparison.mls`, exact per pixel) or an as-rigid-as-possible mesh
-   (:mod:`lianpu.comparison.arap`) warps the image. All of them hold the image frame fixed
-   by the same 16 anchor points just outside it.
+   (:mod:`lianpu.comparison.arap`) warps the image. All of them but ``arap`` hold the image
+   frame fixed by the same 16 anchor points just outside it; ``arap`` fixes the frame's
+   four corners and lets the mesh's frame edges follow the landmarks.
 
 One backward map for several lattices. An expression moves every class instance's lattice
 on its own (a brow, each eye socket, the face field, ...), and the lattices overlap. The
@@ -84,7 +85,7 @@ METHODS = tuple(RESAMPLE_METHODS) + LANDMARK_METHODS
 _RECT = (CANVAS[0], CANVAS[1], CANVAS[0] + CANVAS[2], CANVAS[1] + CANVAS[3])
 _OUTLINE_SAMPLES = 24
 _FIELD_STEP = 8  # px between the nodes of the dense field of ``field_remap``
-_ARAP_CELLS = 32  # mesh cells across the image width of ``arap``
+_ARAP_CELLS = 24  # mesh cells across the image width of ``arap`` (about 42 canvas units)
 
 
 class Scene:
@@ -253,13 +254,23 @@ def _anchors(shape) -> np.ndarray:
     return np.asarray(border, dtype=np.float64)
 
 
-def _landmark_pixels(scene: Scene, expression: Expression) -> tuple[np.ndarray, np.ndarray]:
-    """Neutral and moved landmarks in pixels, each followed by the fixed frame anchors."""
+def _landmark_pixels(scene: Scene, expression: Expression, anchors: np.ndarray | None = None
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """Neutral and moved landmarks in pixels, each followed by the fixed anchors.
+
+    The anchors are :func:`_anchors` (16 points around the frame) unless given.
+    """
     src = scene.landmarks()
     dst = scene.move_points(src, expression)
-    anchors = _anchors(scene.shape)
+    if anchors is None:
+        anchors = _anchors(scene.shape)
     return (np.concatenate([scene.pixel(src), anchors]),
             np.concatenate([scene.pixel(dst), anchors]))
+
+
+def _frame_corners(shape) -> np.ndarray:
+    rows, cols = shape
+    return np.array([(-1.0, -1.0), (cols, -1.0), (-1.0, rows), (cols, rows)])
 
 
 def _arap_mesh(scene: Scene, neutral_px: np.ndarray) -> ArapMesh:
@@ -326,10 +337,13 @@ def warp(scene: Scene, expression: Expression, method: str) -> np.ndarray:
         return cv2.remap(scene.image, fine[0], fine[1], cv2.INTER_LINEAR,
                          borderMode=cv2.BORDER_REPLICATE)
     if method in ("mls_affine", "mls_similarity", "mls_rigid", "arap"):
-        src_px, dst_px = _landmark_pixels(scene, expression)
         if method == "arap":
+            # Only the frame's corners are fixed; the free frame edges let a landmark near
+            # the border (the chin) move out without folding the mesh against an anchor.
+            src_px, dst_px = _landmark_pixels(scene, expression, _frame_corners(scene.shape))
             mx, my = _arap_mesh(scene, src_px).backward_map(scene.shape, dst_px)
         else:
+            src_px, dst_px = _landmark_pixels(scene, expression)
             mx, my = mls_backward_map(scene.shape, dst_px, src_px, method[4:])
         # Bilinear sampling, as the other landmark warps.
         return cv2.remap(scene.image, mx.astype(np.float32), my.astype(np.float32),

@@ -115,7 +115,26 @@ def mls_deform(points, handles, targets, kind: str = "rigid", *, alpha: float = 
     # and with translating q.
     p0, q0 = p.mean(axis=0), q.mean(axis=0)
     p, q, v = p - p0, q - q0, v - p0
-    # Columns of the weighted sums: 1, p, q and the second moments the family needs.
+    table = _moment_table(p, q, kind)
+    # Below this squared distance to a handle the expanded moments lose too many digits
+    # (the centred spread shrinks with the distance); those few points are centred directly.
+    near = _NEAR * float(np.mean(np.sum(p * p, axis=1)))
+    out = np.empty_like(v)
+    step = max(1, CHUNK_ELEMENTS // len(p))
+    for start in range(0, len(v), step):
+        chunk = v[start:start + step]
+        out[start:start + step] = _evaluate(chunk, p, q, table, kind, float(alpha), near)
+    return out + q0
+
+
+#: Squared distance to a handle, relative to the handles' mean square spread, below which a
+#: point's moments are centred directly: a relative error of about 1e-16 / _NEAR in ``M``
+#: times ``|v - p*|`` (about the distance), far below 1e-9 in the units of the handles.
+_NEAR = 1e-6
+
+
+def _moment_table(p, q, kind):
+    """Columns whose weighted sums give the weights, centroids and moments ``M`` needs."""
     px, py, qx, qy = p[:, 0], p[:, 1], q[:, 0], q[:, 1]
     columns = [np.ones(len(p)), px, py, qx, qy]
     if kind == "affine":
@@ -123,50 +142,65 @@ def mls_deform(points, handles, targets, kind: str = "rigid", *, alpha: float = 
     else:
         # conj(p) q = (p.q) + i (p x q), and |p|^2.
         columns += [px * qx + py * qy, px * qy - py * qx, px * px + py * py]
-    table = np.stack(columns, axis=1)
-    out = np.empty_like(v)
-    step = max(1, CHUNK_ELEMENTS // len(p))
-    for start in range(0, len(v), step):
-        chunk = v[start:start + step]
-        out[start:start + step] = _evaluate(chunk, p, q, table, kind, float(alpha))
-    return out + q0
+    return np.stack(columns, axis=1)
 
 
-def _evaluate(v, p, q, table, kind, alpha):
+def _evaluate(v, p, q, table, kind, alpha, near):
     # Squared distances from the differences themselves (exact zeros on a handle), in C.
     d2 = cdist(v, p, "sqeuclidean")
+    closest = d2.min(axis=1)
     # A point on a handle: its row's weights are infinite; the row is replaced below.
-    on_handle = np.flatnonzero(d2.min(axis=1) == 0.0)
+    on_handle = np.flatnonzero(closest == 0.0)
     hit = d2[on_handle].argmin(axis=1)
     d2[on_handle] = 1.0
     w = np.reciprocal(d2, out=d2) if alpha == 1.0 else d2 ** -alpha
     s = w @ table  # (n, columns): the weighted sums
-    W = s[:, 0]
-    ps = s[:, 1:3] / W[:, None]  # p*
-    qs = s[:, 3:5] / W[:, None]  # q*
-    x, y = v[:, 0] - ps[:, 0], v[:, 1] - ps[:, 1]  # v - p*
+    W = s[:, :1]
+    ps, qs = s[:, 1:3] / W, s[:, 3:5] / W  # p*, q*
+    # Centred moments from the expanded sums: sum w a^ b^ = sum w a b - W a* b*.
     if kind == "affine":
-        # Centred moments: sum w a^ b^ = sum w a b - W a* b*.
-        sxx = s[:, 5] - W * ps[:, 0] ** 2
-        sxy = s[:, 6] - W * ps[:, 0] * ps[:, 1]
-        syy = s[:, 7] - W * ps[:, 1] ** 2
-        m = [s[:, 8 + k] - W * ps[:, k // 2] * qs[:, k % 2] for k in range(4)]
+        a = [ps[:, 0], ps[:, 0], ps[:, 1], ps[:, 0], ps[:, 0], ps[:, 1], ps[:, 1]]
+        b = [ps[:, 0], ps[:, 1], ps[:, 1], qs[:, 0], qs[:, 1], qs[:, 0], qs[:, 1]]
+        mom = s[:, 5:] - W * np.stack([x * y for x, y in zip(a, b, strict=True)], axis=1)
+    else:
+        dot = ps[:, 0] * qs[:, 0] + ps[:, 1] * qs[:, 1]
+        cross = ps[:, 0] * qs[:, 1] - ps[:, 1] * qs[:, 0]
+        mom = s[:, 5:] - W * np.stack([dot, cross, ps[:, 0] ** 2 + ps[:, 1] ** 2], axis=1)
+    close = np.flatnonzero((closest < near) & (closest > 0.0))
+    if close.size:
+        mom[close] = _centred_moments(w[close], p, q, ps[close], qs[close], kind)
+    f = _apply(v - ps, mom, kind) + qs
+    f[on_handle] = q[hit]
+    return f
+
+
+def _centred_moments(w, p, q, ps, qs, kind):
+    """The moments of :func:`_evaluate`, summed over the centred handles themselves."""
+    ph, qh = p[None] - ps[:, None], q[None] - qs[:, None]  # (n, K, 2)
+    if kind == "affine":
+        pairs = [(ph, 0, ph, 0), (ph, 0, ph, 1), (ph, 1, ph, 1),
+                 (ph, 0, qh, 0), (ph, 0, qh, 1), (ph, 1, qh, 0), (ph, 1, qh, 1)]
+        return np.stack([np.sum(w * a[..., i] * b[..., j], axis=1) for a, i, b, j in pairs],
+                        axis=1)
+    dot = np.sum(w * (ph[..., 0] * qh[..., 0] + ph[..., 1] * qh[..., 1]), axis=1)
+    cross = np.sum(w * (ph[..., 0] * qh[..., 1] - ph[..., 1] * qh[..., 0]), axis=1)
+    return np.stack([dot, cross, np.sum(w * np.sum(ph * ph, axis=2), axis=1)], axis=1)
+
+
+def _apply(d, mom, kind):
+    """``(v - p*) M`` from the centred moments, ``d = v - p*`` as ``(n, 2)``."""
+    x, y = d[:, 0], d[:, 1]
+    if kind == "affine":
+        sxx, sxy, syy, m00, m01, m10, m11 = mom.T
         det = sxx * syy - sxy * sxy
         # Row vector (x, y) times P^-1 Q, with P^-1 = [[syy, -sxy], [-sxy, sxx]] / det.
         a, b = (x * syy - y * sxy) / det, (y * sxx - x * sxy) / det
-        fx, fy = a * m[0] + b * m[2], a * m[1] + b * m[3]
-    else:
-        re = s[:, 5] - W * (ps[:, 0] * qs[:, 0] + ps[:, 1] * qs[:, 1])
-        im = s[:, 6] - W * (ps[:, 0] * qs[:, 1] - ps[:, 1] * qs[:, 0])
-        if kind == "similarity":
-            mu = s[:, 7] - W * (ps[:, 0] ** 2 + ps[:, 1] ** 2)
-        else:
-            mu = np.hypot(re, im)
-        re, im = re / mu, im / mu
-        fx, fy = x * re - y * im, x * im + y * re
-    f = np.stack([fx + qs[:, 0], fy + qs[:, 1]], axis=1)
-    f[on_handle] = q[hit]
-    return f
+        return np.stack([a * m00 + b * m10, a * m01 + b * m11], axis=1)
+    re, im, mu = mom.T
+    if kind == "rigid":
+        mu = np.hypot(re, im)
+    re, im = re / mu, im / mu
+    return np.stack([x * re - y * im, x * im + y * re], axis=1)
 
 
 def mls_backward_map(shape, moved, neutral, kind: str = "rigid"

@@ -430,7 +430,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="global intensity 0..1, repeatable or comma list (default 0.5,1)")
     cmp.add_argument("--method", action="append", metavar="NAME",
                      help="nearest, bilinear, bicubic, lanczos, tps, piecewise_affine, "
-                          "field_remap (default: all)")
+                          "field_remap, mls_affine, mls_similarity, mls_rigid, arap "
+                          "(default: all)")
     cmp.add_argument("--resolution", action="append", metavar="PX",
                      help="image width(s), px (default 256)")
     cmp.add_argument("--zoom", action="append", metavar="Z",

@@ -3,9 +3,9 @@
 Handles ``p_i`` go to targets ``q_i``. At a point ``v`` each handle weighs
 ``w_i = 1 / |p_i - v|^(2 alpha)`` (``alpha = 1`` as in the paper); with the weighted centroids
 ``p*``, ``q*`` and the centred handles ``p^_i = p_i - p*``, ``q^_i = q_i - q*``, the
-deformation is the best map of the chosen family in the weighted least-squares sense,
+deformation is the best map of the chosen family in the weighted least-squares sense::
 
-    f(v) = (v - p*) M(v) + q*,
+    f(v) = (v - p*) M(v) + q*
 
 where ``M`` minimises ``sum_i w_i |p^_i M - q^_i|^2`` over
 
@@ -24,7 +24,10 @@ product per chunk of points, the chunk sized so that the ``(points, handles)`` w
 stays near :data:`CHUNK_ELEMENTS` float64 values (memory bounded whatever the image size).
 Squared distances come from the coordinate differences (an exact zero on a handle); the
 weighted sums are taken about a local origin (the handles' mean, the targets' mean) to keep
-the cancellation of the centred moments small.
+the cancellation of the centred moments small, and the few points within 1e-3 of the
+handles' spread from a handle (where the centred moments shrink with the distance) sum the
+centred handles directly. Agreement with a point-by-point evaluation of the paper's
+formulas is tested to 1e-9.
 """
 
 from __future__ import annotations
@@ -40,7 +43,7 @@ __all__ = ["CHUNK_ELEMENTS", "MLS_KINDS", "mls_backward_map", "mls_deform"]
 #: The three deformation families of the paper.
 MLS_KINDS = ("affine", "similarity", "rigid")
 #: Points x handles per chunk of the evaluation: 512 kB of float64 per chunk array, which
-#: stays in a core's cache (4x faster than chunks of 8 MB).
+#: stays in a core's cache (2-4x faster than chunks of 8 MB, measured at 512 px).
 CHUNK_ELEMENTS = 1 << 16
 
 

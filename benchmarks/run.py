@@ -49,6 +49,10 @@ raster
 clip
     A 100-frame OpenFace clip of guan_yu to MP4 at 512 px end to end (target <= 4 s), the
     encoder's share, and frames rendered on 2 threads against 1 (target >= 1.7x).
+landmarks
+    Every landmark-driven bitmap warp of ``lianpu compare`` (guan_yu angry, 512 px) against
+    the thin-plate spline: moving least squares and ARAP at most 1 s each
+    (``bench_landmarks.py``).
 compare
     One ``lianpu compare`` job (guan_yu angry, 256 px, every method, the default zooms): the
     time of each stage from the job's own timing columns, and the render stage's share
@@ -91,6 +95,7 @@ import bench_bound  # noqa: E402
 import bench_deform  # noqa: E402
 import bench_flatten  # noqa: E402
 import bench_inverse  # noqa: E402
+import bench_landmarks  # noqa: E402
 import bench_pipeline  # noqa: E402
 import bench_raster  # noqa: E402
 import bench_rig  # noqa: E402
@@ -117,6 +122,7 @@ BENCHMARKS = {
     "warp": bench_views.warp,
     "raster": bench_raster.raster,
     "clip": bench_raster.clip,
+    "landmarks": bench_landmarks.landmark_warps,
     "compare": bench_raster.compare_stages,
     "pygem": bench_scaling.pygem,
     "threads": bench_scaling.threads,

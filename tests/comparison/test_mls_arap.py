@@ -141,6 +141,8 @@ def test_mls_memory_chunks_do_not_change_the_result(monkeypatch):
     (lambda: ArapMesh([(0, 0)], 1.0), "at least two"),
     (lambda: ArapMesh([(0, 0), (1, 1)], -1.0), "spacing: expected a positive"),
     (lambda: ArapMesh([(0, 0), (5, 5)], 1.0, box=(0, 0, 4, 4)), "box: expected"),
+    (lambda: ArapMesh([(0, 0), (5, 5)], 1.0, box=(9, 9, 0, 0)), "box: expected"),
+    (lambda: ArapMesh([(0, 0), (5, 5)], 1.0, box=(0, 0, 9)), "box: expected"),
     (lambda: ArapMesh([(0, 0), (5, 0)], 1.0), "spanning an area"),
     (lambda: ArapMesh([(0, 0), (5, 5)], 1.0).deform([(0, 0)]), "moved: expected one target"),
 ])

@@ -72,6 +72,10 @@ class ArapMesh:
     triangles : ndarray of shape (T, 3), int
         Vertex indices, each triangle with positive signed area
         (``(b - a) x (c - a) > 0``).
+    handle_count : int
+        ``H``, the number of handles.
+    spacing : float
+        The grid spacing ``h``.
 
     Examples
     --------
@@ -91,10 +95,11 @@ class ArapMesh:
             raise InputError(f"spacing: expected a positive number, got {spacing!r}")
         lo, hi = rest.min(axis=0), rest.max(axis=0)
         if box is not None:
-            corners = as_points(np.reshape(np.asarray(box, dtype=float), (2, 2)), "box")
-            if np.any(rest < corners[0]) or np.any(rest > corners[1]):
-                raise InputError(f"box: expected (x0, y0, x1, y1) containing every handle, "
-                                 f"got {tuple(box)}")
+            corners = as_points(np.reshape(box, (2, 2)), "box") if np.size(box) == 4 else None
+            if (corners is None or np.any(corners[1] <= corners[0])
+                    or np.any(rest < corners[0]) or np.any(rest > corners[1])):
+                raise InputError("box: expected (x0, y0, x1, y1) with x0 < x1, y0 < y1, "
+                                 f"containing every handle, got {box!r}")
             lo, hi = corners
         if np.any(hi - lo <= 0):
             raise InputError("handles: expected points spanning an area (not on one line), "
@@ -110,47 +115,17 @@ class ArapMesh:
         V, H = len(self.vertices), self.handle_count
         tri, r = self.triangles, self.vertices
         free = np.arange(H, V)
-        # Step 1: per triangle and apex c, two rows of the residual
-        # v_c - v_a - x (v_b - v_a) - y R90 (v_b - v_a), R90 (dx, dy) = (-dy, dx).
-        rows, cols, vals = [], [], []
-        n = 0
-        for k in range(3):
-            a, b, c = tri[:, k], tri[:, (k + 1) % 3], tri[:, (k + 2) % 3]
-            e = r[b] - r[a]
-            d = r[c] - r[a]
-            ee = np.einsum("ij,ij->i", e, e)
-            x = np.einsum("ij,ij->i", d, e) / ee
-            y = (e[:, 0] * d[:, 1] - e[:, 1] * d[:, 0]) / ee
-            rx = n + 2 * np.arange(len(tri))
-            ry = rx + 1
-            for row, col, val in (
-                    (rx, 2 * c, 1.0), (rx, 2 * a, x - 1), (rx, 2 * b, -x),
-                    (rx, 2 * a + 1, -y), (rx, 2 * b + 1, y),
-                    (ry, 2 * c + 1, 1.0), (ry, 2 * a + 1, x - 1), (ry, 2 * b + 1, -x),
-                    (ry, 2 * a, y), (ry, 2 * b, -y)):
-                rows.append(row)
-                cols.append(col)
-                vals.append(np.broadcast_to(val, len(tri)))
-            n += 2 * len(tri)
-        A = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                          shape=(n, 2 * V))
-        xy_free = np.stack([2 * free, 2 * free + 1], axis=1).ravel()
-        xy_handle = np.arange(2 * H)
-        A_free, A_handle = A[:, xy_free], A[:, xy_handle]
+        # Step 1 on interleaved coordinates (x_0, y_0, x_1, ...): the handles' come first.
+        A = _similarity_residuals(r, tri)
+        A_free, A_handle = A[:, 2 * H:], A[:, :2 * H]
         self._step1 = splu((A_free.T @ A_free).tocsc())
         self._step1_rhs = -(A_free.T @ A_handle).tocsr()
-        # Step 2: every triangle's three edges a -> b.
-        a = tri.ravel()
-        b = tri[:, [1, 2, 0]].ravel()
-        m = np.arange(len(a))
-        D = sp.csc_matrix((np.concatenate([-np.ones(len(a)), np.ones(len(a))]),
-                           (np.concatenate([m, m]), np.concatenate([a, b]))),
-                          shape=(len(a), V))
+        # Step 2: one edge-difference matrix for both coordinates.
+        D, self._edges = _edge_differences(r, tri)
         D_free = D[:, free]
         self._step2 = splu((D_free.T @ D_free).tocsc())
         self._step2_free_t = D_free.T.tocsr()
         self._step2_handle = D[:, :H].tocsr()
-        self._edges = r[b] - r[a]  # rest edge vectors, (3T, 2)
         centred = r[tri] - r[tri].mean(axis=1, keepdims=True)
         self._rest_centred = centred[..., 0] + 1j * centred[..., 1]  # (T, 3)
 
@@ -221,6 +196,43 @@ class ArapMesh:
                              np.arange(rows, dtype=np.float64))
         _rasterise(deformed[self.triangles], self.vertices[self.triangles], gx, gy)
         return gx, gy
+
+
+def _similarity_residuals(r, tri) -> sp.csc_matrix:
+    """Step 1's residuals as a sparse ``(6 T, 2 V)`` matrix on interleaved coordinates.
+
+    Per triangle and apex ``c`` (opposite edge ``a -> b``), two rows of
+    ``v_c - v_a - x (v_b - v_a) - y R90 (v_b - v_a)``, ``R90 (dx, dy) = (-dy, dx)``, with
+    ``(x, y)`` the apex's coordinates in the rest edge's frame.
+    """
+    T = len(tri)
+    rows, cols, vals = [], [], []
+    for k in range(3):
+        a, b, c = tri[:, k], tri[:, (k + 1) % 3], tri[:, (k + 2) % 3]
+        e, d = r[b] - r[a], r[c] - r[a]
+        ee = np.einsum("ij,ij->i", e, e)
+        x = np.einsum("ij,ij->i", d, e) / ee
+        y = (e[:, 0] * d[:, 1] - e[:, 1] * d[:, 0]) / ee
+        rx = 2 * (k * T + np.arange(T))
+        ry = rx + 1
+        for row, col, val in ((rx, 2 * c, 1.0), (rx, 2 * a, x - 1), (rx, 2 * b, -x),
+                              (rx, 2 * a + 1, -y), (rx, 2 * b + 1, y),
+                              (ry, 2 * c + 1, 1.0), (ry, 2 * a + 1, x - 1), (ry, 2 * b + 1, -x),
+                              (ry, 2 * a, y), (ry, 2 * b, -y)):
+            rows.append(row)
+            cols.append(col)
+            vals.append(np.broadcast_to(val, T))
+    return sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                         shape=(6 * T, 2 * len(r)))
+
+
+def _edge_differences(r, tri) -> tuple[sp.csc_matrix, np.ndarray]:
+    """Step 2's ``(3 T, V)`` matrix of edge vectors ``v_b - v_a`` and the rest edges."""
+    a, b = tri.ravel(), tri[:, [1, 2, 0]].ravel()
+    m = np.arange(len(a))
+    D = sp.csc_matrix((np.concatenate([-np.ones(len(a)), np.ones(len(a))]),
+                       (np.concatenate([m, m]), np.concatenate([a, b]))), shape=(len(a), len(r)))
+    return D, r[b] - r[a]
 
 
 def _grid(lo, hi, h, handles) -> np.ndarray:

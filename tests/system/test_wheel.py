@@ -4,7 +4,7 @@ virtual environment, and used from a folder outside the repository.
 It checks what ``pip install lianpu`` promises: the banks and example data are inside the
 package, a makeup renders (Python and the command line), the optional packages are absent
 and asking for one of their features names the extra, and the install is light: at most
-10 MB more than its four core dependencies alone, measured in a second clean environment
+10 MB more than its five core dependencies alone, measured in a second clean environment
 with the same pinned versions.
 """
 
@@ -18,7 +18,7 @@ import pytest
 from paths import ROOT
 
 LOCK = ROOT / "constraints.txt"
-CORE = ["numpy", "opencv-python-headless", "scikit-image", "defusedxml"]
+CORE = ["numpy", "opencv-python-headless", "scikit-image", "scipy", "defusedxml"]
 MAX_EXTRA_BYTES = 10 * 2**20
 
 pytestmark = pytest.mark.slow

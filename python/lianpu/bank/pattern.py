@@ -16,7 +16,7 @@ from typing import NamedTuple
 import numpy as np
 
 from lianpu._kernels import flatten_cubics
-from lianpu.bank.schema import CLASSES, FILL_RULES, MIDLINE, ROLES
+from lianpu.bank.schema import CLASSES, FILL_RULES, MIDLINE, MOTIONS, ROLES
 from lianpu.errors import PatternError
 
 __all__ = ["Pattern", "Shape", "cubic_bounds"]
@@ -125,6 +125,10 @@ class Pattern:
         Geometry, one per ``<path>`` element, in painting order.
     source : str or None
         Credit of the reference painting or text.
+    motion : str
+        How expressions move it (:data:`MOTIONS`, ``data-motion``): ``"lattice"`` (the
+        default: every point by its class's lattice) or ``"rigid"`` (the whole pattern by the
+        best-fit similarity of that lattice motion, an emblem that must not squash).
     file : Path or None
         The file it was read from.
     """
@@ -140,6 +144,7 @@ class Pattern:
     shapes: tuple[Shape, ...]
     source: str | None = None
     file: Path | None = None
+    motion: str = "lattice"
 
     def __post_init__(self):
         spec = CLASSES.get(self.class_)
@@ -149,6 +154,9 @@ class Pattern:
         if self.role not in ROLES:
             raise PatternError(f"pattern {self.id!r}: role: expected one of {list(ROLES)}, "
                                f"got {self.role!r}")
+        if self.motion not in MOTIONS:
+            raise PatternError(f"pattern {self.id!r}: motion: expected one of "
+                               f"{list(MOTIONS)}, got {self.motion!r}")
         shapes = []
         for shape in self.shapes:
             if shape.fill_rule not in FILL_RULES:

@@ -15,6 +15,7 @@ __all__ = [
     "FILL_RULES",
     "LAYERS",
     "MIDLINE",
+    "MOTIONS",
     "ROLES",
     "SIDES",
     "ClassSpec",
@@ -98,6 +99,10 @@ ROLES: tuple[str, ...] = (
 )
 
 FILL_RULES: tuple[str, ...] = ("nonzero", "evenodd")
+
+#: How expressions move a pattern (``data-motion``): by its class's lattice point by point,
+#: or rigidly, by the best-fit similarity of that motion (emblems that must not squash).
+MOTIONS: tuple[str, ...] = ("lattice", "rigid")
 
 _SNAKE = re.compile(r"[a-z][a-z0-9]*(?:_[a-z0-9]+)*")
 

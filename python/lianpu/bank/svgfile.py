@@ -26,7 +26,7 @@ import defusedxml.ElementTree as SafeET
 
 from lianpu._util.files import read_bounded
 from lianpu.bank.pattern import Pattern, Shape
-from lianpu.bank.schema import CANVAS, CLASSES, FILL_RULES, MIDLINE, ROLES, is_snake_case
+from lianpu.bank.schema import CANVAS, CLASSES, FILL_RULES, MIDLINE, MOTIONS, ROLES, is_snake_case
 from lianpu.bank.svgpath import parse_path
 from lianpu.errors import SvgError
 
@@ -46,7 +46,7 @@ _XML_NS = "http://www.w3.org/XML/1998/namespace"
 _REQUIRED = ("data-id", "data-class", "data-region", "data-layer", "data-side", "data-role",
              "data-name-zh", "data-name-en")
 _ROOT_ALLOWED = frozenset(_REQUIRED) | {
-    "data-source", "viewBox", "version", "width", "height", "id", "lang",
+    "data-source", "data-motion", "viewBox", "version", "width", "height", "id", "lang",
     f"{{{_XML_NS}}}lang", "preserveAspectRatio",
 }
 _PATH_ALLOWED = frozenset({"d", "fill-rule", "id"})
@@ -316,11 +316,16 @@ def _root_metadata(root, name: str, stem: str | None) -> dict:
     if role not in ROLES:
         raise SvgError(f"{where}: data-role: expected one of {list(ROLES)}, got {role!r}")
     source = root.get("data-source")
+    motion = root.get("data-motion", "lattice")
+    if motion not in MOTIONS:
+        raise SvgError(f"{where}: data-motion: expected one of {list(MOTIONS)}, got "
+                       f"{motion!r}")
     return {
         "id": ident, "class_": cls, "region": spec.region, "layer": spec.layer,
         "side": side, "role": role, "name_zh": root.get("data-name-zh").strip(),
         "name_en": root.get("data-name-en").strip(),
         "source": source.strip() if source and source.strip() else None,
+        "motion": motion,
     }
 
 

@@ -3,6 +3,8 @@
 Files (all TOML, validated on load; a broken file fails with the file and field named):
 
 - ``lattices.toml``: the lattice of each class (:mod:`lianpu.au.lattices`).
+- ``coupling.toml`` (optional): the classes that follow others' motion near their
+  outlines (:mod:`lianpu.au.coupling`; the rig fits it per makeup, :mod:`lianpu.rig.couple`).
 - ``action_units.toml``: the catalogue, one ``[[au]]`` per AU with ``name`` (``AU1R``),
   ``facs`` (1), ``side`` (``R``, ``L`` or ``C``: the *subject's* side), ``facs_name``,
   ``muscle``, ``region``, ``companion``, ``description`` and ``source``, and optionally
@@ -39,6 +41,7 @@ import numpy as np
 from lianpu._util.files import bundled_folder, excerpt, folder_stamp
 from lianpu._util.toml import check_fields, read_toml
 from lianpu._util.validate import is_number
+from lianpu.au.coupling import load_coupling
 from lianpu.au.lattices import LatticeSpec, check_lattices, load_lattices
 from lianpu.errors import AUBankError
 
@@ -215,6 +218,9 @@ class AUBank:
         Where it was read from.
     lattices : dict of str to LatticeSpec
         By class.
+    coupling : dict of str to dict of str to float
+        The classes that follow others (``coupling.toml``, :mod:`lianpu.au.coupling`):
+        follower -> {leader: reach in canvas units}, leaders first.
     aus : dict of str to ActionUnit
         By name, in catalogue order.
 
@@ -256,6 +262,8 @@ class AUBank:
             self.folder = path
             self.lattices: Mapping[str, LatticeSpec] = MappingProxyType(
                 load_lattices(self.folder / "lattices.toml"))
+            self.coupling: Mapping[str, Mapping[str, float]] = MappingProxyType(
+                load_coupling(self.folder / "coupling.toml", self.lattices))
             self.aus: Mapping[str, ActionUnit] = MappingProxyType(
                 _catalogue(self.folder / "action_units.toml"))
             # (au, class) -> {instance: D}, relative displacements, as stored or derived.

@@ -8,6 +8,11 @@ after that is one call into the core (any number of frames at once), and the rig
 is gathered into a :class:`~lianpu.bank.drawing.Drawing` over one shared layout: the
 deformed polylines as they come out of the core, drawn by every renderer as they are.
 
+Layers that move together (:mod:`lianpu.rig.couple`). Binding fits the coupled classes of
+the bank (``au_bank/coupling.toml``) to their leaders' motion at this makeup's outlines,
+and gives every rigid pattern (``data-motion="rigid"``) a degree-1 lattice of the best-fit
+similarity of its class's motion: both are displacement stacks, so evaluation is unchanged.
+
 Deformation-aware flattening. FFD does not map a cubic to a cubic, so the deformed
 *polyline* is what is drawn, and a large deformation stretches its chords. For one edge of
 the polyline and a curve point at parameter ``u`` between its ends, the gap between the
@@ -35,6 +40,7 @@ from lianpu.bank.makeup import Makeup, drawing_of
 from lianpu.bank.svgpath import line_cubics
 from lianpu.errors import AUBankError, InputError
 from lianpu.rig.bind import bound_instance
+from lianpu.rig.couple import couple_rings, rigid_stack
 
 __all__ = ["DEFAULT_TOL", "MakeupRig", "express", "polyline_cubics", "refine_polyline"]
 
@@ -91,7 +97,7 @@ def refine_polyline(ctrl, lattice, dP: np.ndarray, tol: float):
             bound = e0
             if len(moving):
                 delta = lattice.weights_matrix(c) - ((1 - u) * Ra + u * Rb)  # (N, K)
-                e = np.einsum("nk,akc->anc", delta, moving)
+                e = delta @ moving  # (A, N, 2), by BLAS
                 bound = e0 + np.linalg.norm(e, axis=2).sum(axis=0)
             bad |= bound > tol
         if not bad.any():
@@ -124,6 +130,16 @@ def polyline_cubics(points: np.ndarray) -> np.ndarray:
     return line_cubics(points)
 
 
+def _mixes(bank: AUBank) -> np.ndarray:
+    """The intensity vectors a coupled stack must keep fold-free.
+
+    Every preset at full intensity and every pair of presets at half each.
+    """
+    vectors = [e.vector(bank.names) for e in bank.presets().values()]
+    pairs = [0.5 * (a + b) for k, a in enumerate(vectors) for b in vectors[k + 1:]]
+    return np.array(vectors + pairs)
+
+
 class MakeupRig:
     """A makeup bound to the AU bank's lattices, ready to deform under any expression.
 
@@ -153,6 +169,9 @@ class MakeupRig:
         The structure of every drawing the rig makes (groups, shapes, rings).
     instances : list of (str, str)
         The bound class instances ``(class, "left" | "right" | "centre")``.
+    coupling_report : dict of (str, str) to dict
+        The coupled class instances of this makeup (:func:`lianpu.rig.couple.couple_stacks`):
+        how much of the fitted coupling each kept (``beta``) and how many points it moved.
 
     A rig is immutable once bound, and binding is the slow step, so constructing one again
     for the same makeup, bank and tolerance (the same objects) returns the rig already bound
@@ -205,47 +224,85 @@ class MakeupRig:
         parts = makeup.parts(face=True)
         # Every ring in painting order: its neutral polyline, and the class instance it is
         # bound to (None: drawn as it is, a pattern no lattice moves).
-        rest: list[list[list[np.ndarray]]] = []
-        keys: list[tuple[str, str] | None] = []
+        part_keys = [bound_instance(part.pattern, self.au_bank.lattices) for part in parts]
         lattices: dict[tuple[str, str], Lattice] = {}
         stacks: dict[tuple[str, str], np.ndarray] = {}
-        for part in parts:
-            key = bound_instance(part.pattern, self.au_bank.lattices)
+        sizes: dict[tuple[str, str], tuple[float, float]] = {}
+        for key in part_keys:
             if key is not None and key not in lattices:
                 cls, instance = key
                 lattices[key] = self.au_bank.lattices[cls].lattice(instance)
                 stacks[key] = self.au_bank.stack(cls, instance, self.names)
+                sizes[key] = self.au_bank.lattices[cls].size
+
+        def flatten(part, key) -> list[list[np.ndarray]]:
             shapes = []
             for shape in part.shapes:
-                rings = []
-                for sub in shape.subpaths:
-                    if key is None:
-                        rings.append(flatten_cubics(np.ascontiguousarray(sub), self.tol)[0])
-                    else:
-                        dP = stacks[key] * np.array(self.au_bank.lattices[key[0]].size)
-                        rings.append(refine_polyline(sub, lattices[key], dP, self.tol))
-                    keys.append(key)
-                shapes.append(rings)
-            rest.append(shapes)
+                if key is None:
+                    shapes.append([flatten_cubics(np.ascontiguousarray(sub), self.tol)[0]
+                                   for sub in shape.subpaths])
+                else:
+                    dP = stacks[key] * np.array(sizes[key])
+                    shapes.append([refine_polyline(sub, lattices[key], dP, self.tol)
+                                   for sub in shape.subpaths])
+            return shapes
+
+        rest = [flatten(part, key) for part, key in zip(parts, part_keys, strict=True)]
         self._template = drawing_of(makeup, parts, rest)
         self.layout = self._template.layout
+        # Layers that move together (lianpu.rig.couple): the followers' points a leader
+        # reaches get small lattices of their own, fitted to the coupled motion.
+        outlines: dict[tuple[str, str], list[np.ndarray]] = {}
+        for key, shapes in zip(part_keys, rest, strict=True):
+            if key is not None:
+                outlines.setdefault(key, []).extend(r for rings in shapes for r in rings)
+        pieces, motions, self.coupling_report = couple_rings(
+            outlines, lattices, {k: stacks[k] * np.array(sizes[k]) for k in lattices},
+            self.au_bank.coupling, _mixes(self.au_bank))
         # The rig's output is the drawing's points as they are: one Rig set per run of
-        # consecutive rings on the same class instance, in painting order. A run no lattice
-        # moves is bound to a still lattice (degree 1, all displacements zero), which gives
-        # its points back bit for bit.
-        rings = [r for part in rest for shape in part for r in shape]
+        # consecutive points on the same lattice, in painting order: a class instance, a
+        # piece of a follower, or a rigid pattern (a degree-1 lattice of its best-fit
+        # similarity). A run no lattice moves is bound to a still lattice (degree 1, all
+        # displacements zero), which gives its points back bit for bit.
+        runs: list[list] = []  # [run id, key, points, (lattice, D) or None]
+        ring_no: dict[tuple[str, str] | None, int] = {}
+
+        def extend(run, key, pts, own=None) -> None:
+            if runs and runs[-1][0] == run and (own is None or run[0] == "rigid"):
+                runs[-1][2].append(pts)
+                if own is not None:  # a rigid pattern's motions, ring by ring
+                    runs[-1][3] = np.concatenate([runs[-1][3], own], axis=1)
+            else:
+                runs.append([run, key, [pts], own])
+
+        for i, (part, key, shapes) in enumerate(zip(parts, part_keys, rest, strict=True)):
+            rigid = part.pattern is not None and key is not None and (
+                part.pattern.motion == "rigid")
+            for r in (r for rings in shapes for r in rings):
+                k = ring_no[key] = ring_no.get(key, -1) + 1
+                if rigid:
+                    extend(("rigid", i), key, r, motions[key][k])
+                    continue
+                at = 0
+                for a, b, lattice, D in pieces[key][k] if key in pieces else ():
+                    if a > at:
+                        extend(key, key, r[at:a])
+                    extend(("piece", len(runs)), key, r[a:b], (lattice, D))
+                    at = b
+                if at < len(r):
+                    extend(key, key, r[at:])
         self.rig = Rig(len(self.names))
         #: The class instance of each Rig set (None: a still run), in output order.
         self.sets: list[tuple[str, str] | None] = []
         #: The lattice and displacement stack of each Rig set (for the NumPy twin).
         self.set_lattices: list[tuple[Lattice, np.ndarray]] = []
-        start = 0
-        while start < len(rings):
-            key, stop = keys[start], start + 1
-            while stop < len(rings) and keys[stop] == key:
-                stop += 1
-            pts = np.concatenate(rings[start:stop])
-            if key is None:
+        for run, key, rings, own in runs:
+            pts = np.concatenate(rings)
+            if run is not None and run[0] == "rigid":
+                lattice, D = rigid_stack(pts, own)
+            elif own is not None:
+                lattice, D = own
+            elif key is None:
                 lo, hi = pts.min(axis=0) - 1.0, pts.max(axis=0) + 1.0
                 lattice = Lattice((lo[0], lo[1], hi[0], hi[1]), (1, 1))
                 D = np.zeros((len(self.names), 2, 2, 2))
@@ -254,7 +311,6 @@ class MakeupRig:
             self.rig.add(lattice.bind(pts), D)
             self.sets.append(key)
             self.set_lattices.append((lattice, D))
-            start = stop
         #: The bound class instances ``(class, side)``, each once.
         self.instances: list[tuple[str, str]] = list(lattices)
         self.rig.evaluate(np.zeros(len(self.names)))  # freezes it: the rig is complete

@@ -1,0 +1,346 @@
+"""Layers that move together: coupled classes and rigid emblems, solved when a makeup binds.
+
+Coupled classes (:mod:`lianpu.au.coupling`). Every class instance has its own lattice, so
+where two layers meet in the art (the colour field under a white ground, the mouth-corner
+strokes at the lips) they move apart under an expression unless one follows the other.
+For a follower instance and every AU ``a``, the motion wanted at each of its points ``p``
+in *this makeup* is
+
+    u_a(p) = (1 - W(p)) own_a(p) + W(p) lead_a(p),
+
+``own_a`` the follower's own action, ``lead_a`` the leaders' motion there (their lattice
+evaluated at ``p`` inside their box, the motion of their nearest outline point outside it;
+several leaders averaged by weight), and ``W = max_L w_L``, ``w_L = 1`` inside leader
+``L``'s shapes and ``smoothstep(1 - d / reach)`` at distance ``d`` from its outline. The
+follower's displacements are fitted to ``u_a`` at its points by ridge-regularised least
+squares towards its own action (one factorisation for every AU), then blended back towards
+the own action, ``D_own + beta (D_fit - D_own)``, by the largest ``beta`` in [0, 1] that
+keeps every single AU, every preset and every pair of presets at half intensity fold-free at
+the follower's points. The result is just another displacement stack: the compiled Rig and
+its one-call evaluation do not change, and the expression stays linear in the intensities.
+
+Rigid emblems (``data-motion="rigid"``). A rigid pattern moves by the best-fit similarity
+``x -> x + A (x - c) + t``, ``A = [[a, -b], [b, a]]``, of its (coupled) lattice motion at its
+points. The least-squares fit of ``(a, b, t)`` is a linear map of the motion, so the fit of
+each AU's motion, stored as the displacements of a degree-1 lattice around the pattern
+(bilinear interpolation reproduces an affine map exactly), sums under any mix of AUs to the
+best-fit similarity of the mixed motion, and a sum of such maps is a similarity again: the
+emblem keeps its shape exactly under every expression (up to rounding), not only under one AU.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from lianpu._kernels import Lattice
+
+__all__ = ["couple_rings", "inside_rings", "rigid_stack", "similarity_fit"]
+#: Smallest Jacobian determinant accepted at a follower's points (1: area kept).
+MIN_DET = 0.05
+_BETAS = (1.0, 0.85, 0.7, 0.55, 0.4, 0.25, 0.1, 0.0)
+
+
+def inside_rings(points: np.ndarray, rings: Sequence[np.ndarray]) -> np.ndarray:
+    """Which points lie inside closed polylines, by the even-odd rule ``(N,)`` bool.
+
+    Parameters
+    ----------
+    points : ndarray of shape (N, 2)
+        Canvas units.
+    rings : sequence of ndarray of shape (P, 2)
+        Closed polylines (the closing edge implicit).
+
+    Returns
+    -------
+    ndarray of shape (N,), bool
+        True inside an odd number of rings.
+
+    Examples
+    --------
+    >>> square = np.array([[0.0, 0.0], [2, 0], [2, 2], [0, 2]])
+    >>> inside_rings(np.array([[1.0, 1.0], [3.0, 1.0]]), [square]).tolist()
+    [True, False]
+    """
+    x, y = points[:, 0:1], points[:, 1:2]
+    odd = np.zeros(len(points), bool)
+    for ring in rings:
+        a, b = ring, np.roll(ring, -1, axis=0)
+        for lo in range(0, len(a), 512):  # bounded memory: N x 512 at a time
+            ax, ay = a[lo:lo + 512, 0], a[lo:lo + 512, 1]
+            bx, by = b[lo:lo + 512, 0], b[lo:lo + 512, 1]
+            crosses = (ay > y) != (by > y)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                xc = ax + (y - ay) * (bx - ax) / (by - ay)
+            odd ^= (np.count_nonzero(crosses & (x < xc), axis=1) % 2).astype(bool)
+    return odd
+
+
+def _nearest(points: np.ndarray, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Distance to, and index of, the nearest target of every point."""
+    d = np.empty(len(points))
+    k = np.empty(len(points), np.intp)
+    for lo in range(0, len(points), 256):
+        diff = points[lo:lo + 256, None, :] - targets[None, :, :]
+        dist = np.einsum("ijk,ijk->ij", diff, diff)
+        k[lo:lo + 256] = dist.argmin(axis=1)
+        d[lo:lo + 256] = np.sqrt(dist[np.arange(len(dist)), k[lo:lo + 256]])
+    return d, k
+
+
+def _smoothstep(x: np.ndarray) -> np.ndarray:
+    x = np.clip(x, 0.0, 1.0)
+    return x * x * (3.0 - 2.0 * x)
+
+
+def _inside_box(points: np.ndarray, box) -> np.ndarray:
+    x0, y0, x1, y1 = box
+    return ((points[:, 0] >= x0) & (points[:, 0] <= x1) & (points[:, 1] >= y0)
+            & (points[:, 1] <= y1))
+
+
+def _motion(lattice: Lattice, points: np.ndarray, dP: np.ndarray) -> np.ndarray:
+    """Every AU's displacement of ``points`` ``(A, N, 2)``; ``dP`` absolute ``(A, l+1, m+1, 2)``."""
+    return lattice.weights_matrix(points) @ dP.reshape(len(dP), -1, 2)
+
+
+def _combinations(alphas: np.ndarray) -> np.ndarray:
+    """Every single AU at full, and the given mixes."""
+    return np.concatenate([np.eye(alphas.shape[1]), alphas])
+
+
+class _Leaders:
+    """The motion of a follower's leaders, in one makeup, at any points."""
+
+    def __init__(self, leaders, lattices, dPs, rings, motions, coupled):
+        self.items = []
+        for keys, reach in leaders:
+            outline = [r for key in keys for r in rings[key]]
+            moved = np.concatenate([m for key in keys for m in motions[key]], axis=1)
+            boxes = [(lattices[key], dPs[key]) for key in keys if key not in coupled]
+            self.items.append((np.concatenate(outline), outline, moved, boxes, reach))
+
+    def __call__(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(W (N,), lead (A, N, 2))``: the leaders' weight and blended motion."""
+        total = np.zeros(len(points))
+        best = np.zeros(len(points))
+        lead = 0.0
+        for q, outline, moved, boxes, reach in self.items:
+            d, k = _nearest(points, q)
+            w = np.where(inside_rings(points, outline), 1.0, _smoothstep(1.0 - d / reach))
+            m = moved[:, k]  # the nearest outline point's motion
+            for lattice, dP in boxes:  # inside an uncoupled leader's box: its lattice
+                sel = _inside_box(points, lattice.box) & (w > 0)
+                if sel.any():
+                    m[:, sel] = _motion(lattice, points[sel], dP)
+            lead = lead + w[None, :, None] * m
+            total += w
+            best = np.maximum(best, w)
+        return best, lead / np.where(total > 0, total, 1.0)[None, :, None]
+
+
+def _runs(mask: np.ndarray, points: np.ndarray, size: int, length: float):
+    """``(start, stop)`` pieces of the True runs of ``mask``, each short and small."""
+    out = []
+    k, n = 0, len(mask)
+    while k < n:
+        if not mask[k]:
+            k += 1
+            continue
+        start = k
+        arc = 0.0
+        while k + 1 < n and mask[k + 1] and k + 1 - start < size and arc < length:
+            arc += float(np.hypot(*(points[k + 1] - points[k])))
+            k += 1
+        out.append((start, k + 1))
+        k += 1
+    return out
+
+
+#: Most points, and longest arc (canvas units), of one locally fitted piece of a follower.
+PIECE_POINTS, PIECE_LENGTH = 48, 60.0
+#: Degree of the local lattice of a piece.
+PIECE_DEGREE = (3, 3)
+
+
+def _fit_piece(pts, target_at, checks):
+    """A small lattice around ``pts`` whose motion is the coupled one, or None."""
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    pad = np.maximum(4.0, 0.25 * (hi - lo).max())
+    lo, hi = lo - pad, hi + pad
+    lattice = Lattice((lo[0], lo[1], hi[0], hi[1]), PIECE_DEGREE)
+    g = np.stack(np.meshgrid(np.linspace(lo[0], hi[0], 6), np.linspace(lo[1], hi[1], 6)),
+                 -1).reshape(-1, 2)
+    X = np.concatenate([pts, g])
+    W, u, own = target_at(X)
+    weight = np.concatenate([np.ones(len(pts)), np.full(len(g), 0.3)])[:, None]
+    R = lattice.weights_matrix(X) * weight
+    K = R.shape[1]
+    M = R.T @ R
+    M[np.diag_indices(K)] += 1e-6 * np.trace(M) / K
+    A = len(u)
+
+    def solve(t):  # (A, N, 2) -> (A, l+1, m+1, 2) absolute
+        rhs = np.einsum("nk,anc->kac", R, t * weight[None]).reshape(K, -1)
+        return np.linalg.solve(M, rhs).reshape(K, A, 2).transpose(1, 0, 2).reshape(
+            (A, *lattice.shape, 2))
+
+    fit, base = solve(u), solve(own)
+    for beta in _BETAS:
+        trial = base + beta * (fit - base)
+        if all(lattice.jacobian_det(pts, np.tensordot(a, trial, 1)).min() > MIN_DET
+               for a in checks):
+            n = len(pts)
+            miss = (lattice.weights_matrix(pts) @ trial.reshape(A, K, 2) - u[:, :n])
+            near = W[:n] >= 0.99
+            worst = float(np.linalg.norm(miss[:, near], axis=2).max()) if near.any() else 0.0
+            return lattice, trial, beta, worst
+    return None
+
+
+def couple_rings(rings: Mapping[tuple[str, str], list[np.ndarray]],
+                 lattices: Mapping[tuple[str, str], Lattice],
+                 dPs: Mapping[tuple[str, str], np.ndarray],
+                 coupling: Mapping[str, Mapping[str, float]],
+                 mixes: np.ndarray) -> tuple[dict, dict, dict]:
+    """Where a makeup's followers move with their leaders: local lattices along their rings.
+
+    Parameters
+    ----------
+    rings : mapping of (class, instance) to list of ndarray (P, 2)
+        The makeup's neutral polylines on each class instance, in painting order.
+    lattices : mapping of (class, instance) to Lattice
+        Each instance's lattice.
+    dPs : mapping of (class, instance) to ndarray of shape (A, l+1, m+1, 2)
+        Each instance's own displacements per AU, canvas units.
+    coupling : mapping of str to mapping of str to float
+        :attr:`lianpu.AUBank.coupling` (followers leaders first).
+    mixes : ndarray of shape (M, A)
+        Intensity vectors that must stay fold-free (the presets and their half pairs);
+        every single AU at full intensity is checked too.
+
+    Returns
+    -------
+    pieces : dict of (class, instance) to list of list of (int, int, Lattice, ndarray)
+        Per follower instance, per ring: ``(start, stop, lattice, D)``, the points
+        ``start:stop`` of the ring bound to a small lattice with relative displacements
+        ``D``; every other point keeps the instance's lattice and action.
+    motions : dict of (class, instance) to list of ndarray (A, P, 2)
+        Every ring's motion per AU at full intensity, canvas units, coupled.
+    report : dict of (class, instance) to dict
+        Per follower instance: ``points`` (how many a leader reaches), ``pieces``, the least
+        ``beta`` kept and the largest ``miss`` (canvas units) between the fitted motion and
+        the leaders' where the weight is 1, over single AUs at full intensity.
+    """
+    checks = _combinations(np.asarray(mixes, dtype=np.float64))
+    motions = {key: [_motion(lattices[key], r, dPs[key]) for r in rs]
+               for key, rs in rings.items()}
+    pieces: dict[tuple[str, str], list] = {}
+    report: dict[tuple[str, str], dict] = {}
+    for follower, reach in coupling.items():
+        for key in [k for k in rings if k[0] == follower]:
+            leaders = [([k for k in rings if k[0] == cls], r) for cls, r in reach.items()]
+            leaders = [(keys, r) for keys, r in leaders if keys]
+            if not leaders:
+                continue
+            lead_at = _Leaders(leaders, lattices, dPs, rings, motions, pieces)
+
+            def target_at(X, key=key, lead_at=lead_at):
+                W, lead = lead_at(X)
+                own = _motion(lattices[key], X, dPs[key])
+                return W, own + W[None, :, None] * (lead - own), own
+
+            per_ring, betas, misses, count = [], [], [0.0], 0
+            for k, ring in enumerate(rings[key]):
+                W, _ = lead_at(ring)
+                out = []
+                for a, b in _runs(W > 0, ring, PIECE_POINTS, PIECE_LENGTH):
+                    fit = _fit_piece(ring[a:b], target_at, checks)
+                    if fit is None:
+                        continue
+                    lattice, dP, beta, miss = fit
+                    box = lattice.box
+                    out.append((a, b, lattice, dP / np.array([box[2] - box[0],
+                                                              box[3] - box[1]])))
+                    motions[key][k][:, a:b] = _motion(lattice, ring[a:b], dP)
+                    betas.append(beta)
+                    misses.append(miss)
+                    count += b - a
+                per_ring.append(out)
+            if count:
+                pieces[key] = per_ring
+                report[key] = {"points": count, "pieces": sum(map(len, per_ring)),
+                               "beta": min(betas), "miss": max(misses)}
+    return pieces, motions, report
+
+
+def _similarity(points: np.ndarray, motion: np.ndarray):
+    """``(c, a, b, t)`` of the best-fit similarity ``A (x - c) + t`` of each motion."""
+    c = points.mean(axis=0)
+    x = points - c
+    jx = np.stack([-x[:, 1], x[:, 0]], axis=1)
+    t = motion.mean(axis=1)
+    v = motion - t[:, None]
+    n2 = np.einsum("nc,nc->", x, x)
+    return (c, np.einsum("nc,anc->a", x, v) / n2, np.einsum("nc,anc->a", jx, v) / n2, t)
+
+
+def similarity_fit(points: np.ndarray, motion: np.ndarray) -> np.ndarray:
+    """The best-fit similarity of motions, as its displacement at ``points`` ``(A, N, 2)``.
+
+    Parameters
+    ----------
+    points : ndarray of shape (N, 2)
+        Neutral points, canvas units.
+    motion : ndarray of shape (A, N, 2)
+        Displacements of the points, canvas units.
+
+    Returns
+    -------
+    ndarray of shape (A, N, 2)
+        ``A (x - c) + t`` with ``A = [[a, -b], [b, a]]``, ``c`` the centroid, fitted by least
+        squares to each motion (a linear map of the motion).
+
+    Examples
+    --------
+    >>> p = np.array([[0.0, 0.0], [2.0, 0.0], [0.0, 1.0]])
+    >>> np.allclose(similarity_fit(p, (p * 0.5)[None]), p * 0.5)
+    True
+    """
+    c, a, b, t = _similarity(points, motion)
+    x = points - c
+    jx = np.stack([-x[:, 1], x[:, 0]], axis=1)
+    return a[:, None, None] * x + b[:, None, None] * jx + t[:, None]
+
+
+def rigid_stack(points: np.ndarray, motion: np.ndarray,
+                pad: float = 1.0) -> tuple[Lattice, np.ndarray]:
+    """A degree-1 lattice around ``points`` that moves them by the best-fit similarity.
+
+    Parameters
+    ----------
+    points : ndarray of shape (N, 2)
+        The rigid pattern's neutral points, canvas units.
+    motion : ndarray of shape (A, N, 2)
+        Each AU's displacement of the points at full intensity (its class's, coupled),
+        canvas units.
+    pad : float, default 1.0
+        Padding of the new lattice's box, canvas units.
+
+    Returns
+    -------
+    lattice : Lattice
+        Box around the points, degree ``(1, 1)``.
+    D : ndarray of shape (A, 2, 2, 2)
+        Relative displacements: each AU's similarity at the corners (bilinear interpolation
+        of an affine map is the map itself).
+    """
+    lo, hi = points.min(axis=0) - pad, points.max(axis=0) + pad
+    rigid = Lattice((lo[0], lo[1], hi[0], hi[1]), (1, 1))
+    corners = np.array([[lo[0], lo[1]], [lo[0], hi[1]], [hi[0], lo[1]], [hi[0], hi[1]]])
+    c, a, b, t = _similarity(points, motion)
+    xc = corners - c
+    jc = np.stack([-xc[:, 1], xc[:, 0]], axis=1)
+    at = a[:, None, None] * xc + b[:, None, None] * jc + t[:, None]  # (A, 4, 2)
+    return rigid, at.reshape(len(motion), 2, 2, 2) / (hi - lo)

@@ -1,0 +1,119 @@
+"""The slivers of field colour that open inside the white grounds under an expression.
+
+A pixel is a sliver when, at 512 px, (1) the field colour shows there in the deformed
+makeup (the coverage of the colour field's patterns, times the coverage left by every layer
+painted over them, is above 1/2), (2) it lay inside the white grounds' outline at neutral
+and (3) it still lies inside their deformed outline as the colour field carries it: the
+neutral grounds' outlines moved by the field's own motion (that of the field's drawn edges
+near them; where it draws none, its colour is uniform there and the ground's motion is
+taken). The grounds are painted over the
+field, so no field colour can show inside the grounds' *own* deformed shapes; what opens a
+sliver is the field's colour edge left behind where a ground moved off and the field did
+not follow (the field still holds white there: its hole, or the ground it lay under). Where
+the field moves as the ground does, (3) is the ground's own deformed outline and nothing
+counts. Outlines are the regions the shapes enclose, holes filled (brows, sockets and eyes
+sit in holes of some grounds). Counted as a fraction of the face's pixels (the skin's
+coverage at neutral).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import ndimage
+
+from lianpu.render.raster import layer_coverages, shape_coverage
+
+GROUND_CLASSES = ("brow_ground", "eye_ground", "nose_ground")
+SIZE = 512
+
+
+def _groups(makeup):
+    """Group ids of the field colour (non-white field patterns) and of the grounds."""
+    field, grounds = set(), set()
+    white = {makeup.layer_colour(i) for i, layer in enumerate(makeup.layers)
+             if layer.pattern.class_ in GROUND_CLASSES}
+    for i, layer in enumerate(makeup.layers):
+        gid = makeup.layer_id(i)
+        if layer.pattern.class_ in GROUND_CLASSES:
+            grounds.add(gid)
+        elif layer.pattern.class_ == "field" and makeup.layer_colour(i) not in white:
+            field.add(gid)
+    return field, grounds
+
+
+def _masks(covs, field, grounds):
+    """(field colour shown, grounds' filled outline, skin) of one image's coverages."""
+    shown = None
+    ground = None
+    skin = None
+    for gid, _, cov in covs:  # painting order
+        cov = cov.astype(np.float64)
+        if shown is not None:
+            shown *= 1.0 - cov
+        if gid in field:
+            shown = cov if shown is None else shown + cov
+        if gid in grounds:
+            ground = cov if ground is None else np.maximum(ground, cov)
+        if skin is None:
+            skin = cov  # the face's skin is painted first
+    shape = covs[0][2].shape
+    shown = np.zeros(shape) if shown is None else shown
+    outline = (ndimage.binary_fill_holes(ground > 0.5) if ground is not None
+               else np.zeros(shape, bool))
+    return shown > 0.5, outline, skin > 0.5
+
+
+def _points(drawing, groups):
+    lay = drawing.layout
+    return [r for k, g in enumerate(lay.shape_groups) if lay.groups[int(g)].id in groups
+            for r in drawing.rings(k)], [lay.fill_rules[k] for k, g in
+                                         enumerate(lay.shape_groups)
+                                         if lay.groups[int(g)].id in groups]
+
+
+def _carried_outline(still, moved, field_points, grounds, size, reach=30.0):
+    """The neutral grounds' filled outline carried by the colour field's own motion.
+
+    The field's motion at a ground outline point: the inverse-distance mean of the
+    displacements of the points of the field's drawn shapes (the rig's output) within
+    ``reach`` canvas units. Where the field draws no edge that near, its colour is uniform
+    around the ground and cannot open a sliver there: the point keeps the ground's motion.
+    """
+    p0 = np.concatenate(_points(still, field_points)[0])
+    p1 = np.concatenate(_points(moved, field_points)[0])
+    fills = []
+    lay = still.layout
+    for k, g in enumerate(lay.shape_groups):
+        if lay.groups[int(g)].id not in grounds:
+            continue
+        carried = []
+        for r0, r1 in zip(still.rings(k), moved.rings(k), strict=True):
+            d = np.sqrt(((r0[:, None, :] - p0[None, :, :]) ** 2).sum(axis=2))
+            w = np.where(d < reach, 1.0 / (d + 1.0) ** 2, 0.0)
+            total = w.sum(axis=1)
+            field_disp = (w @ (p1 - p0)) / np.where(total > 0, total, 1.0)[:, None]
+            # fade from the field's motion to the ground's where the field's edges thin out
+            mix = np.clip(total * (reach / 3 + 1.0) ** 2, 0.0, 1.0)[:, None]
+            carried.append(r0 + mix * field_disp + (1 - mix) * (r1 - r0))
+        fills.append((carried, lay.fill_rules[k]))
+    return ndimage.binary_fill_holes(shape_coverage(fills, size) > 0.5)
+
+
+def sliver_fraction(rig, expression, *, neutral=None, size: int = SIZE) -> float:
+    """The slivers' share of the face's pixels (see the module notes), 0..1.
+
+    ``rig`` is a :class:`lianpu.MakeupRig`; ``neutral`` optionally the coverages of its
+    neutral drawing (``layer_coverages``), to reuse across expressions.
+    """
+    makeup = rig.makeup
+    field, grounds = _groups(makeup)
+    if not field or not grounds:
+        return 0.0
+    still = rig.drawing(rig.au_bank.preset("neutral"))
+    n_covs = neutral if neutral is not None else layer_coverages(still, size)
+    _, outline0, face = _masks(n_covs, field, grounds)
+    moved = rig.drawing(expression)
+    shown, _, _ = _masks(layer_coverages(moved, size), field, grounds)
+    field_points = field | {g.id for g in still.layout.groups if not g.id.startswith("layer-")}
+    carried = _carried_outline(still, moved, field_points, grounds, size)
+    return float((shown & outline0 & carried).sum() / face.sum())

@@ -1,0 +1,230 @@
+"""Layers that move together: coupled classes, rigid emblems, and the slivers they prevent."""
+
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import lianpu
+from lianpu.au.aubank import AUBank
+from lianpu.au.coupling import coupling_order, load_coupling
+from lianpu.bank.svgfile import read_pattern_svg
+from lianpu.errors import AUBankError, SvgError
+from lianpu.rig.couple import inside_rings, similarity_fit
+from lianpu.rig.express import MakeupRig, _mixes
+
+sys.path.insert(0, str(Path(__file__).parent))
+from slivers import sliver_fraction  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+#: The slivers' ceiling: a share of the face's pixels at 512 px.
+MAX_SLIVERS = 0.0005
+RIGID = {"lu_zhishen": "she_li_zhu", "jiang_wei": "tai_ji", "dian_wei": "shuang_ji",
+         "bao_zheng": "yue_ya"}
+
+
+@pytest.fixture(scope="module")
+def bank():
+    return AUBank()
+
+
+@pytest.fixture(scope="module")
+def patterns():
+    return lianpu.PatternBank()
+
+
+def _distortion(p0, p1):
+    """RMS distance of ``p1`` from the best-fit similarity image of ``p0``, canvas units."""
+    fit = p0 + similarity_fit(p0, (p1 - p0)[None])[0]
+    return float(np.sqrt(np.mean(np.sum((p1 - fit) ** 2, axis=1))))
+
+
+def _group_points(rig, drawing, pattern_id):
+    lay = drawing.layout
+    return np.concatenate([r for k, g in enumerate(lay.shape_groups)
+                           if lay.groups[int(g)].id.endswith(pattern_id)
+                           for r in drawing.rings(k)])
+
+
+# -- the declaration ----------------------------------------------------------------------
+def test_bundled_coupling(bank):
+    c = bank.coupling
+    assert {"field", "mouth_corner", "eyeball", "forehead"} <= set(c)
+    assert "interior" in c["mouth_corner"] and "brow_ground" in c["field"]
+    order = list(c)
+    assert order.index("mouth_corner") < order.index("field")  # leaders first
+
+
+@pytest.mark.parametrize("text, match", [
+    ("[nope]\nleaders = { brow = 10 }", "unknown class"),
+    ("[field]\nleaders = { nope = 10 }", "unknown class"),
+    ("[field]\nleaders = { field = 10 }", "cannot follow itself"),
+    ("[field]\nleaders = { brow = -1 }", "positive reach"),
+    ("[field]\nleaders = {}", "expected a table"),
+    ("[field]\nleaders = { brow = 10 }\nextra = 1", "extra"),
+    ("[field]\nleaders = { brow = 10 }\n[brow]\nleaders = { field = 5 }", "cycle"),
+])
+def test_broken_coupling_is_refused(tmp_path, bank, text, match):
+    path = tmp_path / "coupling.toml"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(AUBankError, match=match) as info:
+        load_coupling(path, bank.lattices)
+    assert "coupling.toml" in str(info.value)
+
+
+def test_a_bank_without_coupling_moves_layers_on_their_own(tmp_path, patterns):
+    folder = tmp_path / "bank"
+    shutil.copytree(AUBank().folder, folder, ignore=shutil.ignore_patterns("authoring", "fit"))
+    (folder / "coupling.toml").unlink()
+    plain = AUBank(folder)
+    assert dict(plain.coupling) == {}
+    rig = MakeupRig(patterns.makeup("huang_gai"), plain)
+    assert rig.coupling_report == {}
+
+
+def test_coupling_order_refuses_cycles():
+    assert coupling_order({"a": {"b": 1}, "b": {"c": 1}}) == ["b", "a"]
+    with pytest.raises(AUBankError, match="a -> b -> a"):
+        coupling_order({"a": {"b": 1}, "b": {"a": 1}})
+
+
+def test_inside_rings():
+    ring = np.array([[0.0, 0.0], [10, 0], [10, 10], [0, 10]])
+    hole = ring * 0.4 + 3
+    pts = np.array([[1.0, 1.0], [5.0, 5.0], [11.0, 5.0], [5.0, -1.0]])
+    assert inside_rings(pts, [ring]).tolist() == [True, True, False, False]
+    assert inside_rings(pts, [ring, hole]).tolist() == [True, False, False, False]
+
+
+# -- coupled followers --------------------------------------------------------------------
+def test_mouth_corner_strokes_follow_the_lips(bank, patterns):
+    """黄盖 happy: where the hooks meet the mouth they move as the mouth does."""
+    makeup = patterns.makeup("huang_gai")
+    rig = MakeupRig(makeup, bank)
+    assert ("mouth_corner", "right") in rig.coupling_report
+    still = rig.drawing(bank.preset("neutral"))
+    happy = rig.drawing(bank.preset("happy"))
+    hooks0 = _group_points(rig, still, "chui_zui")
+    hooks1 = _group_points(rig, happy, "chui_zui")
+    mouth0 = _group_points(rig, still, "kou_qiang")
+    mouth1 = _group_points(rig, happy, "kou_qiang")
+    # the hook points within 3 units of the mouth's outline, and the mouth points beside them
+    d = np.hypot(*(hooks0[:, None] - mouth0[None]).transpose(2, 0, 1))
+    near = d.min(axis=1) < 3
+    assert near.sum() >= 4
+    k = d.argmin(axis=1)[near]
+    gap = np.hypot(*((hooks1[near] - hooks0[near]) - (mouth1[k] - mouth0[k])).T)
+    # without the coupling the hooks' own lattice leaves them many units apart
+    own = MakeupRig(makeup, _uncoupled_bank())
+    lone = _group_points(own, own.drawing(bank.preset("happy")), "chui_zui")
+    lone_gap = np.hypot(*((lone[near] - hooks0[near]) - (mouth1[k] - mouth0[k])).T)
+    assert gap.max() < 3.0 < lone_gap.max()
+
+
+_PLAIN: dict = {}
+
+
+def _uncoupled_bank():
+    if "bank" not in _PLAIN:
+        import tempfile
+
+        folder = Path(tempfile.mkdtemp()) / "bank"
+        shutil.copytree(AUBank().folder, folder,
+                        ignore=shutil.ignore_patterns("authoring", "fit"))
+        (folder / "coupling.toml").unlink()
+        _PLAIN["bank"] = AUBank(folder)
+    return _PLAIN["bank"]
+
+
+def _fold_free(rig, bank):
+    mixes = _mixes(bank)
+    offsets = [*rig.rig.offsets, rig.rig.size]
+    rest = rig.points(bank.preset("neutral"))
+    for s, ((lattice, D), key) in enumerate(zip(rig.set_lattices, rig.sets, strict=True)):
+        if key is None:
+            continue
+        pts = rest[offsets[s]:offsets[s + 1]]
+        size = np.array([lattice.box[2] - lattice.box[0], lattice.box[3] - lattice.box[1]])
+        for alpha in mixes:
+            det = lattice.jacobian_det(pts, np.tensordot(alpha, D, 1) * size)
+            assert det.min() > 0, (rig.makeup.id, key, s)
+
+
+FAST_MAKEUPS = ["jiang_wei", "huang_gai", "sun_wukong"]
+
+
+@pytest.mark.parametrize("makeup_id", FAST_MAKEUPS)
+def test_coupled_rig_fold_free(bank, patterns, makeup_id):
+    _fold_free(MakeupRig(patterns.makeup(makeup_id), bank), bank)
+
+
+@pytest.mark.slow
+def test_coupled_rig_fold_free_on_every_makeup(bank, patterns):
+    for makeup in patterns.makeups():
+        _fold_free(MakeupRig(makeup, bank), bank)
+
+
+# -- rigid emblems ------------------------------------------------------------------------
+def test_rigid_marks_are_read(patterns):
+    for pattern_id in RIGID.values():
+        assert patterns.pattern(f"forehead/forehead/{pattern_id}").motion == "rigid"
+    assert patterns.pattern("brow/brow/zhi_mei").motion == "lattice"
+
+
+def test_a_bad_motion_is_refused(tmp_path):
+    src = (ROOT / "patterns/forehead/forehead/she_li_zhu.svg").read_text(encoding="utf-8")
+    path = tmp_path / "she_li_zhu.svg"
+    path.write_text(src.replace('data-motion="rigid"', 'data-motion="wobbly"'),
+                    encoding="utf-8")
+    with pytest.raises(SvgError, match="data-motion"):
+        read_pattern_svg(path)
+
+
+@pytest.mark.parametrize("makeup_id", sorted(RIGID))
+def test_rigid_emblems_keep_their_shape(bank, patterns, makeup_id):
+    rig = MakeupRig(patterns.makeup(makeup_id), bank)
+    spec = bank.lattices["forehead"]
+    lattice, stack = spec.lattice("centre"), bank.stack("forehead") * np.array(spec.size)
+    pid = RIGID[makeup_id]
+    p0 = _group_points(rig, rig.drawing(bank.preset("neutral")), pid)
+    rng = np.random.default_rng(15)
+    mixes = [bank.preset(n) for n in ("fear", "angry", "surprise", "sad")]
+    worst_lattice = 0.0
+    for e in mixes:
+        p1 = _group_points(rig, rig.drawing(e), pid)
+        assert _distortion(p0, p1) < 1e-6  # a similarity, exactly
+        dP = np.tensordot(rig.alpha(e), stack, 1)  # the class's lattice alone
+        worst_lattice = max(worst_lattice, _distortion(p0, lattice.deform(p0, dP)))
+    # any mix too: the fit is linear in the motion, a sum of similarities is one
+    alpha = rng.uniform(0, 1, len(bank.names))
+    p1 = rig.points(lianpu.Expression(dict(zip(bank.names, alpha, strict=True))))
+    d = rig.drawing_at(p1)
+    assert _distortion(p0, _group_points(rig, d, pid)) < 1e-6
+    # ...where the lattice alone squashes it by a visible amount
+    assert worst_lattice > 0.3
+
+
+# -- the slivers --------------------------------------------------------------------------
+def _slivers(bank, patterns, makeup_id, presets):
+    rig = MakeupRig(patterns.makeup(makeup_id), bank)
+    return {p: sliver_fraction(rig, bank.preset(p)) for p in presets}
+
+
+@pytest.mark.parametrize("makeup_id, preset", [("jiang_wei", "angry"),
+                                               ("cheng_yaojin", "surprise")])
+def test_no_slivers_at_the_temples(bank, patterns, makeup_id, preset):
+    got = _slivers(bank, patterns, makeup_id, [preset])[preset]
+    assert got <= MAX_SLIVERS, (makeup_id, preset, got)
+
+
+@pytest.mark.slow
+def test_no_slivers_under_any_preset(bank, patterns):
+    bad = {}
+    presets = [p for p in bank.presets() if p != "neutral"]
+    for makeup in patterns.makeups():
+        for p, f in _slivers(bank, patterns, makeup.id, presets).items():
+            if f > MAX_SLIVERS:
+                bad[(makeup.id, p)] = f
+    assert not bad, bad

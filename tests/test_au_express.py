@@ -157,7 +157,12 @@ def test_asymmetric_expression_moves_one_side(rig, bank):
     right, left = d.shapes[corner[0]].polylines[0], d.shapes[corner[-1]].polylines[-1]
     r0, l0 = base.shapes[corner[0]].polylines[0], base.shapes[corner[-1]].polylines[-1]
     assert np.abs(right - r0).max() > 5
-    assert np.abs(left - l0).max() < 1e-9
+    # The left strokes follow the lips (au_bank/coupling.toml), whose left end the right
+    # smile drags a few units; their own lattice does not move.
+    lips = [k for k, s in enumerate(d.shapes) if _pattern_class(d, s) == "interior"][0]
+    m0, m1 = base.shapes[lips].polylines[0], d.shapes[lips].polylines[0]
+    lips_left = np.hypot(*(m1 - m0)[m0[:, 0] > 585].T).max()
+    assert np.hypot(*(left - l0).T).max() < lips_left + 1.0 < 0.2 * np.abs(right - r0).max()
 
 
 def test_deformed_makeup_renders(rig, bank):

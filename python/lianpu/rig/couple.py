@@ -10,14 +10,18 @@ in *this makeup* is
 
 ``own_a`` the follower's own action, ``lead_a`` the leaders' motion there (their lattice
 evaluated at ``p`` inside their box, the motion of their nearest outline point outside it;
-several leaders averaged by weight), and ``W = max_L w_L``, ``w_L = 1`` inside leader
-``L``'s shapes and ``smoothstep(1 - d / reach)`` at distance ``d`` from its outline. The
-follower's displacements are fitted to ``u_a`` at its points by ridge-regularised least
-squares towards its own action (one factorisation for every AU), then blended back towards
-the own action, ``D_own + beta (D_fit - D_own)``, by the largest ``beta`` in [0, 1] that
-keeps every single AU, every preset and every pair of presets at half intensity fold-free at
-the follower's points. The result is just another displacement stack: the compiled Rig and
-its one-call evaluation do not change, and the expression stays linear in the intensities.
+where several reach, a soft maximum of their weights, ``w^8``), ``W = max_L w_L``,
+``w_L = 1`` inside leader ``L``'s shapes and ``smoothstep(1 - d / reach)`` at distance
+``d`` from its outline. One class lattice cannot follow a leader's edge closely (a
+degree-8 field lattice fitted to it misses by 12 units), so the follower's points that a
+leader reaches are cut into short pieces (at most 48 points, 60 units of arc), each bound
+to a small degree-3 lattice around it, whose displacements for every AU are fitted by
+least squares to ``u_a`` at the piece's points and, more loosely, on a grid of its box;
+then blended back towards the fit of the own action, ``base + beta (fit - base)``, by the
+largest ``beta`` that keeps every single AU, every preset and every pair of presets at
+half intensity fold-free at the piece's points. Every other point keeps its class
+lattice. Pieces are just more Rig sets: the compiled Rig and its one-call evaluation do
+not change, and the expression stays linear in the intensities.
 
 Rigid emblems (``data-motion="rigid"``). A rigid pattern moves by the best-fit similarity
 ``x -> x + A (x - c) + t``, ``A = [[a, -b], [b, a]]``, of its (coupled) lattice motion at its
@@ -39,6 +43,8 @@ from lianpu._kernels import Lattice
 __all__ = ["couple_rings", "inside_rings", "rigid_stack", "similarity_fit"]
 #: Smallest Jacobian determinant accepted at a follower's points (1: area kept).
 MIN_DET = 0.05
+#: Exponent of the leaders' weights where several reach a point (a soft maximum).
+_SHARP = 8
 _BETAS = (1.0, 0.85, 0.7, 0.55, 0.4, 0.25, 0.1, 0.0)
 
 
@@ -134,8 +140,9 @@ class _Leaders:
                 sel = _inside_box(points, lattice.box) & (w > 0)
                 if sel.any():
                     m[:, sel] = _motion(lattice, points[sel], dP)
-            lead = lead + w[None, :, None] * m
-            total += w
+            # nearly the nearest leader's motion where several reach: a soft maximum
+            lead = lead + (w ** _SHARP)[None, :, None] * m
+            total += w ** _SHARP
             best = np.maximum(best, w)
         return best, lead / np.where(total > 0, total, 1.0)[None, :, None]
 

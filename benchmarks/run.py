@@ -41,6 +41,14 @@ editor, render, warp
     frame rendered, and exported to GIF and MP4, against the reference rasteriser at 16
     samples; the FFD bitmap warp of 1024 x 1024 end to end against scikit-image's ``warp``
     (``bench_views.py``).
+raster
+    ``lianpu._core.rasterize`` of guan_yu under "angry" at 256..2048 px against cairo's
+    fills of the same polylines (ratio lianpu / cairo time, target <= 1), and at 1024 px
+    against ``rasterize_makeup(..., ss=16)`` (the NumPy twin, target >= 100x), and the
+    whole ``rasterize_makeup`` call (``bench_raster.py``).
+clip
+    A 100-frame OpenFace clip of guan_yu to MP4 at 512 px end to end (target <= 4 s), the
+    encoder's share, and frames rendered on 2 threads against 1 (target >= 1.7x).
 pygem
     ``deform`` at 1e6 points against a re-implementation of PyGeM's FFD algorithm
     (``pygem_like.py``: Python loop over control points, NumPy over points).
@@ -80,6 +88,7 @@ import bench_deform  # noqa: E402
 import bench_flatten  # noqa: E402
 import bench_inverse  # noqa: E402
 import bench_pipeline  # noqa: E402
+import bench_raster  # noqa: E402
 import bench_rig  # noqa: E402
 import bench_scaling  # noqa: E402
 import bench_views  # noqa: E402
@@ -102,6 +111,8 @@ BENCHMARKS = {
     "editor": bench_views.editor,
     "render": bench_views.render,
     "warp": bench_views.warp,
+    "raster": bench_raster.raster,
+    "clip": bench_raster.clip,
     "pygem": bench_scaling.pygem,
     "threads": bench_scaling.threads,
 }

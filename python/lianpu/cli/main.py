@@ -12,7 +12,7 @@ from lianpu._util.files import excerpt
 from lianpu._version import __version__
 from lianpu.errors import LianpuError, LianpuWarning
 
-__all__ = ["main"]
+__all__ = ["build_parser", "main"]
 
 
 def _bank(folder: str | None):
@@ -239,7 +239,7 @@ def _cmd_compare(args) -> int:
 
 
 def _cmd_animate(args) -> int:
-    from lianpu.animate.clip import Animation, read_keyframes
+    from lianpu.animate import Animation, read_keyframes
     from lianpu.rig.express import MakeupRig
 
     au_bank = _au_bank(args.au_bank)
@@ -327,8 +327,14 @@ def _budgets(parser, *names: str) -> None:
                                               ")")
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Run the ``lianpu`` command; returns the exit status."""
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of the ``lianpu`` command, with every subcommand.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        What :func:`main` parses its arguments with (the documentation renders it too).
+    """
     parser = argparse.ArgumentParser(prog="lianpu", description=__doc__)
     parser.add_argument("--version", action="version", version=f"lianpu {__version__}")
     commands = parser.add_subparsers(dest="command", required=True)
@@ -450,7 +456,8 @@ def main(argv: list[str] | None = None) -> int:
                     "name without a suffix (or ending in /) for frame_00000.png, ...")
     source = anim.add_mutually_exclusive_group(required=True)
     source.add_argument("--keyframes", metavar="TOML",
-                        help="a keyframe file (format: `python -m pydoc lianpu.animate.clip`)")
+                        help="a keyframe file (format: "
+                             "`python -m pydoc lianpu.animate.keyframe_file`)")
     source.add_argument("--openface", metavar="CSV", help="an OpenFace FeatureExtraction CSV")
     source.add_argument("--pyfeat", metavar="CSV", help="a Py-Feat Fex CSV")
     anim.add_argument("-o", "--out", required=True,
@@ -494,7 +501,12 @@ def main(argv: list[str] | None = None) -> int:
 
     parser.add_argument("--debug", action="store_true",
                         help="show the traceback of an unexpected error (also LIANPU_DEBUG=1)")
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the ``lianpu`` command; returns the exit status."""
+    args = build_parser().parse_args(argv)
     debug = args.debug or os.environ.get("LIANPU_DEBUG") == "1"
     try:
         status = _run(args)

@@ -35,12 +35,16 @@ emblem keeps its shape exactly under every expression (up to rounding), not only
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from lianpu._kernels import Lattice
 
-__all__ = ["couple_rings", "inside_rings", "rigid_stack", "similarity_fit"]
+if TYPE_CHECKING:
+    from lianpu.au.aubank import AUBank
+
+__all__ = ["couple_rings", "fold_free_mixes", "inside_rings", "rigid_stack", "similarity_fit"]
 #: Smallest Jacobian determinant accepted at a follower's points (1: area kept).
 MIN_DET = 0.05
 #: Exponent of the leaders' weights where several reach a point (a soft maximum).
@@ -109,6 +113,35 @@ def _inside_box(points: np.ndarray, box) -> np.ndarray:
 def _motion(lattice: Lattice, points: np.ndarray, dP: np.ndarray) -> np.ndarray:
     """Every AU's displacement of ``points`` ``(A, N, 2)``; ``dP`` absolute ``(A, l+1, m+1, 2)``."""
     return lattice.weights_matrix(points) @ dP.reshape(len(dP), -1, 2)
+
+
+def fold_free_mixes(au_bank: AUBank) -> np.ndarray:
+    """The intensity vectors a coupled stack must keep fold-free ``(M, A)``.
+
+    Every preset at full intensity and every pair of presets at half each, in
+    :attr:`lianpu.AUBank.names` order (:func:`couple_rings` adds every single AU).
+
+    Parameters
+    ----------
+    au_bank : AUBank
+        The bank whose presets are mixed.
+
+    Returns
+    -------
+    ndarray of shape (M, A)
+        Intensities 0..1, ``M = P + P (P - 1) / 2`` for ``P`` presets.
+
+    Examples
+    --------
+    >>> from lianpu import AUBank
+    >>> bank = AUBank.bundled()
+    >>> p = len(bank.presets())
+    >>> fold_free_mixes(bank).shape == (p + p * (p - 1) // 2, len(bank.names))
+    True
+    """
+    vectors = [e.vector(au_bank.names) for e in au_bank.presets().values()]
+    pairs = [0.5 * (a + b) for k, a in enumerate(vectors) for b in vectors[k + 1:]]
+    return np.array(vectors + pairs)
 
 
 def _combinations(alphas: np.ndarray) -> np.ndarray:

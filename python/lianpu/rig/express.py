@@ -20,6 +20,9 @@ deformed curve point and the deformed chord point is affine in the intensities (
 deformation is linear in the displacements), ``e = e0 + g * sum_a alpha_a e_a``. Binding
 refines every edge until ``|e0| + sum_a |e_a| <= tol`` at ``u = 1/4, 1/2, 3/4``, so the
 bound holds for *every* expression with intensities in [0, 1] and global intensity <= 1.
+The refinement is against the class lattices: the points that a coupled follower's local
+pieces move are not refined again for the pieces' own lattices, so there the chords can
+leave the curve by more than ``tol`` (up to about 1 canvas unit under the presets).
 """
 
 from __future__ import annotations
@@ -40,7 +43,7 @@ from lianpu.bank.makeup import Makeup, drawing_of
 from lianpu.bank.svgpath import line_cubics
 from lianpu.errors import AUBankError, InputError
 from lianpu.rig.bind import bound_instance
-from lianpu.rig.couple import couple_rings, rigid_stack
+from lianpu.rig.couple import couple_rings, fold_free_mixes, rigid_stack
 
 __all__ = ["DEFAULT_TOL", "MakeupRig", "express", "polyline_cubics", "refine_polyline"]
 
@@ -83,29 +86,36 @@ def refine_polyline(ctrl, lattice, dP: np.ndarray, tol: float):
     K = dP.shape[1] * dP.shape[2]
     moving = dP.reshape(len(dP), K, 2)
     moving = moving[np.abs(moving).reshape(len(dP), -1).max(axis=1) > 0]
+    # Only edges not yet certified are checked: those of the last round's splits.
+    todo = np.ones(len(seg), bool)
     for _ in range(_MAX_ROUNDS):
         nxt_seg, nxt_t = np.roll(seg, -1), np.roll(t, -1)
         t_end = np.where(nxt_seg == seg, nxt_t, 1.0)
-        a = _bezier(ctrl, seg, t)
-        b = _bezier(ctrl, seg, t_end)
-        bad = np.zeros(len(seg), bool)
+        idx = np.flatnonzero(todo)
+        s_, t0, t1 = seg[idx], t[idx], t_end[idx]
+        a = _bezier(ctrl, s_, t0)
+        b = _bezier(ctrl, s_, t1)
+        bad_checked = np.zeros(len(idx), bool)
         Ra, Rb = lattice.weights_matrix(a), lattice.weights_matrix(b)
         for u in _SAMPLES:
-            tm = t + u * (t_end - t)
-            c = _bezier(ctrl, seg, tm)
+            c = _bezier(ctrl, s_, t0 + u * (t1 - t0))
             e0 = np.linalg.norm(c - ((1 - u) * a + u * b), axis=1)
             bound = e0
             if len(moving):
                 delta = lattice.weights_matrix(c) - ((1 - u) * Ra + u * Rb)  # (N, K)
-                e = delta @ moving  # (A, N, 2), by BLAS
+                e = delta @ moving  # (A, N, 2): every AU's chord gap, one BLAS product
                 bound = e0 + np.linalg.norm(e, axis=2).sum(axis=0)
-            bad |= bound > tol
+            bad_checked |= bound > tol
+        bad = np.zeros(len(seg), bool)
+        bad[idx[bad_checked]] = True
         if not bad.any():
             break
+        # Split every bad edge at its parameter midpoint; both halves are checked next.
         seg = np.concatenate([seg, seg[bad]])
         t = np.concatenate([t, 0.5 * (t[bad] + t_end[bad])])
+        todo = np.concatenate([bad, np.ones(int(bad.sum()), bool)])
         order = np.lexsort((t, seg))
-        seg, t = seg[order], t[order]
+        seg, t, todo = seg[order], t[order], todo[order]
     return _bezier(ctrl, seg, t)
 
 
@@ -128,16 +138,6 @@ def polyline_cubics(points: np.ndarray) -> np.ndarray:
         vertex 0, bit for bit).
     """
     return line_cubics(points)
-
-
-def _mixes(bank: AUBank) -> np.ndarray:
-    """The intensity vectors a coupled stack must keep fold-free.
-
-    Every preset at full intensity and every pair of presets at half each.
-    """
-    vectors = [e.vector(bank.names) for e in bank.presets().values()]
-    pairs = [0.5 * (a + b) for k, a in enumerate(vectors) for b in vectors[k + 1:]]
-    return np.array(vectors + pairs)
 
 
 class MakeupRig:
@@ -170,7 +170,7 @@ class MakeupRig:
     instances : list of (str, str)
         The bound class instances ``(class, "left" | "right" | "centre")``.
     coupling_report : dict of (str, str) to dict
-        The coupled class instances of this makeup (:func:`lianpu.rig.couple.couple_stacks`):
+        The coupled class instances of this makeup (:func:`lianpu.rig.couple.couple_rings`):
         how much of the fitted coupling each kept (``beta``) and how many points it moved.
 
     A rig is immutable once bound, and binding is the slow step, so constructing one again
@@ -187,17 +187,20 @@ class MakeupRig:
     (True, False)
     """
 
-    # Binding is the slow step (tens to hundreds of ms), and a bound rig never changes
-    # (makeups and banks are immutable, the compiled Rig is frozen by its first evaluation),
-    # so the rigs of recent (makeup, bank, tol) are kept and handed out again.
+    # Binding is the slow step (0.3 to 2 s per makeup, most of it fitting the coupling), and
+    # a bound rig never changes (makeups and banks are immutable, the compiled Rig is frozen
+    # by its first evaluation), so the rigs of recent (makeup, bank, tol) are kept and handed
+    # out again.
     _cache: ClassVar[OrderedDict[tuple, MakeupRig]] = OrderedDict()
     _lock: ClassVar[threading.Lock] = threading.Lock()
     CACHE_SIZE: ClassVar[int] = 16
     _key: tuple
 
-    def __new__(cls, makeup: Makeup, au_bank: AUBank | None = None, *,
+    def __new__(cls, makeup: Makeup | None = None, au_bank: AUBank | None = None, *,
                 tol: float = DEFAULT_TOL, max_layers: int = MAX_LAYERS):
         """The rig already bound for these objects, or a new one (see the class notes)."""
+        if makeup is None:  # copy.copy and pickle make the object, then fill it
+            return super().__new__(cls)
         bank = au_bank if au_bank is not None else AUBank.bundled()
         key = (id(makeup), id(bank), tol if isinstance(tol, float) else repr(tol))
         with cls._lock:
@@ -258,7 +261,7 @@ class MakeupRig:
                 outlines.setdefault(key, []).extend(r for rings in shapes for r in rings)
         pieces, motions, self.coupling_report = couple_rings(
             outlines, lattices, {k: stacks[k] * np.array(sizes[k]) for k in lattices},
-            self.au_bank.coupling, _mixes(self.au_bank))
+            self.au_bank.coupling, fold_free_mixes(self.au_bank))
         # The rig's output is the drawing's points as they are: one Rig set per run of
         # consecutive points on the same lattice, in painting order: a class instance, a
         # piece of a follower, or a rigid pattern (a degree-1 lattice of its best-fit

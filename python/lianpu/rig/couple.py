@@ -19,9 +19,13 @@ to a small degree-3 lattice around it, whose displacements for every AU are fitt
 least squares to ``u_a`` at the piece's points and, more loosely, on a grid of its box;
 then blended back towards the fit of the own action, ``base + beta (fit - base)``, by the
 largest ``beta`` that keeps every single AU, every preset and every pair of presets at
-half intensity fold-free at the piece's points. Every other point keeps its class
-lattice. Pieces are just more Rig sets: the compiled Rig and its one-call evaluation do
-not change, and the expression stays linear in the intensities.
+half intensity fold-free at the piece's points (all those checks at once: the Jacobian is
+linear in the displacements, :func:`displacement_gradients`). Every other point keeps its
+class lattice. Pieces are just more Rig sets: the compiled Rig and its one-call evaluation
+do not change, and the expression stays linear in the intensities. A piece moves its points
+otherwise than the class lattice they were flattened for, so the rig certifies the pieces'
+chords again under their own motion and fits the pieces once more at the refined points
+(:class:`lianpu.MakeupRig`): the flattening tolerance holds on coupled rings too.
 
 Rigid emblems (``data-motion="rigid"``). A rigid pattern moves by the best-fit similarity
 ``x -> x + A (x - c) + t``, ``A = [[a, -b], [b, a]]``, of its (coupled) lattice motion at its
@@ -38,13 +42,15 @@ from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from lianpu._kernels import Lattice
 
 if TYPE_CHECKING:
     from lianpu.au.aubank import AUBank
 
-__all__ = ["couple_rings", "fold_free_mixes", "inside_rings", "rigid_stack", "similarity_fit"]
+__all__ = ["couple_rings", "displacement_gradients", "fold_free_mixes", "inside_rings",
+           "rigid_stack", "similarity_fit"]
 #: Smallest Jacobian determinant accepted at a follower's points (1: area kept).
 MIN_DET = 0.05
 #: Exponent of the leaders' weights where several reach a point (a soft maximum).
@@ -73,30 +79,28 @@ def inside_rings(points: np.ndarray, rings: Sequence[np.ndarray]) -> np.ndarray:
     >>> inside_rings(np.array([[1.0, 1.0], [3.0, 1.0]]), [square]).tolist()
     [True, False]
     """
-    x, y = points[:, 0:1], points[:, 1:2]
     odd = np.zeros(len(points), bool)
     for ring in rings:
+        # Only points inside the ring's bounding box can be inside it: most of a follower's
+        # points are far from most of a leader's rings, and the count below is N x P.
+        lo, hi = ring.min(axis=0), ring.max(axis=0)
+        near = np.flatnonzero(np.all((points >= lo) & (points <= hi), axis=1))
+        if not len(near):
+            continue
+        x, y = points[near, 0:1], points[near, 1:2]
         a, b = ring, np.roll(ring, -1, axis=0)
-        for lo in range(0, len(a), 512):  # bounded memory: N x 512 at a time
-            ax, ay = a[lo:lo + 512, 0], a[lo:lo + 512, 1]
-            bx, by = b[lo:lo + 512, 0], b[lo:lo + 512, 1]
+        count = np.zeros(len(near), np.int64)
+        for k in range(0, len(a), 512):  # bounded memory: N x 512 at a time
+            ax, ay = a[k:k + 512, 0], a[k:k + 512, 1]
+            bx, by = b[k:k + 512, 0], b[k:k + 512, 1]
             crosses = (ay > y) != (by > y)
             with np.errstate(divide="ignore", invalid="ignore"):
                 xc = ax + (y - ay) * (bx - ax) / (by - ay)
-            odd ^= (np.count_nonzero(crosses & (x < xc), axis=1) % 2).astype(bool)
+            count += np.count_nonzero(crosses & (x < xc), axis=1)
+        odd[near] ^= (count % 2).astype(bool)
     return odd
 
 
-def _nearest(points: np.ndarray, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Distance to, and index of, the nearest target of every point."""
-    d = np.empty(len(points))
-    k = np.empty(len(points), np.intp)
-    for lo in range(0, len(points), 256):
-        diff = points[lo:lo + 256, None, :] - targets[None, :, :]
-        dist = np.einsum("ijk,ijk->ij", diff, diff)
-        k[lo:lo + 256] = dist.argmin(axis=1)
-        d[lo:lo + 256] = np.sqrt(dist[np.arange(len(dist)), k[lo:lo + 256]])
-    return d, k
 
 
 def _smoothstep(x: np.ndarray) -> np.ndarray:
@@ -158,16 +162,28 @@ class _Leaders:
             outline = [r for key in keys for r in rings[key]]
             moved = np.concatenate([m for key in keys for m in motions[key]], axis=1)
             boxes = [(lattices[key], dPs[key]) for key in keys if key not in coupled]
-            self.items.append((np.concatenate(outline), outline, moved, boxes, reach))
+            self.items.append((cKDTree(np.concatenate(outline)), outline, moved, boxes, reach))
+
+    def _reach(self, points: np.ndarray):
+        """Per leader: its weight ``w`` at the points and the index of the nearest outline point."""
+        for tree, outline, moved, boxes, reach in self.items:
+            d, k = tree.query(points)
+            w = np.where(inside_rings(points, outline), 1.0, _smoothstep(1.0 - d / reach))
+            yield w, k, moved, boxes
+
+    def weight(self, points: np.ndarray) -> np.ndarray:
+        """``W (N,)``: how strongly the leaders hold each point (0..1), without their motion."""
+        best = np.zeros(len(points))
+        for w, _, _, _ in self._reach(points):
+            best = np.maximum(best, w)
+        return best
 
     def __call__(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(W (N,), lead (A, N, 2))``: the leaders' weight and blended motion."""
         total = np.zeros(len(points))
         best = np.zeros(len(points))
         lead = 0.0
-        for q, outline, moved, boxes, reach in self.items:
-            d, k = _nearest(points, q)
-            w = np.where(inside_rings(points, outline), 1.0, _smoothstep(1.0 - d / reach))
+        for w, k, moved, boxes in self._reach(points):
             m = moved[:, k]  # the nearest outline point's motion
             for lattice, dP in boxes:  # inside an uncoupled leader's box: its lattice
                 sel = _inside_box(points, lattice.box) & (w > 0)
@@ -178,6 +194,50 @@ class _Leaders:
             total += w ** _SHARP
             best = np.maximum(best, w)
         return best, lead / np.where(total > 0, total, 1.0)[None, :, None]
+
+
+def displacement_gradients(lattice: Lattice, points: np.ndarray, dP: np.ndarray) -> np.ndarray:
+    """The gradient of every AU's displacement field at ``points`` ``(A, N, 2, 2)``.
+
+    ``G[a, n, c, d]`` is the derivative of displacement component ``c`` along axis ``d`` at
+    point ``n`` under AU ``a``, exact: a Bernstein polynomial's derivative is a polynomial of
+    one degree less in the differences of its coefficients, so it is evaluated with the
+    weights of the same box at degree ``l - 1`` (along x) and ``m - 1`` (along y).
+
+    Parameters
+    ----------
+    lattice : Lattice
+        Degree at least 1 in both directions.
+    points : ndarray of shape (N, 2)
+        Canvas units, inside the lattice's box.
+    dP : ndarray of shape (A, l + 1, m + 1, 2)
+        Absolute displacements per AU, canvas units.
+
+    Returns
+    -------
+    ndarray of shape (A, N, 2, 2)
+        Unitless (canvas units per canvas unit): the deformation's Jacobian is ``I + G``.
+    """
+    (l, m), (x0, y0, x1, y1) = lattice.degree, lattice.box
+    a = len(dP)
+    along_x = Lattice(lattice.box, (l - 1, m)).weights_matrix(points)
+    along_y = Lattice(lattice.box, (l, m - 1)).weights_matrix(points)
+    dx = (dP[:, 1:] - dP[:, :-1]).reshape(a, -1, 2) * (l / (x1 - x0))
+    dy = (dP[:, :, 1:] - dP[:, :, :-1]).reshape(a, -1, 2) * (m / (y1 - y0))
+    return np.stack([along_x @ dx, along_y @ dy], axis=-1)
+
+
+def _least_det(alphas: np.ndarray, gradients: np.ndarray) -> float:
+    """The smallest Jacobian determinant over mixes ``(C, A)`` and points."""
+    # Only the AUs that move these points matter, and only the mixes that use them.
+    active = np.flatnonzero(np.any(gradients != 0.0, axis=(1, 2, 3)))
+    alphas = alphas[:, active]
+    alphas = alphas[np.any(alphas != 0.0, axis=1)]
+    if not len(alphas):
+        return 1.0
+    j = (alphas @ gradients[active].reshape(len(active), -1)).reshape(len(alphas), -1, 2, 2)
+    det = (1.0 + j[..., 0, 0]) * (1.0 + j[..., 1, 1]) - j[..., 0, 1] * j[..., 1, 0]
+    return float(det.min())
 
 
 def _runs(mask: np.ndarray, points: np.ndarray, size: int, length: float):
@@ -222,15 +282,17 @@ def _fit_piece(pts, target_at, checks):
     A = len(u)
 
     def solve(t):  # (A, N, 2) -> (A, l+1, m+1, 2) absolute
-        rhs = np.einsum("nk,anc->kac", R, t * weight[None]).reshape(K, -1)
+        rhs = R.T @ (t * weight[None]).transpose(1, 0, 2).reshape(len(R), -1)
         return np.linalg.solve(M, rhs).reshape(K, A, 2).transpose(1, 0, 2).reshape(
             (A, *lattice.shape, 2))
 
     fit, base = solve(u), solve(own)
+    # The Jacobian is linear in the displacements: every check of every beta is one product.
+    g_base = displacement_gradients(lattice, pts, base)
+    g_step = displacement_gradients(lattice, pts, fit) - g_base
     for beta in _BETAS:
         trial = base + beta * (fit - base)
-        if all(lattice.jacobian_det(pts, np.tensordot(a, trial, 1)).min() > MIN_DET
-               for a in checks):
+        if _least_det(checks, g_base + beta * g_step) > MIN_DET:
             n = len(pts)
             miss = (lattice.weights_matrix(pts) @ trial.reshape(A, K, 2) - u[:, :n])
             near = W[:n] >= 0.99
@@ -293,7 +355,7 @@ def couple_rings(rings: Mapping[tuple[str, str], list[np.ndarray]],
 
             per_ring, betas, misses, count = [], [], [0.0], 0
             for k, ring in enumerate(rings[key]):
-                W, _ = lead_at(ring)
+                W = lead_at.weight(ring)
                 out = []
                 for a, b in _runs(W > 0, ring, PIECE_POINTS, PIECE_LENGTH):
                     fit = _fit_piece(ring[a:b], target_at, checks)

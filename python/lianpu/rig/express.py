@@ -51,6 +51,8 @@ __all__ = ["DEFAULT_TOL", "MakeupRig", "express", "polyline_cubics", "refine_pol
 DEFAULT_TOL = 0.1
 _SAMPLES = (0.25, 0.5, 0.75)
 _MAX_ROUNDS = 12
+#: Rounds of fitting the coupled pieces and certifying their edges (see MakeupRig.__init__).
+_COUPLING_PASSES = 2
 
 
 def _bezier(ctrl: np.ndarray, seg: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -83,15 +85,38 @@ def refine_polyline(ctrl, lattice, dP: np.ndarray, tol: float):
     """
     ctrl = np.ascontiguousarray(ctrl, dtype=np.float64)
     _, seg, t = flatten_cubics(ctrl, tol / 2)
+    seg, t, _ = refine_edges(ctrl, seg, t, np.ones(len(seg), bool), lattice, dP, tol)
+    return _bezier(ctrl, seg, t)
+
+
+def refine_edges(ctrl: np.ndarray, seg: np.ndarray, t: np.ndarray, todo: np.ndarray,
+                 lattice, dP: np.ndarray, tol: float):
+    """Split the edges ``todo`` of a flattened sub-path until each is within ``tol`` of the curve.
+
+    The points are ``(seg, t)``, curve parameters in order along the closed sub-path ``ctrl``;
+    edge ``i`` runs from point ``i`` to the next. An edge is certified when, at three points
+    inside it, the chord gap of the neutral curve plus every AU's own chord gap under
+    ``lattice`` (a bound for any intensities in [0, 1]) is at most ``tol``; an uncertified
+    edge is split at its parameter midpoint and both halves are checked again.
+
+    Returns
+    -------
+    seg, t : ndarray
+        The refined points' segments and parameters, in order.
+    origin : ndarray of int
+        For each refined point, its index among the given points, or -1 for a new one.
+    """
     K = dP.shape[1] * dP.shape[2]
     moving = dP.reshape(len(dP), K, 2)
     moving = moving[np.abs(moving).reshape(len(dP), -1).max(axis=1) > 0]
+    origin = np.arange(len(seg))
     # Only edges not yet certified are checked: those of the last round's splits.
-    todo = np.ones(len(seg), bool)
     for _ in range(_MAX_ROUNDS):
         nxt_seg, nxt_t = np.roll(seg, -1), np.roll(t, -1)
         t_end = np.where(nxt_seg == seg, nxt_t, 1.0)
         idx = np.flatnonzero(todo)
+        if not len(idx):
+            break
         s_, t0, t1 = seg[idx], t[idx], t_end[idx]
         a = _bezier(ctrl, s_, t0)
         b = _bezier(ctrl, s_, t1)
@@ -113,10 +138,49 @@ def refine_polyline(ctrl, lattice, dP: np.ndarray, tol: float):
         # Split every bad edge at its parameter midpoint; both halves are checked next.
         seg = np.concatenate([seg, seg[bad]])
         t = np.concatenate([t, 0.5 * (t[bad] + t_end[bad])])
+        origin = np.concatenate([origin, np.full(int(bad.sum()), -1)])
         todo = np.concatenate([bad, np.ones(int(bad.sum()), bool)])
         order = np.lexsort((t, seg))
-        seg, t, todo = seg[order], t[order], todo[order]
-    return _bezier(ctrl, seg, t)
+        seg, t, todo, origin = seg[order], t[order], todo[order], origin[order]
+    return seg, t, origin
+
+
+def _refine_pieces(ctrl: np.ndarray, seg: np.ndarray, t: np.ndarray, pieces: list, tol: float):
+    """Refine a follower's ring where its points moved to pieces' lattices.
+
+    The ring was certified against its class lattice only; a piece moves its points by
+    another motion (the coupled one), so each piece's edges are checked again under the
+    piece's own lattice and displacements and split where needed.
+
+    Returns
+    -------
+    points : ndarray of shape (P, 2)
+        The ring's refined points, canvas units.
+    seg, t : ndarray
+        Their curve parameters.
+    pieces : list of (int, int, Lattice, ndarray)
+        The pieces with their point ranges moved to the refined ring.
+    """
+    count = len(seg)
+    origin = np.arange(count)
+
+    def where_now() -> np.ndarray:  # the refined index of every given point
+        at = np.empty(count, np.intp)
+        kept = np.flatnonzero(origin >= 0)
+        at[origin[kept]] = kept
+        return at
+
+    for a, b, lattice, D in pieces:
+        box = lattice.box
+        dP = D * np.array([box[2] - box[0], box[3] - box[1]])
+        at = where_now()
+        todo = np.zeros(len(seg), bool)
+        todo[at[a]:at[b - 1]] = True  # the edges between the piece's first and last point
+        seg, t, step = refine_edges(ctrl, seg, t, todo, lattice, dP, tol)
+        origin = np.where(step >= 0, origin[np.maximum(step, 0)], -1)
+    at = where_now()
+    moved = [(int(at[a]), int(at[b - 1]) + 1, lattice, D) for a, b, lattice, D in pieces]
+    return _bezier(ctrl, seg, t), seg, t, moved
 
 
 def polyline_cubics(points: np.ndarray) -> np.ndarray:
@@ -238,30 +302,57 @@ class MakeupRig:
                 stacks[key] = self.au_bank.stack(cls, instance, self.names)
                 sizes[key] = self.au_bank.lattices[cls].size
 
-        def flatten(part, key) -> list[list[np.ndarray]]:
+        def flatten(part, key) -> list[list[tuple]]:
+            """Every sub-path's ring as ``(points, ctrl, seg, t)``: points, curve, parameters."""
             shapes = []
             for shape in part.shapes:
-                if key is None:
-                    shapes.append([flatten_cubics(np.ascontiguousarray(sub), self.tol)[0]
-                                   for sub in shape.subpaths])
-                else:
-                    dP = stacks[key] * np.array(sizes[key])
-                    shapes.append([refine_polyline(sub, lattices[key], dP, self.tol)
-                                   for sub in shape.subpaths])
+                rings = []
+                for sub in shape.subpaths:
+                    ctrl = np.ascontiguousarray(sub, dtype=np.float64)
+                    pts, seg, t = flatten_cubics(ctrl, self.tol if key is None else self.tol / 2)
+                    if key is not None:
+                        dP = stacks[key] * np.array(sizes[key])
+                        seg, t, _ = refine_edges(ctrl, seg, t, np.ones(len(seg), bool),
+                                                 lattices[key], dP, self.tol)
+                        pts = _bezier(ctrl, seg, t)
+                    rings.append((pts, ctrl, seg, t))
+                shapes.append(rings)
             return shapes
 
-        rest = [flatten(part, key) for part, key in zip(parts, part_keys, strict=True)]
+        params = [flatten(part, key) for part, key in zip(parts, part_keys, strict=True)]
+        rest = [[[ring[0] for ring in rings] for rings in shapes] for shapes in params]
+        # Layers that move together (lianpu.rig.couple): the followers' points a leader
+        # reaches get small lattices of their own, fitted to the coupled motion. A piece moves
+        # its points otherwise than the class lattice they were flattened for, so its edges
+        # are certified again under its own motion (more points on the same curve); the
+        # pieces are then fitted again at all the points, and those certified once more.
+        where: dict[tuple[str, str], list[tuple[int, int, int]]] = {}
+        for i, (key, shapes) in enumerate(zip(part_keys, rest, strict=True)):
+            if key is not None:
+                for j, rings in enumerate(shapes):
+                    where.setdefault(key, []).extend((i, j, k) for k in range(len(rings)))
+        for _ in range(_COUPLING_PASSES):
+            outlines = {key: [rest[i][j][r] for i, j, r in at] for key, at in where.items()}
+            pieces, motions, self.coupling_report = couple_rings(
+                outlines, lattices, {k: stacks[k] * np.array(sizes[k]) for k in lattices},
+                self.au_bank.coupling, fold_free_mixes(self.au_bank))
+            for key, per_ring in pieces.items():
+                for k, ring_pieces in enumerate(per_ring):
+                    i, j, r = where[key][k]
+                    pattern = parts[i].pattern
+                    if not ring_pieces or (pattern is not None and pattern.motion == "rigid"):
+                        continue  # a similarity keeps straight chords straight
+                    _, ctrl, seg, t = params[i][j][r]
+                    pts, seg, t, per_ring[k] = _refine_pieces(ctrl, seg, t, ring_pieces,
+                                                              self.tol)
+                    rest[i][j][r] = pts
+                    params[i][j][r] = (pts, ctrl, seg, t)
         self._template = drawing_of(makeup, parts, rest)
         self.layout = self._template.layout
-        # Layers that move together (lianpu.rig.couple): the followers' points a leader
-        # reaches get small lattices of their own, fitted to the coupled motion.
-        outlines: dict[tuple[str, str], list[np.ndarray]] = {}
-        for key, shapes in zip(part_keys, rest, strict=True):
-            if key is not None:
-                outlines.setdefault(key, []).extend(r for rings in shapes for r in rings)
-        pieces, motions, self.coupling_report = couple_rings(
-            outlines, lattices, {k: stacks[k] * np.array(sizes[k]) for k in lattices},
-            self.au_bank.coupling, fold_free_mixes(self.au_bank))
+        #: Per ring of the drawing, in order: ``(ctrl, seg, t)``, the cubic sub-path it
+        #: flattens and each point's segment and parameter on it (after the pieces' refinement).
+        self.curves = [(ctrl, seg, t) for shapes in params for rings in shapes
+                       for _, ctrl, seg, t in rings]
         # The rig's output is the drawing's points as they are: one Rig set per run of
         # consecutive points on the same lattice, in painting order: a class instance, a
         # piece of a follower, or a rigid pattern (a degree-1 lattice of its best-fit

@@ -8,6 +8,11 @@ after that is one call into the core (any number of frames at once), and the rig
 is gathered into a :class:`~lianpu.bank.drawing.Drawing` over one shared layout: the
 deformed polylines as they come out of the core, drawn by every renderer as they are.
 
+Layers that move together (:mod:`lianpu.rig.couple`). Binding fits the coupled classes of
+the bank (``au_bank/coupling.toml``) to their leaders' motion at this makeup's outlines,
+and gives every rigid pattern (``data-motion="rigid"``) a degree-1 lattice of the best-fit
+similarity of its class's motion: both are displacement stacks, so evaluation is unchanged.
+
 Deformation-aware flattening. FFD does not map a cubic to a cubic, so the deformed
 *polyline* is what is drawn, and a large deformation stretches its chords. For one edge of
 the polyline and a curve point at parameter ``u`` between its ends, the gap between the
@@ -15,6 +20,9 @@ deformed curve point and the deformed chord point is affine in the intensities (
 deformation is linear in the displacements), ``e = e0 + g * sum_a alpha_a e_a``. Binding
 refines every edge until ``|e0| + sum_a |e_a| <= tol`` at ``u = 1/4, 1/2, 3/4``, so the
 bound holds for *every* expression with intensities in [0, 1] and global intensity <= 1.
+The refinement is against the class lattices: the points that a coupled follower's local
+pieces move are not refined again for the pieces' own lattices, so there the chords can
+leave the curve by more than ``tol`` (up to about 1 canvas unit under the presets).
 """
 
 from __future__ import annotations
@@ -35,6 +43,7 @@ from lianpu.bank.makeup import Makeup, drawing_of
 from lianpu.bank.svgpath import line_cubics
 from lianpu.errors import AUBankError, InputError
 from lianpu.rig.bind import bound_instance
+from lianpu.rig.couple import couple_rings, fold_free_mixes, rigid_stack
 
 __all__ = ["DEFAULT_TOL", "MakeupRig", "express", "polyline_cubics", "refine_polyline"]
 
@@ -42,6 +51,8 @@ __all__ = ["DEFAULT_TOL", "MakeupRig", "express", "polyline_cubics", "refine_pol
 DEFAULT_TOL = 0.1
 _SAMPLES = (0.25, 0.5, 0.75)
 _MAX_ROUNDS = 12
+#: Rounds of fitting the coupled pieces and certifying their edges (see MakeupRig.__init__).
+_COUPLING_PASSES = 2
 
 
 def _bezier(ctrl: np.ndarray, seg: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -74,15 +85,38 @@ def refine_polyline(ctrl, lattice, dP: np.ndarray, tol: float):
     """
     ctrl = np.ascontiguousarray(ctrl, dtype=np.float64)
     _, seg, t = flatten_cubics(ctrl, tol / 2)
+    seg, t, _ = refine_edges(ctrl, seg, t, np.ones(len(seg), bool), lattice, dP, tol)
+    return _bezier(ctrl, seg, t)
+
+
+def refine_edges(ctrl: np.ndarray, seg: np.ndarray, t: np.ndarray, todo: np.ndarray,
+                 lattice, dP: np.ndarray, tol: float):
+    """Split the edges ``todo`` of a flattened sub-path until each is within ``tol`` of the curve.
+
+    The points are ``(seg, t)``, curve parameters in order along the closed sub-path ``ctrl``;
+    edge ``i`` runs from point ``i`` to the next. An edge is certified when, at three points
+    inside it, the chord gap of the neutral curve plus every AU's own chord gap under
+    ``lattice`` (a bound for any intensities in [0, 1]) is at most ``tol``; an uncertified
+    edge is split at its parameter midpoint and both halves are checked again.
+
+    Returns
+    -------
+    seg, t : ndarray
+        The refined points' segments and parameters, in order.
+    origin : ndarray of int
+        For each refined point, its index among the given points, or -1 for a new one.
+    """
     K = dP.shape[1] * dP.shape[2]
     moving = dP.reshape(len(dP), K, 2)
     moving = moving[np.abs(moving).reshape(len(dP), -1).max(axis=1) > 0]
+    origin = np.arange(len(seg))
     # Only edges not yet certified are checked: those of the last round's splits.
-    todo = np.ones(len(seg), bool)
     for _ in range(_MAX_ROUNDS):
         nxt_seg, nxt_t = np.roll(seg, -1), np.roll(t, -1)
         t_end = np.where(nxt_seg == seg, nxt_t, 1.0)
         idx = np.flatnonzero(todo)
+        if not len(idx):
+            break
         s_, t0, t1 = seg[idx], t[idx], t_end[idx]
         a = _bezier(ctrl, s_, t0)
         b = _bezier(ctrl, s_, t1)
@@ -104,10 +138,49 @@ def refine_polyline(ctrl, lattice, dP: np.ndarray, tol: float):
         # Split every bad edge at its parameter midpoint; both halves are checked next.
         seg = np.concatenate([seg, seg[bad]])
         t = np.concatenate([t, 0.5 * (t[bad] + t_end[bad])])
+        origin = np.concatenate([origin, np.full(int(bad.sum()), -1)])
         todo = np.concatenate([bad, np.ones(int(bad.sum()), bool)])
         order = np.lexsort((t, seg))
-        seg, t, todo = seg[order], t[order], todo[order]
-    return _bezier(ctrl, seg, t)
+        seg, t, todo, origin = seg[order], t[order], todo[order], origin[order]
+    return seg, t, origin
+
+
+def _refine_pieces(ctrl: np.ndarray, seg: np.ndarray, t: np.ndarray, pieces: list, tol: float):
+    """Refine a follower's ring where its points moved to pieces' lattices.
+
+    The ring was certified against its class lattice only; a piece moves its points by
+    another motion (the coupled one), so each piece's edges are checked again under the
+    piece's own lattice and displacements and split where needed.
+
+    Returns
+    -------
+    points : ndarray of shape (P, 2)
+        The ring's refined points, canvas units.
+    seg, t : ndarray
+        Their curve parameters.
+    pieces : list of (int, int, Lattice, ndarray)
+        The pieces with their point ranges moved to the refined ring.
+    """
+    count = len(seg)
+    origin = np.arange(count)
+
+    def where_now() -> np.ndarray:  # the refined index of every given point
+        at = np.empty(count, np.intp)
+        kept = np.flatnonzero(origin >= 0)
+        at[origin[kept]] = kept
+        return at
+
+    for a, b, lattice, D in pieces:
+        box = lattice.box
+        dP = D * np.array([box[2] - box[0], box[3] - box[1]])
+        at = where_now()
+        todo = np.zeros(len(seg), bool)
+        todo[at[a]:at[b - 1]] = True  # the edges between the piece's first and last point
+        seg, t, step = refine_edges(ctrl, seg, t, todo, lattice, dP, tol)
+        origin = np.where(step >= 0, origin[np.maximum(step, 0)], -1)
+    at = where_now()
+    moved = [(int(at[a]), int(at[b - 1]) + 1, lattice, D) for a, b, lattice, D in pieces]
+    return _bezier(ctrl, seg, t), seg, t, moved
 
 
 def polyline_cubics(points: np.ndarray) -> np.ndarray:
@@ -160,6 +233,9 @@ class MakeupRig:
         The structure of every drawing the rig makes (groups, shapes, rings).
     instances : list of (str, str)
         The bound class instances ``(class, "left" | "right" | "centre")``.
+    coupling_report : dict of (str, str) to dict
+        The coupled class instances of this makeup (:func:`lianpu.rig.couple.couple_rings`):
+        how much of the fitted coupling each kept (``beta``) and how many points it moved.
 
     A rig is immutable once bound, and binding is the slow step, so constructing one again
     for the same makeup, bank and tolerance (the same objects) returns the rig already bound
@@ -175,9 +251,10 @@ class MakeupRig:
     (True, False)
     """
 
-    # Binding is the slow step (tens to hundreds of ms), and a bound rig never changes
-    # (makeups and banks are immutable, the compiled Rig is frozen by its first evaluation),
-    # so the rigs of recent (makeup, bank, tol) are kept and handed out again.
+    # Binding is the slow step (0.3 to 2 s per makeup, most of it fitting the coupling), and
+    # a bound rig never changes (makeups and banks are immutable, the compiled Rig is frozen
+    # by its first evaluation), so the rigs of recent (makeup, bank, tol) are kept and handed
+    # out again.
     _cache: ClassVar[OrderedDict[tuple, MakeupRig]] = OrderedDict()
     _lock: ClassVar[threading.Lock] = threading.Lock()
     CACHE_SIZE: ClassVar[int] = 16
@@ -214,47 +291,112 @@ class MakeupRig:
         parts = makeup.parts(face=True)
         # Every ring in painting order: its neutral polyline, and the class instance it is
         # bound to (None: drawn as it is, a pattern no lattice moves).
-        rest: list[list[list[np.ndarray]]] = []
-        keys: list[tuple[str, str] | None] = []
+        part_keys = [bound_instance(part.pattern, self.au_bank.lattices) for part in parts]
         lattices: dict[tuple[str, str], Lattice] = {}
         stacks: dict[tuple[str, str], np.ndarray] = {}
-        for part in parts:
-            key = bound_instance(part.pattern, self.au_bank.lattices)
+        sizes: dict[tuple[str, str], tuple[float, float]] = {}
+        for key in part_keys:
             if key is not None and key not in lattices:
                 cls, instance = key
                 lattices[key] = self.au_bank.lattices[cls].lattice(instance)
                 stacks[key] = self.au_bank.stack(cls, instance, self.names)
+                sizes[key] = self.au_bank.lattices[cls].size
+
+        def flatten(part, key) -> list[list[tuple]]:
+            """Every sub-path's ring as ``(points, ctrl, seg, t)``: points, curve, parameters."""
             shapes = []
             for shape in part.shapes:
                 rings = []
                 for sub in shape.subpaths:
-                    if key is None:
-                        rings.append(flatten_cubics(np.ascontiguousarray(sub), self.tol)[0])
-                    else:
-                        dP = stacks[key] * np.array(self.au_bank.lattices[key[0]].size)
-                        rings.append(refine_polyline(sub, lattices[key], dP, self.tol))
-                    keys.append(key)
+                    ctrl = np.ascontiguousarray(sub, dtype=np.float64)
+                    pts, seg, t = flatten_cubics(ctrl, self.tol if key is None else self.tol / 2)
+                    if key is not None:
+                        dP = stacks[key] * np.array(sizes[key])
+                        seg, t, _ = refine_edges(ctrl, seg, t, np.ones(len(seg), bool),
+                                                 lattices[key], dP, self.tol)
+                        pts = _bezier(ctrl, seg, t)
+                    rings.append((pts, ctrl, seg, t))
                 shapes.append(rings)
-            rest.append(shapes)
+            return shapes
+
+        params = [flatten(part, key) for part, key in zip(parts, part_keys, strict=True)]
+        rest = [[[ring[0] for ring in rings] for rings in shapes] for shapes in params]
+        # Layers that move together (lianpu.rig.couple): the followers' points a leader
+        # reaches get small lattices of their own, fitted to the coupled motion. A piece moves
+        # its points otherwise than the class lattice they were flattened for, so its edges
+        # are certified again under its own motion (more points on the same curve); the
+        # pieces are then fitted again at all the points, and those certified once more.
+        where: dict[tuple[str, str], list[tuple[int, int, int]]] = {}
+        for i, (key, shapes) in enumerate(zip(part_keys, rest, strict=True)):
+            if key is not None:
+                for j, rings in enumerate(shapes):
+                    where.setdefault(key, []).extend((i, j, k) for k in range(len(rings)))
+        for _ in range(_COUPLING_PASSES):
+            outlines = {key: [rest[i][j][r] for i, j, r in at] for key, at in where.items()}
+            pieces, motions, self.coupling_report = couple_rings(
+                outlines, lattices, {k: stacks[k] * np.array(sizes[k]) for k in lattices},
+                self.au_bank.coupling, fold_free_mixes(self.au_bank))
+            for key, per_ring in pieces.items():
+                for k, ring_pieces in enumerate(per_ring):
+                    i, j, r = where[key][k]
+                    pattern = parts[i].pattern
+                    if not ring_pieces or (pattern is not None and pattern.motion == "rigid"):
+                        continue  # a similarity keeps straight chords straight
+                    _, ctrl, seg, t = params[i][j][r]
+                    pts, seg, t, per_ring[k] = _refine_pieces(ctrl, seg, t, ring_pieces,
+                                                              self.tol)
+                    rest[i][j][r] = pts
+                    params[i][j][r] = (pts, ctrl, seg, t)
         self._template = drawing_of(makeup, parts, rest)
         self.layout = self._template.layout
+        #: Per ring of the drawing, in order: ``(ctrl, seg, t)``, the cubic sub-path it
+        #: flattens and each point's segment and parameter on it (after the pieces' refinement).
+        self.curves = [(ctrl, seg, t) for shapes in params for rings in shapes
+                       for _, ctrl, seg, t in rings]
         # The rig's output is the drawing's points as they are: one Rig set per run of
-        # consecutive rings on the same class instance, in painting order. A run no lattice
-        # moves is bound to a still lattice (degree 1, all displacements zero), which gives
-        # its points back bit for bit.
-        rings = [r for part in rest for shape in part for r in shape]
+        # consecutive points on the same lattice, in painting order: a class instance, a
+        # piece of a follower, or a rigid pattern (a degree-1 lattice of its best-fit
+        # similarity). A run no lattice moves is bound to a still lattice (degree 1, all
+        # displacements zero), which gives its points back bit for bit.
+        runs: list[list] = []  # [run id, key, points, (lattice, D) or None]
+        ring_no: dict[tuple[str, str] | None, int] = {}
+
+        def extend(run, key, pts, own=None) -> None:
+            if runs and runs[-1][0] == run and (own is None or run[0] == "rigid"):
+                runs[-1][2].append(pts)
+                if own is not None:  # a rigid pattern's motions, ring by ring
+                    runs[-1][3] = np.concatenate([runs[-1][3], own], axis=1)
+            else:
+                runs.append([run, key, [pts], own])
+
+        for i, (part, key, shapes) in enumerate(zip(parts, part_keys, rest, strict=True)):
+            rigid = part.pattern is not None and key is not None and (
+                part.pattern.motion == "rigid")
+            for r in (r for rings in shapes for r in rings):
+                k = ring_no[key] = ring_no.get(key, -1) + 1
+                if rigid:
+                    extend(("rigid", i), key, r, motions[key][k])
+                    continue
+                at = 0
+                for a, b, lattice, D in pieces[key][k] if key in pieces else ():
+                    if a > at:
+                        extend(key, key, r[at:a])
+                    extend(("piece", len(runs)), key, r[a:b], (lattice, D))
+                    at = b
+                if at < len(r):
+                    extend(key, key, r[at:])
         self.rig = Rig(len(self.names))
         #: The class instance of each Rig set (None: a still run), in output order.
         self.sets: list[tuple[str, str] | None] = []
         #: The lattice and displacement stack of each Rig set (for the NumPy twin).
         self.set_lattices: list[tuple[Lattice, np.ndarray]] = []
-        start = 0
-        while start < len(rings):
-            key, stop = keys[start], start + 1
-            while stop < len(rings) and keys[stop] == key:
-                stop += 1
-            pts = np.concatenate(rings[start:stop])
-            if key is None:
+        for run, key, rings, own in runs:
+            pts = np.concatenate(rings)
+            if run is not None and run[0] == "rigid":
+                lattice, D = rigid_stack(pts, own)
+            elif own is not None:
+                lattice, D = own
+            elif key is None:
                 lo, hi = pts.min(axis=0) - 1.0, pts.max(axis=0) + 1.0
                 lattice = Lattice((lo[0], lo[1], hi[0], hi[1]), (1, 1))
                 D = np.zeros((len(self.names), 2, 2, 2))
@@ -263,7 +405,6 @@ class MakeupRig:
             self.rig.add(lattice.bind(pts), D)
             self.sets.append(key)
             self.set_lattices.append((lattice, D))
-            start = stop
         #: The bound class instances ``(class, side)``, each once.
         self.instances: list[tuple[str, str]] = list(lattices)
         self.rig.evaluate(np.zeros(len(self.names)))  # freezes it: the rig is complete

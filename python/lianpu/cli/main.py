@@ -430,7 +430,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="global intensity 0..1, repeatable or comma list (default 0.5,1)")
     cmp.add_argument("--method", action="append", metavar="NAME",
                      help="nearest, bilinear, bicubic, lanczos, tps, piecewise_affine, "
-                          "field_remap (default: all)")
+                          "field_remap; vector_points@TOL (flatten within TOL canvas units, "
+                          "then deform the points), vector_controls (deform the Bezier "
+                          "control points) (default: all, vector_points at 1, 0.3, 0.1)")
     cmp.add_argument("--resolution", action="append", metavar="PX",
                      help="image width(s), px (default 256)")
     cmp.add_argument("--zoom", action="append", metavar="Z",

@@ -4,6 +4,11 @@ All images are ``(rows, columns, 3)`` uint8 RGB of the same shape; lengths are i
 
 - :func:`psnr`, :func:`ssim`: scikit-image, data range 255 (PSNR of identical images is
   ``inf``, SSIM 1).
+- :func:`flip`, :func:`flip_map`: NVIDIA's perceptual difference LDR-ꟻLIP (Andersson et al.,
+  "FLIP: A Difference Evaluator for Alternating Images", HPG 2020), through the
+  ``flip-evaluator`` package, sRGB input, at its default viewing condition (67 pixels per
+  degree: a 0.7 m wide 4K screen seen from 0.7 m): a map 0..1 per pixel, 0 where the images
+  agree; :func:`flip` is its mean.
 - **Colour regions.** A makeup is painted in a few flat colours (its palette). The
   membership of a pixel in the region of palette colour ``c`` is
   ``clip(1 - |p - c| / d_c, 0, 1)`` with ``d_c`` the distance from ``c`` to the nearest
@@ -37,6 +42,8 @@ from lianpu.errors import InputError
 __all__ = [
     "contour_deviation",
     "edge_width",
+    "flip",
+    "flip_map",
     "Reference",
     "ambiguous_colours",
     "measure",
@@ -107,6 +114,54 @@ def ssim(truth, image) -> float:
         raise InputError(f"image: expected at least 7 x 7 px for SSIM, got {a.shape[:2]}")
     return float(structural_similarity(a, b, data_range=255,
                                        channel_axis=2 if a.ndim == 3 else None))
+
+
+def flip_map(truth, image) -> np.ndarray:
+    """The ꟻLIP error map of an image against the truth (LDR, sRGB; module notes).
+
+    Parameters
+    ----------
+    truth, image : array-like of shape (rows, columns, 3)
+        uint8 RGB.
+
+    Returns
+    -------
+    ndarray of shape (rows, columns), float32
+        Perceived difference per pixel, 0 (none) .. 1.
+
+    Examples
+    --------
+    >>> flip_map(np.zeros((8, 8, 3), np.uint8), np.zeros((8, 8, 3), np.uint8)).max()
+    np.float32(0.0)
+    """
+    a, b = _pair(truth, image)
+    for n, x in (("truth", a), ("image", b)):
+        if x.ndim != 3 or x.shape[2] != 3 or x.dtype != np.uint8:
+            raise InputError(f"{n}: expected a (rows, columns, 3) uint8 image, got shape "
+                             f"{x.shape} {x.dtype}")
+    from flip_evaluator import evaluate
+
+    ref = np.ascontiguousarray(a, dtype=np.float32) / np.float32(255)
+    test = np.ascontiguousarray(b, dtype=np.float32) / np.float32(255)
+    error, _, _ = evaluate(ref, test, "LDR", inputsRGB=True, applyMagma=False,
+                           computeMeanError=False)
+    return np.ascontiguousarray(np.asarray(error, dtype=np.float32).reshape(a.shape[:2]))
+
+
+def flip(truth, image) -> float:
+    """Mean ꟻLIP of an image against the truth (:func:`flip_map`), 0 for identical images.
+
+    Parameters
+    ----------
+    truth, image : array-like of shape (rows, columns, 3)
+        uint8 RGB.
+
+    Returns
+    -------
+    float
+        0..1 (the mean in float64 of the float32 map).
+    """
+    return float(flip_map(truth, image).mean(dtype=np.float64))
 
 
 def palette_rgb(colours, *, merge: float = 40.0) -> np.ndarray:
@@ -384,7 +439,7 @@ def measure(truth, image, palette, reference: Reference | None = None
     Returns
     -------
     overall : dict
-        ``psnr, ssim, off_palette, off_palette_truth, edge_width, edge_width_truth,
+        ``psnr, ssim, flip, off_palette, off_palette_truth, edge_width, edge_width_truth,
         contour_mean, contour_hausdorff`` (edge width and contour mean weighted by outline
         length over the regions, Hausdorff the largest).
     regions : list of dict
@@ -416,6 +471,7 @@ def measure(truth, image, palette, reference: Reference | None = None
     overall = {
         "psnr": psnr(a, b),
         "ssim": ssim(a, b),
+        "flip": flip(a, b),
         "off_palette": _off(b, ref.palette, ref.pairs, 8.0),
         "off_palette_truth": ref.off_palette,
         "edge_width": weighted("edge_width"),

@@ -11,12 +11,22 @@ every method and measures it (:mod:`lianpu.comparison.metrics`):
   snapped to whole pixels): the vector makeup re-rendered at ``z`` times the resolution over
   that window, against the bitmap's crop upscaled ``z`` times (bicubic, as a viewer zooms).
 
+Vector methods (:mod:`lianpu.comparison.vector`: ``vector_points@TOL``, ``vector_controls``)
+are rows of the same table: their deformed drawing is rasterised like the truth, at zoom
+``z`` re-rendered over the crop (a vector image is drawn again, not upscaled), and measured
+by the same metrics; ``deviation_max`` and ``deviation_mean`` give how far their curves lie
+from the exactly deformed ones, px at the job's resolution (the same on every zoom row of
+a method; NaN for bitmap methods).
+
 Columns of the table (:data:`COLUMNS`): the case, the metrics, and the time of each stage,
 seconds: ``seconds`` (this row's warp: map building and resampling, the neutral raster
-excluded), ``vector_seconds`` (deforming the vector makeup and rendering it at zoom 1),
+excluded; for a vector method its deformation and rasterisation at zoom 1),
+``deform_seconds`` (a vector method's deformation of its points alone, one frame; NaN for
+bitmap methods), ``vector_seconds`` (deforming the vector makeup and rendering it at zoom 1),
 ``render_seconds`` (all of the job's ground truth: the deformation, the whole image and every
 zoom view; the same on each row of a job) and ``metrics_seconds`` (this row's measurement,
-with its equal share of the truth's reference features at its zoom). The render stage's share
+with its equal share of the truth's reference features at its zoom and, for a vector
+method, of its deviation from the exact curves). The render stage's share
 of a job is ``render_seconds`` over itself plus the job's warps and measurements. Every value
 but the timings is deterministic, whatever the backend.
 """
@@ -45,9 +55,9 @@ from lianpu.errors import InputError
 __all__ = ["COLUMNS", "CROP", "REGION_COLUMNS", "compare", "equal_tables", "read_csv", "run_job"]
 
 COLUMNS = ("makeup", "expression", "intensity", "method", "resolution", "zoom", "psnr",
-           "ssim", "off_palette", "off_palette_truth", "edge_width", "edge_width_truth",
-           "contour_mean", "contour_hausdorff", "seconds", "vector_seconds", "render_seconds",
-           "metrics_seconds")
+           "ssim", "flip", "off_palette", "off_palette_truth", "edge_width", "edge_width_truth",
+           "contour_mean", "contour_hausdorff", "deviation_max", "deviation_mean", "seconds",
+           "deform_seconds", "vector_seconds", "render_seconds", "metrics_seconds")
 REGION_COLUMNS = ("makeup", "expression", "intensity", "method", "resolution", "zoom",
                   "colour", "length", "edge_width", "edge_width_truth", "contour_mean",
                   "contour_hausdorff")
@@ -56,7 +66,7 @@ CROP = (200.0, 450.0, 250.0, 250.0)
 DEFAULT_INTENSITIES = (0.5, 1.0)
 DEFAULT_RESOLUTIONS = (256,)
 DEFAULT_ZOOMS = (1, 4, 8)
-_TIMING = ("seconds", "vector_seconds", "render_seconds", "metrics_seconds")
+_TIMING = ("seconds", "deform_seconds", "vector_seconds", "render_seconds", "metrics_seconds")
 #: Seconds to wait for a Dask scheduler to answer before the address is refused.
 DASK_CONNECT_TIMEOUT = 5.0
 
@@ -75,6 +85,15 @@ def _scene(makeup: str, resolution: int, bank: str | None, au_bank: str | None):
 
     pb, ab = _banks(bank, au_bank)
     return Scene(pb.makeup(makeup), resolution, au_bank=ab)
+
+
+@functools.lru_cache(maxsize=8)
+def _vector(makeup: str, bank: str | None, au_bank: str | None):
+    from lianpu.comparison.vector import VectorMakeup
+    from lianpu.rig.express import MakeupRig
+
+    pb, ab = _banks(bank, au_bank)
+    return VectorMakeup(MakeupRig(pb.makeup(makeup), ab))
 
 
 def _render_view(drawing, size: int, view, background: str) -> np.ndarray:
@@ -107,7 +126,8 @@ def run_job(makeup: str, expression: str, intensity: float, resolution: int,
     resolution : int
         Image width, px.
     methods : sequence of str
-        Bitmap methods (:data:`lianpu.comparison.bitmap.METHODS`).
+        Bitmap methods (:data:`lianpu.comparison.bitmap.METHODS`) and vector methods
+        (:func:`lianpu.comparison.vector.parse_vector_method`).
     zooms : sequence of int
         1 for the whole image, larger for the zoom test.
     bank, au_bank : str, optional
@@ -128,6 +148,7 @@ def run_job(makeup: str, expression: str, intensity: float, resolution: int,
     from lianpu.au.expression import parse_expression
     from lianpu.comparison.bitmap import warp
     from lianpu.comparison.metrics import Reference, measure, palette_rgb
+    from lianpu.comparison.vector import is_vector_method
     from lianpu.render.raster import rasterize_makeup
 
     _, ab = _banks(bank, au_bank)
@@ -159,21 +180,41 @@ def run_job(makeup: str, expression: str, intensity: float, resolution: int,
     case: dict[str, object] = {"makeup": makeup, "expression": expression,
                                "intensity": float(intensity), "resolution": int(resolution)}
     for method in methods:
+        vector = is_vector_method(method)
+        extra: dict[str, float] = {"deviation_max": math.nan, "deviation_mean": math.nan,
+                                   "deform_seconds": math.nan}
+        if vector:
+            _vector(makeup, bank, au_bank).prepare(method)  # binding is not a frame's work
         t0 = time.perf_counter()
-        image = warp(scene, expr, method)
+        if vector:
+            drawing, extra["deform_seconds"] = _vector(makeup, bank, au_bank).drawing(method,
+                                                                                     expr)
+            image = rasterize_makeup(drawing, resolution, background=scene.background)[..., :3]
+        else:
+            image = warp(scene, expr, method)
         seconds = time.perf_counter() - t0
+        share = 0.0
+        if vector:
+            t1 = time.perf_counter()
+            dev = _vector(makeup, bank, au_bank).deviation(method, expr, resolution, drawing)
+            extra.update(deviation_max=dev["deviation_max"],
+                         deviation_mean=dev["deviation_mean"])
+            share = (time.perf_counter() - t1) / len(zooms)
         for z in zooms:
             if z == 1:
                 test = image
+            elif vector:  # a vector image is drawn again at the zoom, as the truth is
+                test = _render_view(drawing, (c1 - c0) * z, view, scene.background)
             else:
                 test = cv2.resize(image[r0:r1, c0:c1], truths[z].shape[1::-1],
                                   interpolation=cv2.INTER_CUBIC)
             t1 = time.perf_counter()
             overall, per = measure(truths[z], test, palette, refs[z])
-            metrics_seconds = time.perf_counter() - t1 + ref_seconds[z]
+            metrics_seconds = time.perf_counter() - t1 + ref_seconds[z] + share
             key = dict(case, method=method, zoom=int(z))
-            rows.append({**key, **overall, "seconds": seconds, "vector_seconds": vector_seconds,
-                         "render_seconds": render_seconds, "metrics_seconds": metrics_seconds})
+            rows.append({**key, **overall, **extra, "seconds": seconds,
+                         "vector_seconds": vector_seconds, "render_seconds": render_seconds,
+                         "metrics_seconds": metrics_seconds})
             regions.extend({**key, **r, "colour": _hex(palette[int(r["colour"])])} for r in per)
             if figure and z == fig_zoom:
                 images[method] = (truths[z], test)
@@ -281,7 +322,10 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
     intensities : float or sequence of float, optional
         Global intensities 0..1; ``(0.5, 1.0)`` by default.
     methods : str or sequence of str, optional
-        :data:`lianpu.comparison.bitmap.METHODS` by default (all of them).
+        Bitmap methods (:data:`lianpu.comparison.bitmap.METHODS`) and vector methods
+        (``vector_points@TOL``, ``vector_controls``:
+        :func:`lianpu.comparison.vector.parse_vector_method`); by default every bitmap
+        method and :data:`lianpu.comparison.vector.VECTOR_METHODS`.
     resolutions : int or sequence of int, optional
         Widths, px; ``(256,)`` by default.
     zooms : sequence of int, default (1, 4, 8)
@@ -326,6 +370,7 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
     """
     from lianpu.au.expression import presets
     from lianpu.comparison.bitmap import METHODS
+    from lianpu.comparison.vector import VECTOR_METHODS, is_vector_method, parse_vector_method
 
     bank = None if bank is None else str(bank)
     au_bank = None if au_bank is None else str(au_bank)
@@ -337,8 +382,12 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
 
     for e in expressions:
         parse_expression(e, ab)  # a bad spec fails here, named, before any work
-    methods = _names("methods", methods, METHODS)
-    _check_in("methods", methods, METHODS)
+    methods = _names("methods", methods, METHODS + VECTOR_METHODS)
+    for m in methods:
+        if isinstance(m, str) and m.startswith("vector_"):
+            parse_vector_method(m)  # a bad tolerance is named as such
+    _check_in("methods", [m for m in methods if not is_vector_method(m)],
+              METHODS + ("vector_points[@TOL]", "vector_controls"))
     intensities = _numbers("intensities", intensities, DEFAULT_INTENSITIES, float)
     resolutions = _numbers("resolutions", resolutions, DEFAULT_RESOLUTIONS, int)
     zooms = _numbers("zooms", zooms, DEFAULT_ZOOMS, int)

@@ -115,6 +115,8 @@ def test_dask_local_cluster_equals_serial(serial):
     (dict(jobs=0), "jobs: expected a positive integer"),
     (dict(expressions="AU99R=1"), "AU99R"),
     (dict(makeups=[]), "makeups: expected at least one value"),
+    (dict(methods="vector_points@0"), "vector_points@TOL with TOL a positive number"),
+    (dict(methods="vector_pointz"), r"methods: expected vector_points\[@TOL\] or vector_controls"),
 ])
 def test_bad_arguments_are_named(kwargs, message):
     args = dict(makeups="guan_yu", expressions="angry", intensities=1.0, methods="nearest",
@@ -155,3 +157,31 @@ def test_crops_title_names_the_makeup_in_chinese(monkeypatch):
                        title="angry at 1, 64 px")
     assert png[:4] == b"\x89PNG"
     assert titles == ["关羽 Guan Yu (guan_yu), angry at 1, 64 px"]
+
+
+def test_vector_methods_are_rows_of_the_sweep(tmp_path):
+    methods = ["bilinear", "vector_points@0.3", "vector_controls"]
+    rows = compare("guan_yu", ["neutral", "angry"], 1.0, methods, 64, zooms=(1, 2),
+                   out=tmp_path, figures=False)
+    assert len(rows) == 2 * 3 * 2
+    back = read_csv(tmp_path / "compare.csv")
+    assert equal_tables(back, rows)
+    for r in back:
+        assert 0 <= r["flip"] <= 1
+        if r["method"] == "bilinear":
+            assert math.isnan(r["deviation_max"]) and math.isnan(r["deform_seconds"])
+            continue
+        assert all(math.isfinite(r[c]) for c in ("ssim", "flip", "deviation_max",
+                                                  "deviation_mean", "deform_seconds"))
+        assert r["psnr"] > 30
+        assert 0 <= r["deviation_mean"] <= r["deviation_max"]
+        assert 0 <= r["deform_seconds"] <= r["seconds"]
+    neutral = {r["method"]: r for r in back if r["expression"] == "neutral" and r["zoom"] == 1}
+    assert neutral["vector_controls"]["deviation_max"] < 1e-9  # the identity moves nothing
+    # Flattening alone deviates by at most its tolerance, 0.3 canvas units (0.0192 px).
+    assert 0 < neutral["vector_points@0.3"]["deviation_max"] <= 0.3 * 64 / 1000
+    assert neutral["bilinear"]["flip"] == 0.0  # the identity warp is exact
+    # A zoom row of a vector method shares its geometry's deviation.
+    for m in methods[1:]:
+        assert len({r["deviation_max"] for r in back if r["method"] == m
+                    and r["expression"] == "angry"}) == 1

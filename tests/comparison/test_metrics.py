@@ -10,6 +10,8 @@ from lianpu.comparison.metrics import (
     Reference,
     contour_deviation,
     edge_width,
+    flip,
+    flip_map,
     measure,
     memberships,
     off_palette,
@@ -137,3 +139,27 @@ def test_ambiguous_colours():
     truth[:, 20:] = (192, 0, 0)
     ref = Reference(truth, pal)
     assert 2 not in {k for k, *_ in ref.regions}
+
+
+def test_flip_is_zero_for_the_same_image_and_grows_with_a_blur():
+    rgb = np.stack([disc(), 1 - disc(r=15), disc(cx=40)], axis=2)
+    image = np.rint(rgb * 255).astype(np.uint8)
+    assert flip(image, image) == 0.0
+    means = [flip(image, np.rint(gaussian_filter(image.astype(float), (s, s, 0)))
+                  .astype(np.uint8)) for s in (0.7, 1.5, 3.0)]
+    assert 0 < means[0] < means[1] < means[2] < 1
+    # The map shows where the images differ: a patch changed in one corner.
+    changed = image.copy()
+    changed[4:12, 4:12] = 255 - changed[4:12, 4:12]
+    error = flip_map(image, changed)
+    assert error.shape == image.shape[:2] and error.dtype == np.float32
+    assert 0 <= error.min() and error.max() <= 1
+    assert error[4:12, 4:12].min() > 0.1 and error[40:, 40:].max() == 0.0
+    assert float(error.mean(dtype=np.float64)) == flip(image, changed)
+
+
+def test_flip_names_bad_images():
+    with pytest.raises(InputError, match="image: expected the shape"):
+        flip(np.zeros((8, 8, 3), np.uint8), np.zeros((8, 9, 3), np.uint8))
+    with pytest.raises(InputError, match="uint8"):
+        flip_map(np.zeros((8, 8, 3)), np.zeros((8, 8, 3)))

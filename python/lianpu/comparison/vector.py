@@ -463,9 +463,9 @@ class VectorMakeup:
             return [exact_polyline(r.reshape(-1, 4, 2), None, tol)[0] for r in rings]
         return rings
 
-    def deviation(self, method: str, expression: Expression, resolution: int,
-                  drawing: Drawing | None = None) -> dict[str, float]:
-        """How far a method's rings lie from the exact curves, px at ``resolution``.
+    def ring_deviations(self, method: str, expression: Expression, resolution: int,
+                        drawing: Drawing | None = None) -> dict[str, np.ndarray | float]:
+        """Per ring, how far a method's curve lies from the exact one, px at ``resolution``.
 
         Parameters
         ----------
@@ -481,9 +481,9 @@ class VectorMakeup:
         Returns
         -------
         dict
-            ``deviation_max`` (the largest over the rings), ``deviation_mean`` (over every
-            query point of every ring) and ``reference_gap`` (the exact curves' sampling
-            gap), px.
+            ``max``, ``mean`` (ndarray of shape (R,), px) and ``count`` (query points, the
+            weights of a pooled mean) per ring in painting order, and ``gap`` (float, px: the
+            exact curves' sampling gap, at most :data:`REFERENCE_TOL_PX`).
         """
         px = resolution / CANVAS[2]
         tol = REFERENCE_TOL_PX / px
@@ -491,11 +491,27 @@ class VectorMakeup:
             drawing = self.drawing(method, expression)[0]
         exact, gap = self.exact(expression, tol)
         output = self.output_rings(method, drawing, tol)
-        spacing = QUERY_SPACING_PX / px
-        largest, mean, count = deviation(exact, output, spacing)
-        return {"deviation_max": float(largest.max()) * px,
-                "deviation_mean": float(np.average(mean, weights=count)) * px,
-                "reference_gap": gap * px}
+        largest, mean, count = deviation(exact, output, QUERY_SPACING_PX / px)
+        return {"max": largest * px, "mean": mean * px, "count": count, "gap": gap * px}
+
+    def deviation(self, method: str, expression: Expression, resolution: int,
+                  drawing: Drawing | None = None) -> dict[str, float]:
+        """How far a method's rings lie from the exact curves, px at ``resolution``.
+
+        Parameters
+        ----------
+        method, expression, resolution, drawing
+            As :meth:`ring_deviations`.
+
+        Returns
+        -------
+        dict
+            ``deviation_max`` (the largest over the rings) and ``deviation_mean`` (over every
+            query point of every ring, both directions), px.
+        """
+        d = self.ring_deviations(method, expression, resolution, drawing)
+        return {"deviation_max": float(np.max(d["max"])),
+                "deviation_mean": float(np.average(d["mean"], weights=d["count"]))}
 
     def points_bound(self, tol: float, expression: Expression) -> np.ndarray:
         """Per ring, the bound of ``vector_points@tol``'s deviation, canvas units (notes).

@@ -49,6 +49,10 @@ raster
 clip
     A 100-frame OpenFace clip of guan_yu to MP4 at 512 px end to end (target <= 4 s), the
     encoder's share, and frames rendered on 2 threads against 1 (target >= 1.7x).
+vector
+    The comparison's vector shortcuts (``vector_points@TOL``, ``vector_controls``) per
+    frame against ``MakeupRig``, and their deviation from the exact curves at 512 px on
+    three makeups (``bench_vector.py``).
 compare
     One ``lianpu compare`` job (guan_yu angry, 256 px, every method, the default zooms): the
     time of each stage from the job's own timing columns, and the render stage's share
@@ -95,6 +99,7 @@ import bench_pipeline  # noqa: E402
 import bench_raster  # noqa: E402
 import bench_rig  # noqa: E402
 import bench_scaling  # noqa: E402
+import bench_vector  # noqa: E402
 import bench_views  # noqa: E402
 import machine  # noqa: E402
 import report  # noqa: E402
@@ -118,6 +123,7 @@ BENCHMARKS = {
     "raster": bench_raster.raster,
     "clip": bench_raster.clip,
     "compare": bench_raster.compare_stages,
+    "vector": bench_vector.vector,
     "pygem": bench_scaling.pygem,
     "threads": bench_scaling.threads,
 }

@@ -185,3 +185,26 @@ def test_vector_methods_are_rows_of_the_sweep(tmp_path):
     for m in methods[1:]:
         assert len({r["deviation_max"] for r in back if r["method"] == m
                     and r["expression"] == "angry"}) == 1
+
+
+def test_crops_show_the_flip_map_with_a_colour_bar(monkeypatch):
+    import matplotlib.figure
+    import numpy as np
+
+    from lianpu.comparison.figures import crops_figure
+    from lianpu.comparison.metrics import flip_map
+
+    bars, maps = [], []
+    colorbar, imshow = matplotlib.figure.Figure.colorbar, matplotlib.axes.Axes.imshow
+    monkeypatch.setattr(matplotlib.figure.Figure, "colorbar",
+                        lambda self, m, **kw: bars.append(kw.get("label")) or colorbar(self, m,
+                                                                                      **kw))
+    monkeypatch.setattr(matplotlib.axes.Axes, "imshow",
+                        lambda self, img, **kw: maps.append(img) or imshow(self, img, **kw))
+    truth = np.zeros((16, 16, 3), np.uint8)
+    test = truth.copy()
+    test[4:8, 4:8] = 200
+    crops_figure({"nearest": (truth, test), "bilinear": (truth, truth)})
+    assert bars == ["FLIP error (0..1)"]
+    np.testing.assert_array_equal(maps[3], flip_map(truth, test))
+    assert not maps[7].any()  # the same image: no difference anywhere

@@ -27,7 +27,10 @@ def _png(fig) -> bytes:
 
 def crops_figure(images: Mapping[str, tuple[np.ndarray, np.ndarray]], *, title: str = "",
                  makeup=None) -> bytes:
-    """Side-by-side crops: per method the truth, the bitmap warp and their difference.
+    """Side-by-side crops: per method the truth, the warp, their difference and ꟻLIP map.
+
+    The ꟻLIP map (:func:`lianpu.comparison.metrics.flip_map`: 0 none, 1 the largest
+    perceived difference) shares one colour bar across the rows.
 
     Parameters
     ----------
@@ -53,9 +56,12 @@ def crops_figure(images: Mapping[str, tuple[np.ndarray, np.ndarray]], *, title: 
         use_cjk_font()
         title = f"{makeup.name_zh} {makeup.name_en} ({makeup.id})" + (f", {title}" if title
                                                                        else "")
+    from lianpu.comparison.metrics import flip_map
+
     n = len(images)
-    fig = Figure(figsize=(7.5, 2.5 * n + 0.4), layout="constrained")
-    axes = fig.subplots(n, 3, squeeze=False)
+    fig = Figure(figsize=(10.0, 2.5 * n + 0.4), layout="constrained")
+    axes = fig.subplots(n, 4, squeeze=False)
+    shown = None
     for row, (method, (truth, test)) in zip(axes, images.items(), strict=True):
         diff = np.abs(truth.astype(np.int16) - test.astype(np.int16)).max(axis=2)
         for ax, img, name in ((row[0], truth, "vector (FFD)"), (row[1], test, method),
@@ -66,6 +72,12 @@ def crops_figure(images: Mapping[str, tuple[np.ndarray, np.ndarray]], *, title: 
                 ax.imshow(img, interpolation="nearest")
             ax.set_title(name, fontsize=9)
             ax.set_axis_off()
+        shown = row[3].imshow(flip_map(truth, test), cmap="magma", vmin=0, vmax=1,
+                              interpolation="nearest")
+        row[3].set_title("FLIP", fontsize=9)
+        row[3].set_axis_off()
+    if shown is not None:
+        fig.colorbar(shown, ax=axes[:, 3].tolist(), shrink=0.8, label="FLIP error (0..1)")
     if title:
         fig.suptitle(title, fontsize=10)
     return _png(fig)

@@ -4,8 +4,9 @@ Per frame of one expression (guan_yu angry at full intensity): the deformation o
 method's points (``vector_points@TOL``: the points of a plain flattening; ``vector_controls``:
 the Bézier control points) and the frame drawn at 512 px (deformation + exact-area raster),
 each against the same work of :class:`lianpu.MakeupRig` (the deformation-aware polylines)
-in the same process. Then, for information, how far each method's curves lie from the
-exactly deformed ones (:mod:`lianpu.comparison.vector`), px at 512 px, on three makeups.
+in the same process. Then, for information, how far each method's curves (and MakeupRig's
+own) lie from the exactly deformed ones (:mod:`lianpu.comparison.vector`), px at 512 px, on
+three makeups.
 """
 
 from functools import partial
@@ -44,7 +45,11 @@ def vector(timer, quick):
         rows.append(Row("vector", case + f", frame at {SIZE} px", t_frame * 1e3, "ms/frame",
                         CURRENT, t_rig_frame / t_frame))
     for makeup in DEVIATION_MAKEUPS[:1] if quick else DEVIATION_MAKEUPS:
-        vm = VectorMakeup(MakeupRig(pb.makeup(makeup), ab))
+        rig = MakeupRig(pb.makeup(makeup), ab)
+        vm = VectorMakeup(rig)
+        d = vm.deviation("vector_points", expr, SIZE, rig.drawing(expr))  # its rings, as drawn
+        rows.append(Row("vector", f"{makeup} {EXPRESSION}: {CURRENT} at {SIZE} px, largest "
+                                  "deviation", d["deviation_max"], "px"))
         for method in VECTOR_METHODS:
             d = vm.deviation(method, expr, SIZE)
             case = f"{makeup} {EXPRESSION}: {method} at {SIZE} px"

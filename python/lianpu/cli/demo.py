@@ -18,7 +18,7 @@
   presets, and anger at 0, 30, 60 and 100 % on the red one;
 - ``presets/<preset>.png``: the gallery under every preset;
 - ``compare/``: the FFD-versus-bitmap report (``compare.csv``, ``regions.csv`` and figures)
-  for 关羽 angry at 50 % and 100 %, every bitmap method, 256 px, zoom 1 and 4;
+  for 关羽 angry at 50 % and 100 %, every bitmap and vector method, 256 px, zoom 1 and 4;
 - ``makeups/<id>.svg``: each makeup as a layered SVG.
 """
 

@@ -13,6 +13,7 @@ from lianpu.bank.patternbank import PatternBank
 from lianpu.bank.svgpath import line_cubics
 from lianpu.comparison.deviation import deviation, point_polyline_distance
 from lianpu.comparison.vector import (
+    QUERY_SPACING_PX,
     REFERENCE_TOL_PX,
     VectorMakeup,
     exact_polyline,
@@ -174,7 +175,7 @@ def test_identity_expression(guan_yu):
     px = 256 / 1000
     flat = [flatten_cubics(r.ctrl, tol)[0] for r in guan_yu.rings]
     exact = [exact_polyline(r.ctrl, None, REFERENCE_TOL_PX / px)[0] for r in guan_yu.rings]
-    largest = deviation(exact, flat, 0.2 / px)[0] * px
+    largest = deviation(exact, flat, QUERY_SPACING_PX / px)[0] * px
     np.testing.assert_array_equal(d["max"], largest)
     assert 0 < d["max"].max() <= tol * px
 

@@ -32,6 +32,9 @@ the one interval holding it halves instead). The sweep asks for :data:`REFERENCE
 and the method's output (:mod:`lianpu.comparison.deviation`; the output of
 ``vector_controls`` sampled like the exact curve), in px at the sweep's resolution: the
 largest over the rings, and the mean over all the query points, both directions pooled.
+In the bank the largest deviation of both shortcuts sits on the face rings that cross the
+``field`` box: neither a neutral flattening nor the control points know of the jump, while
+:class:`~lianpu.MakeupRig`'s refinement sees it and keeps its own rings within ``tol``.
 
 **A bound for vector_points** (:meth:`VectorMakeup.points_bound`). An edge ``[a, b]`` of the
 neutral polyline lies within ``TOL`` of its arc, both ways (the flattening's guarantee one
@@ -94,7 +97,8 @@ DEFAULT_POINTS_TOL = 0.1
 VECTOR_METHODS = ("vector_points@1", "vector_points@0.3", "vector_points@0.1", VECTOR_CONTROLS)
 #: Gap of the exact curve's sampling, px at the sweep's resolution (module notes).
 REFERENCE_TOL_PX = 1e-3
-#: Query spacing of the deviation along both curves, px.
+#: Query spacing of the deviation along both curves, px (the sampled largest distance is
+#: within half of it of the true one at worst, and far closer near a smooth maximum).
 QUERY_SPACING_PX = 0.2
 _START_INTERVALS = 4  # per segment, before any halving
 _MAX_HALVINGS = 24

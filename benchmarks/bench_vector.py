@@ -1,7 +1,7 @@
 """The vector shortcuts of the comparison against lianpu's own vector path.
 
-Per frame of one expression (guan_yu angry at full intensity): the deformation of each
-method's points (``vector_points@TOL``: the points of a plain flattening; ``vector_controls``:
+Per frame of one expression (guan_yu angry at full intensity): each method's deformed
+Drawing (``vector_points@TOL`` deforms the points of a plain flattening, ``vector_controls``
 the Bézier control points) and the frame drawn at 512 px (deformation + exact-area raster),
 each against the same work of :class:`lianpu.MakeupRig` (the deformation-aware polylines)
 in the same process. Then, for information, how far each method's curves (and MakeupRig's
@@ -30,7 +30,7 @@ def vector(timer, quick):
     rig = MakeupRig(pb.makeup(MAKEUP), ab)
     vm = VectorMakeup(rig)
     expr = parse_expression(EXPRESSION, ab, 1.0)
-    t_rig = timer.best(partial(rig.points, expr))
+    t_rig = timer.best(partial(rig.drawing, expr))  # a Drawing, as the methods give
     t_rig_frame = timer.best(lambda: rasterize_makeup(rig.drawing(expr), SIZE))
     rows = [Row("vector", f"{MAKEUP} {EXPRESSION}: {CURRENT}, {rig.rig.size} points",
                 t_rig * 1e6, "us/frame")]

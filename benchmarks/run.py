@@ -53,6 +53,10 @@ landmarks
     Every landmark-driven bitmap warp of ``lianpu compare`` (guan_yu angry, 512 px) against
     the thin-plate spline: moving least squares and ARAP at most 1 s each
     (``bench_landmarks.py``).
+vector
+    The comparison's vector shortcuts (``vector_points@TOL``, ``vector_controls``) per
+    frame against ``MakeupRig``, and their deviation from the exact curves at 512 px on
+    three makeups (``bench_vector.py``).
 compare
     One ``lianpu compare`` job (guan_yu angry, 256 px, every method, the default zooms): the
     time of each stage from the job's own timing columns, and the render stage's share
@@ -100,6 +104,7 @@ import bench_pipeline  # noqa: E402
 import bench_raster  # noqa: E402
 import bench_rig  # noqa: E402
 import bench_scaling  # noqa: E402
+import bench_vector  # noqa: E402
 import bench_views  # noqa: E402
 import machine  # noqa: E402
 import report  # noqa: E402
@@ -124,6 +129,7 @@ BENCHMARKS = {
     "clip": bench_raster.clip,
     "landmarks": bench_landmarks.landmark_warps,
     "compare": bench_raster.compare_stages,
+    "vector": bench_vector.vector,
     "pygem": bench_scaling.pygem,
     "threads": bench_scaling.threads,
 }

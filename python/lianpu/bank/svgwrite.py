@@ -18,7 +18,7 @@ from lianpu.bank.schema import CANVAS
 from lianpu.bank.svgpath import path_data, polyline_data
 
 __all__ = ["drawing_groups", "drawing_root", "drawing_svg", "group_start", "path_element",
-           "pattern_svg", "shape_path_data"]
+           "pattern_file_svg", "pattern_svg", "shape_path_data"]
 
 _NS = "http://www.w3.org/2000/svg"
 
@@ -200,5 +200,38 @@ def drawing_svg(drawing: Drawing, *, width: float | None = None,
         out += [path_element(drawing, k, shape_path_data(drawing, k, precision), fill)
                 for k in shapes]
         out.append("</g>")
+    out.append("</svg>")
+    return "\n".join(out) + "\n"
+
+
+def pattern_file_svg(pattern: Pattern, precision: int | None = None) -> str:
+    """A pattern as a bank file, ``patterns/<region>/<class>/<id>.svg`` (FORMAT.md).
+
+    The root ``<svg>`` with the canvas viewBox and the ``data-*`` metadata, a ``<title>``
+    "中文名 English name", and one ``<path>`` per shape with its fill rule: nothing else
+    (no groups, transforms or styles), so that :func:`lianpu.bank.svgfile.read_pattern_svg`
+    reads back the same pattern.
+
+    Parameters
+    ----------
+    pattern : Pattern
+        The pattern.
+    precision : int, optional
+        Decimal places of coordinates; exact round-trip floats by default.
+
+    Returns
+    -------
+    str
+        The document.
+    """
+    meta = [("data-id", pattern.id), ("data-class", pattern.class_),
+            ("data-region", pattern.region), ("data-layer", pattern.layer),
+            ("data-side", pattern.side), ("data-role", pattern.role),
+            ("data-name-zh", pattern.name_zh), ("data-name-en", pattern.name_en)]
+    if pattern.source:
+        meta.append(("data-source", pattern.source))
+    attrs = "".join(f" {k}={quoteattr(v)}" for k, v in meta)
+    out = [_root(CANVAS, None, attrs), f"  <title>{escape(pattern.title)}</title>"]
+    out += ["  " + p for p in _paths(pattern.shapes, precision)]
     out.append("</svg>")
     return "\n".join(out) + "\n"

@@ -1,0 +1,182 @@
+"""Which pattern class each shape of a drawing belongs to: by its label, else by position.
+
+A label names a class when one of its ``/``-separated components (the shape's own label
+first, then its groups and layers outwards) contains an English or Chinese name of the
+class (:data:`CLASS_NAMES`: ``brow``, ``eye socket``, ``眉``, ``眼窝`` ...); the longest
+name found wins (a Chinese character counting as three letters), so ``眼白底`` (an eye
+ground) is not read as ``眼白`` (an eyeball). Other shapes go to the class whose lattice
+box (today's, ``au_bank/lattices.toml``) they overlap best: the largest intersection over
+union of the bounding boxes, among the classes the shape's side allows (a shape across the
+midline can only be of a class with centre patterns).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+from collections.abc import Mapping
+
+from lianpu.au.lattices import LatticeSpec
+from lianpu.bank.schema import CLASSES, MIDLINE
+
+__all__ = ["CLASS_NAMES", "SKIP_WORDS", "Assignment", "label_class", "position_class",
+           "side_of"]
+
+#: Names that identify each class in a label: English (matched as whole words, plural
+#: ``s`` allowed, ``_`` and ``-`` read as spaces) and Chinese (matched anywhere). The
+#: longest name found wins, a Chinese character counting as three letters (one word).
+CLASS_NAMES: dict[str, tuple[str, ...]] = {
+    "field": ("field", "face field", "主色", "脸膛", "脸"),
+    "brow_ground": ("brow ground", "eyebrow ground", "眉白底", "眉底"),
+    "eye_ground": ("eye ground", "socket ground", "眼白底", "眼底", "眼圈", "眼窝底"),
+    "nose_ground": ("nose ground", "nose bridge", "鼻白底", "鼻底", "鼻梁", "豆腐块"),
+    "brow": ("brow", "eyebrow", "眉"),
+    "socket": ("socket", "eye socket", "eye outline", "眼窝", "眼眶", "眼"),
+    "forehead": ("forehead", "third eye", "脑门", "印堂", "额", "天眼", "月牙"),
+    "nose": ("nose", "nose socket", "nostril", "鼻窝", "鼻"),
+    "mouth_corner": ("mouth corner", "fang", "嘴叉", "嘴角", "嘴", "獠牙"),
+    "cheek": ("cheek", "mole", "腮", "颊", "痣"),
+    "eyeball": ("eyeball", "eye white", "sclera", "眼白", "眼球"),
+    "pupil": ("pupil", "iris", "瞳"),
+    "lid": ("lid", "eyelid", "lid line", "眼睑", "睑"),
+    "teeth": ("teeth", "tooth", "牙"),
+    "interior": ("interior", "mouth interior", "mouth opening", "口腔", "口"),
+}
+
+#: Labels of shapes the canvas draws itself (its hair and contour go over every makeup):
+#: such shapes are not imported.
+SKIP_WORDS = ("hair", "发", "contour", "轮廓")
+
+_CJK = re.compile(r"[\u3400-\u9fff]")
+
+
+def _normal(text: str) -> str:
+    return " ".join(text.lower().replace("_", " ").replace("-", " ").split())
+
+
+def _names():
+    out = []
+    for cls, names in CLASS_NAMES.items():
+        for name in names:
+            if _CJK.search(name):
+                out.append((3 * len(name), cls, name, None))
+            else:
+                phrase = _normal(name)
+                rx = re.compile(r"(?<![a-z0-9])" + re.escape(phrase) + r"s?(?![a-z0-9])")
+                out.append((len(phrase), cls, phrase, rx))
+    return sorted(out, key=lambda t: -t[0])
+
+
+_NAMES = _names()
+
+
+def label_class(label: str, id: str = "") -> tuple[str, str] | None:
+    """The class a label names, and the name found.
+
+    Parameters
+    ----------
+    label : str
+        ``/``-separated labels (layers and groups outwards in, the shape's own last).
+    id : str, optional
+        The shape's id, tried after the label.
+
+    Returns
+    -------
+    (str, str) or None
+        ``(class, name)``; None when no component names a class.
+
+    Examples
+    --------
+    >>> label_class("Layer 1/眼白底 left")
+    ('eye_ground', '眼白底')
+    >>> label_class("brows/sleeping-silkworm")
+    ('brow', 'brow')
+    >>> label_class("path12") is None
+    True
+    """
+    for part in [*reversed(label.split("/")), id]:
+        text = _normal(part)
+        for _, cls, name, rx in _NAMES:
+            if (name in text) if rx is None else rx.search(text):
+                return cls, name
+    return None
+
+
+def side_of(bounds: tuple[float, float, float, float], eps: float = 1e-6) -> str:
+    """Where a box lies: ``"right"`` (X <= 500), ``"left"`` (X >= 500) or ``"across"``."""
+    x0, _, x1, _ = bounds
+    if x1 <= MIDLINE + eps:
+        return "right"
+    if x0 >= MIDLINE - eps:
+        return "left"
+    return "across"
+
+
+def _iou(a, b) -> float:
+    ix = max(0.0, min(a[2], b[2]) - max(a[0], b[0]))
+    iy = max(0.0, min(a[3], b[3]) - max(a[1], b[1]))
+    inter = ix * iy
+    union = (a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter
+    return inter / union if union > 0 else 0.0
+
+
+def position_class(bounds: tuple[float, float, float, float],
+                   lattices: Mapping[str, LatticeSpec]) -> tuple[str, float]:
+    """The class whose lattice box best overlaps a shape's bounding box.
+
+    Parameters
+    ----------
+    bounds : tuple of 4 floats
+        The shape's ``(x0, y0, x1, y1)``, canvas units.
+    lattices : mapping of str to LatticeSpec
+        The class lattices (their authored boxes; a left shape is compared mirrored).
+
+    Returns
+    -------
+    (str, float)
+        The class and the intersection over union of the two boxes (0 when the shape
+        meets no box: it then goes to ``field``).
+    """
+    side = side_of(bounds)
+    x0, y0, x1, y1 = bounds
+    right = (2 * MIDLINE - x1, y0, 2 * MIDLINE - x0, y1) if side == "left" else bounds
+    best, score = "field", -1.0
+    for cls, spec in lattices.items():
+        allowed = CLASSES[cls].sides
+        if side == "across" and "centre" not in allowed:
+            continue
+        box = spec.box if spec.side == "centre" else spec.box
+        s = _iou(bounds if spec.side == "centre" else right, box)
+        if s > score:
+            best, score = cls, s
+    return best, max(score, 0.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class Assignment:
+    """What the importer made of one shape of the drawing (a row of the printed table).
+
+    Attributes
+    ----------
+    index : int
+        Index into the drawing's shapes.
+    id, label : str
+        The shape's.
+    class_ : str or None
+        The pattern class; None for the face outline and skipped shapes.
+    how : str
+        Why: ``label 'brow'``, ``position (IoU 0.42)``, ``map.toml``, ``face outline``,
+        ``skipped (hair)``.
+    side : str
+        ``"right"``, ``"left"`` or ``"across"`` the midline, on the canvas.
+    bounds : tuple of 4 floats
+        Its box on the canvas.
+    """
+
+    index: int
+    id: str
+    label: str
+    class_: str | None
+    how: str
+    side: str
+    bounds: tuple[float, float, float, float]

@@ -39,6 +39,7 @@ from lianpu.errors import (
     SvgError,
     WriteError,
 )
+from lianpu.importer import import_drawing
 from lianpu.render.files import write_render
 from lianpu.render.plot import plot
 from lianpu.render.raster import rasterize_makeup
@@ -103,6 +104,7 @@ __all__ = [
     "write_render",
     "express",
     "flatten_cubics",
+    "import_drawing",
     "parse_expression",
     "preset",
     "presets",

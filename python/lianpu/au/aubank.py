@@ -282,6 +282,31 @@ class AUBank:
             return bank
         return cls()
 
+    @classmethod
+    def for_makeup(cls, makeup) -> AUBank:
+        """The AU bank of a makeup's bank folder, ``<folder>/au_bank/``, else the bundled one.
+
+        A folder written by ``lianpu import`` carries its own AU bank when its patterns
+        needed grown lattices; its makeups (``<folder>/makeups/<id>.toml``) use it by
+        default.
+
+        Parameters
+        ----------
+        makeup : Makeup
+            A makeup (its ``file`` says where it was read from; None for one built in
+            Python, which takes the bundled bank).
+
+        Returns
+        -------
+        AUBank
+        """
+        file = getattr(makeup, "file", None)
+        if file is not None:
+            folder = Path(file).parent.parent / "au_bank"
+            if (folder / "action_units.toml").is_file():
+                return cls(folder)
+        return cls.bundled()
+
     def presets(self) -> dict[str, Expression]:
         """The preset expressions of ``expressions.toml``, by name, read once per bank.
 

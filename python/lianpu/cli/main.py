@@ -43,10 +43,26 @@ def _cmd_makeups(args) -> int:
     return 0
 
 
-def _au_bank(folder: str | None):
+def _au_bank(folder: str | None, bank: str | None = None):
+    from pathlib import Path
+
     from lianpu.au.aubank import AUBank
 
+    if folder is None and bank and (Path(bank) / "au_bank" / "action_units.toml").is_file():
+        folder = str(Path(bank) / "au_bank")  # the bank folder's own (lianpu import grew it)
     return AUBank(folder)
+
+
+def _cmd_import(args) -> int:
+    from lianpu.importer.write import import_drawing
+
+    result = import_drawing(args.drawing, args.out, id=args.id, mapping=args.map,
+                            overwrite=args.force)
+    print(result.table())
+    extra = " and au_bank/" if result.lattices.grown else ""
+    print(f"wrote {args.out}{extra}: makeup {result.id}, {len(result.patterns)} patterns "
+          f"(check it with `lianpu bank check {args.out}`)")
+    return 0
 
 
 def _cmd_render(args) -> int:
@@ -60,12 +76,12 @@ def _cmd_render(args) -> int:
         # Before the expression binds every layer: a makeup over the budget costs nothing.
         check_raster_budget(makeup, args.size, args.max_pixels, args.max_layers)
     if args.au_bank is not None and args.expression is None and args.intensity is None:
-        _au_bank(args.au_bank)  # read and checked, so a broken folder is never ignored
+        _au_bank(args.au_bank, args.bank)  # read and checked, so a broken folder is never ignored
     if args.expression is not None or args.intensity is not None:
         from lianpu.au.expression import parse_expression
         from lianpu.rig.express import express
 
-        au_bank = _au_bank(args.au_bank)
+        au_bank = _au_bank(args.au_bank, args.bank)
         # Only an absent --expression means neutral: '' is refused as the typo it is.
         spec = "neutral" if args.expression is None else args.expression
         expression = parse_expression(spec, au_bank,
@@ -242,7 +258,7 @@ def _cmd_animate(args) -> int:
     from lianpu.animate import Animation, read_keyframes
     from lianpu.rig.express import MakeupRig
 
-    au_bank = _au_bank(args.au_bank)
+    au_bank = _au_bank(args.au_bank, args.bank)
     if args.keyframes:
         for flag, value in (("--mirror", args.mirror), ("--smooth", args.smooth),
                             ("--window", args.window), ("--video-fps", args.video_fps),
@@ -498,6 +514,18 @@ def build_parser() -> argparse.ArgumentParser:
     anim.add_argument("--au-bank", metavar="DIR", help="an AU bank folder (default: bundled)")
     _budgets(anim, "max_frames", "max_keyframes", "max_pixels", "max_bytes", "max_layers")
     anim.set_defaults(run=_cmd_animate)
+
+    imp = commands.add_parser("import", help="import a makeup drawn in a vector editor (SVG) "
+                                             "as a bank folder")
+    imp.add_argument("drawing", help="the SVG file (Inkscape, Illustrator, Figma, ...)")
+    imp.add_argument("--out", required=True, metavar="DIR",
+                     help="the bank folder to write (use it with --bank DIR)")
+    imp.add_argument("--id", help="makeup id, ASCII snake_case (default: from the file name)")
+    imp.add_argument("--map", metavar="TOML",
+                     help="map.toml: landmarks to place by, class overrides, names, "
+                          "tolerances (`python -m pydoc lianpu.importer.mapping`)")
+    imp.add_argument("--force", action="store_true", help="replace an existing folder DIR")
+    imp.set_defaults(run=_cmd_import)
 
     parser.add_argument("--debug", action="store_true",
                         help="show the traceback of an unexpected error (also LIANPU_DEBUG=1)")

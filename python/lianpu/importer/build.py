@@ -199,8 +199,8 @@ def _classify(drawing: Drawing, placed: list[list[np.ndarray]], face: int | None
             if named is not None and (side != "across" or "centre" in CLASSES[named[0]].sides):
                 cls, how = named[0], f"label {named[1]!r}"
             else:
-                cls, score = position_class(bounds, lattices)
-                how = f"position (box IoU {score:.2f})"
+                cls, score = position_class(bounds, lattices, lab(s.fill)[0] >= 70)
+                how = f"position ({score:.0%} in the {cls} box)"
                 if named is not None:
                     how += f"; label {named[1]!r} names a one-sided class"
         if cls is not None and side == "across" and "centre" not in CLASSES[cls].sides:

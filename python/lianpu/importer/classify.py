@@ -5,9 +5,8 @@ first, then its groups and layers outwards) contains an English or Chinese name 
 class (:data:`CLASS_NAMES`: ``brow``, ``eye socket``, ``眉``, ``眼窝`` ...); the longest
 name found wins (a Chinese character counting as three letters), so ``眼白底`` (an eye
 ground) is not read as ``眼白`` (an eyeball). Other shapes go to the class whose lattice
-box (today's, ``au_bank/lattices.toml``) they overlap best: the largest intersection over
-union of the bounding boxes, among the classes the shape's side allows (a shape across the
-midline can only be of a class with centre patterns).
+box (today's, ``au_bank/lattices.toml``) holds them best: the largest held
+share of the shape's box, the smallest box among near ties (see :func:`position_class`).
 """
 
 from __future__ import annotations
@@ -112,17 +111,15 @@ def side_of(bounds: tuple[float, float, float, float], eps: float = 1e-6) -> str
     return "across"
 
 
-def _iou(a, b) -> float:
-    ix = max(0.0, min(a[2], b[2]) - max(a[0], b[0]))
-    iy = max(0.0, min(a[3], b[3]) - max(a[1], b[1]))
-    inter = ix * iy
-    union = (a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter
-    return inter / union if union > 0 else 0.0
-
-
 def position_class(bounds: tuple[float, float, float, float],
-                   lattices: Mapping[str, LatticeSpec]) -> tuple[str, float]:
-    """The class whose lattice box best overlaps a shape's bounding box.
+                   lattices: Mapping[str, LatticeSpec], light: bool = True
+                   ) -> tuple[str, float]:
+    """The class whose lattice box best holds a shape's bounding box.
+
+    The smallest box that holds (nearly) as much of the shape as the best one does: among
+    the classes whose box holds at least 95 % of the largest share of the shape's box any
+    class holds, the one with the smallest box, so that a pupil goes to ``pupil`` rather
+    than to ``socket`` or ``field``, whose boxes hold it too.
 
     Parameters
     ----------
@@ -130,26 +127,36 @@ def position_class(bounds: tuple[float, float, float, float],
         The shape's ``(x0, y0, x1, y1)``, canvas units.
     lattices : mapping of str to LatticeSpec
         The class lattices (their authored boxes; a left shape is compared mirrored).
+    light : bool, default True
+        The shape's fill is light (CIELAB L* >= 70): only light shapes may be white
+        grounds (``brow_ground``, ``eye_ground``, ``nose_ground``).
 
     Returns
     -------
     (str, float)
-        The class and the intersection over union of the two boxes (0 when the shape
-        meets no box: it then goes to ``field``).
+        The class and the share of the shape's box its box holds (0..1).
     """
     side = side_of(bounds)
     x0, y0, x1, y1 = bounds
     right = (2 * MIDLINE - x1, y0, 2 * MIDLINE - x0, y1) if side == "left" else bounds
-    best, score = "field", -1.0
+    area = max((x1 - x0) * (y1 - y0), 1e-12)
+    held = {}
     for cls, spec in lattices.items():
-        allowed = CLASSES[cls].sides
-        if side == "across" and "centre" not in allowed:
+        sides = CLASSES[cls].sides
+        if "centre" not in sides if side == "across" else "right" not in sides:
+            continue  # across the midline: a centre class; one-sided: a one-sided class
+        if CLASSES[cls].region == "ground" and not light:
             continue
-        box = spec.box if spec.side == "centre" else spec.box
-        s = _iou(bounds if spec.side == "centre" else right, box)
-        if s > score:
-            best, score = cls, s
-    return best, max(score, 0.0)
+        b = bounds if spec.side == "centre" else right
+        bx0, by0, bx1, by1 = spec.box
+        ix = max(0.0, min(b[2], bx1) - max(b[0], bx0))
+        iy = max(0.0, min(b[3], by1) - max(b[1], by0))
+        held[cls] = (ix * iy / area, (bx1 - bx0) * (by1 - by0))
+    if not held:
+        return "field", 0.0
+    best = max(h for h, _ in held.values())
+    cls = min((c for c, (h, _) in held.items() if h >= 0.95 * best), key=lambda c: held[c][1])
+    return cls, held[cls][0]
 
 
 @dataclasses.dataclass(frozen=True)

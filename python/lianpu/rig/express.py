@@ -139,7 +139,8 @@ class MakeupRig:
     makeup : Makeup
         The makeup (its layers, mirrored copies and canvas outline).
     au_bank : AUBank, optional
-        The action units; the bundled bank by default.
+        The action units; by default the makeup's bank folder's own ``au_bank/`` when it
+        has one (:meth:`AUBank.for_makeup`), else the bundled bank.
     tol : float, default 0.1
         Flattening tolerance of the deformed output, canvas units (see the module notes).
     max_layers : int, default :data:`lianpu._util.budget.MAX_LAYERS`
@@ -188,7 +189,7 @@ class MakeupRig:
         """The rig already bound for these objects, or a new one (see the class notes)."""
         if makeup is None:  # copy.copy and pickle make the object, then fill it
             return super().__new__(cls)
-        bank = au_bank if au_bank is not None else AUBank.bundled()
+        bank = au_bank if au_bank is not None else AUBank.for_makeup(makeup)
         key = (id(makeup), id(bank), tol if isinstance(tol, float) else repr(tol))
         with cls._lock:
             hit = cls._cache.get(key)
@@ -208,7 +209,7 @@ class MakeupRig:
             raise InputError(f"tol: expected a positive number (canvas units), got {tol!r}")
         check_layers(makeup, max_layers)
         self.makeup = makeup
-        self.au_bank = au_bank if au_bank is not None else AUBank.bundled()
+        self.au_bank = au_bank if au_bank is not None else AUBank.for_makeup(makeup)
         self.names = self.au_bank.names
         self.tol = float(tol)
         parts = makeup.parts(face=True)
@@ -368,7 +369,7 @@ def express(makeup: Makeup, expression: Expression | str, *, au_bank: AUBank | N
         An expression, or a spec for :func:`lianpu.parse_expression` (a preset name,
         ``"AU12R=0.8,AU6=0.5"``, or both mixed).
     au_bank : AUBank, optional
-        The bundled bank by default.
+        The makeup's folder's own ``au_bank/`` when it has one, else the bundled bank.
     intensity : float, optional
         Global intensity 0..1 replacing the expression's.
     tol : float, default 0.1
@@ -387,7 +388,7 @@ def express(makeup: Makeup, expression: Expression | str, *, au_bank: AUBank | N
     """
     if not isinstance(makeup, Makeup):
         raise InputError(f"makeup: expected a Makeup, got {type(makeup).__name__}")
-    bank = au_bank if au_bank is not None else AUBank.bundled()
+    bank = au_bank if au_bank is not None else AUBank.for_makeup(makeup)
     if isinstance(expression, str):
         expression = parse_expression(expression, bank)
     if not isinstance(expression, Expression):

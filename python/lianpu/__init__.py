@@ -25,6 +25,7 @@ from lianpu.bank.drawing import Drawing, FilledShape, Frames
 from lianpu.bank.makeup import Layer, Makeup
 from lianpu.bank.pattern import Pattern
 from lianpu.bank.patternbank import PatternBank
+from lianpu.bank.svgread import read_svg
 from lianpu.comparison.sweep import compare
 from lianpu.editor.model import EditorModel
 from lianpu.errors import (
@@ -62,6 +63,7 @@ __all__ = [
     "Animation",
     "Keyframe",
     "read_keyframes",
+    "read_svg",
     "AUDataError",
     "AUTrack",
     "ExpressionTrack",

@@ -202,6 +202,9 @@ class Drawing:
         Its description (credits).
     attrs : tuple of (str, str), optional
         Attributes of the SVG root (``data-makeup``).
+    warnings : tuple of str, optional
+        What the reader of an imported file could not honour (:func:`lianpu.read_svg`), one
+        line each; empty for bank art.
 
     Examples
     --------
@@ -219,6 +222,7 @@ class Drawing:
     title: str = ""
     desc: str = ""
     attrs: tuple[tuple[str, str], ...] = ()
+    warnings: tuple[str, ...] = ()
 
     def __post_init__(self):
         points = _check_points(self.points, self.layout, frames=False)

@@ -18,6 +18,7 @@ import dataclasses
 import io
 import os
 import re
+import xml.etree.ElementTree as ET
 from pathlib import Path
 from xml.etree.ElementTree import ParseError
 
@@ -30,8 +31,8 @@ from lianpu.bank.schema import CANVAS, CLASSES, FILL_RULES, MIDLINE, ROLES, is_s
 from lianpu.bank.svgpath import parse_path
 from lianpu.errors import SvgError
 
-__all__ = ["MAX_BYTES", "MAX_DEPTH", "MAX_SEGMENTS", "parse_pattern_svg",
-           "read_pattern_svg"]
+__all__ = ["MAX_BYTES", "MAX_DEPTH", "MAX_SEGMENTS", "SVG_NS", "Element", "parse_pattern_svg",
+           "parse_xml", "read_pattern_svg"]
 
 #: Largest pattern file accepted, bytes.
 MAX_BYTES = 2_000_000
@@ -141,14 +142,57 @@ def _check_encoding(data: bytes, name: str) -> None:
                        "expected UTF-8 (or UTF-16, ISO-8859-1, windows-1252, US-ASCII)")
 
 
+class Element(ET.Element):
+    """An XML element that knows the line of the file it starts on (``line``, from 1)."""
+
+    line: int = 0
+
+
+def parse_xml(data: bytes, name: str, max_depth: int) -> Element:
+    """The root of a document read with the defences of the module notes.
+
+    Parameters
+    ----------
+    data : bytes
+        The document (its size already checked).
+    name : str
+        What error messages call it.
+    max_depth : int
+        Deepest accepted element nesting.
+
+    Returns
+    -------
+    Element
+        The root; every element carries its ``line``.
+
+    Raises
+    ------
+    SvgError
+        Not well-formed XML, a DOCTYPE or entity, an unknown encoding, or too deep.
+    """
+    return _parse_xml(data, name, max_depth)
+
+
 def _parse_xml(data: bytes, name: str, max_depth: int):
     _check_encoding(data, name)
     depth = 0
     root = None
+    expat: list = []
+
+    def element(tag, attrs) -> Element:
+        # Called inside expat's start handler, where the parser's line is the element's own:
+        # the line error messages and warnings name.
+        el = Element(tag, attrs)
+        el.line = expat[0].CurrentLineNumber
+        return el
+
+    parser = SafeET.DefusedXMLParser(target=ET.TreeBuilder(element_factory=element),
+                                     forbid_dtd=True, forbid_entities=True,
+                                     forbid_external=True)
+    expat.append(parser.parser)
     try:
         for event, el in SafeET.iterparse(io.BytesIO(data), events=("start", "end"),
-                                          forbid_dtd=True, forbid_entities=True,
-                                          forbid_external=True):
+                                          parser=parser):
             if event == "start":
                 depth += 1
                 if root is None:

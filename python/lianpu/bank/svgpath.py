@@ -290,7 +290,7 @@ def _arguments(sc: _Scanner, cmd: str) -> list[float]:
 @np.errstate(over="ignore", invalid="ignore")
 def parse_path(
     d: str, *, arc_tol: float = 1e-3, require_closed: bool = True, where: str = "",
-    max_segments: int | None = 100_000,
+    max_segments: int | None = 100_000, closed: list[bool] | None = None,
 ) -> list[np.ndarray]:
     """Parse SVG path data into sub-paths of cubic Bézier segments.
 
@@ -308,6 +308,10 @@ def parse_path(
     max_segments : int or None, default 100_000
         Refuse data that makes more cubic segments than this (an arc of huge radius makes
         thousands from a few bytes); None for no limit.
+    closed : list of bool, optional
+        When given, one flag per returned sub-path is appended to it: True when the sub-path
+        ended with ``Z`` (a stroke joins its ends), False when it was left open (a stroke
+        caps them).
 
     Returns
     -------
@@ -342,7 +346,7 @@ def parse_path(
     segments: list[np.ndarray] = []
     start = cur = np.zeros(2)
     started_at = -1  # position of the moveto of the current sub-path; -1: none yet
-    closed = True
+    is_closed = True
     prev = ""  # previous command letter (after implicit repetition)
     last_ctrl = None  # reflection source for S/T
 
@@ -350,10 +354,12 @@ def parse_path(
 
     def finish(at: int) -> None:
         nonlocal segments
-        if segments and not closed and require_closed:
+        if segments and not is_closed and require_closed:
             raise sc.fail(f"Z or z to close the sub-path started at character {started_at}", at)
         if segments:
             subpaths.append(np.array(segments))
+            if closed is not None:
+                closed.append(is_closed)
         segments = []
 
     def add(seg: np.ndarray) -> None:
@@ -400,14 +406,14 @@ def parse_path(
                     segments[-1][3] = start
                 elif gap > 0:
                     segments.append(_line(cur, start))
-            closed = True
+            is_closed = True
             cur = start
             prev, last_ctrl = cmd, None
             continue
         # After Z, any command other than a moveto starts a new sub-path at the same point.
-        if upper != "M" and closed and prev in ("Z", "z"):
+        if upper != "M" and is_closed and prev in ("Z", "z"):
             finish(cmd_pos)
-            start, started_at, closed = cur, cmd_pos, False
+            start, started_at, is_closed = cur, cmd_pos, False
         first = True
         while first or sc.at_number():
             a = _arguments(sc, cmd)
@@ -415,7 +421,7 @@ def parse_path(
             if upper == "M":
                 finish(cmd_pos)
                 cur = start = base + a[:2]
-                started_at, closed = cmd_pos, False
+                started_at, is_closed = cmd_pos, False
                 if first:
                     # Extra pairs after a moveto are linetos.
                     cmd, upper = ("l" if relative else "L"), "L"

@@ -302,8 +302,8 @@ class _Reader:
                            f"height' with width and height > 0, got {vb[:80]!r}")
         if w <= 0 or h <= 0:
             return np.zeros((3, 3))
-        return viewbox_transform((v[0], v[1], v[2], v[3]), (x, y, w, h), el.get("preserveAspectRatio"),
-                                 self.where(el))
+        return viewbox_transform((v[0], v[1], v[2], v[3]), (x, y, w, h),
+                                 el.get("preserveAspectRatio"), self.where(el))
 
     def use(self, el, ctx: _Context, style: dict[str, str]) -> None:
         href = el.get("href") or el.get(f"{{{_XLINK}}}href") or ""

@@ -191,7 +191,7 @@ class Cascade:
         style = el.get("style")
         layers: Iterable[tuple[str, str, bool]] = self._sheet.get(id(el), [])
         if style:
-            layers = [*layers, *_declarations(tinycss2.parse_blocks_contents(style))]
+            layers = [*layers, *_declarations(style)]
         for prop, value, imp in layers:
             if prop in important and not imp:
                 continue

@@ -82,7 +82,8 @@ def test_reexpress_is_exact_for_a_larger_box():
     old = lianpu.Lattice((10, 20, 110, 90), (3, 2))
     new = lianpu.Lattice((-40, 0, 130, 200), (3, 2))
     dP = rng.normal(size=(4, 3, 2))
-    dP_new, err = reexpress(old, new, dP)
+    T, err = reexpress(old, new)
+    dP_new = (T @ dP.reshape(-1, 2)).reshape(dP.shape)
     pts = rng.uniform([10, 20], [110, 90], size=(100, 2))
     np.testing.assert_allclose(new.deform(pts, dP_new), old.deform(pts, dP), atol=1e-10)
     assert err < 1e-10

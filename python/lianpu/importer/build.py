@@ -119,6 +119,9 @@ class ImportResult:
         The class lattices the patterns need, and what became of every action there.
     pair_tolerance, colour_distance : float
         The tolerances used (canvas units, ΔE*ab).
+    notes : tuple of str
+        What the reader could not honour (the drawing's ``warnings``) and what the import
+        left out (opacities: bank patterns are opaque).
     """
 
     id: str
@@ -132,6 +135,7 @@ class ImportResult:
     lattices: LatticeGrowth
     pair_tolerance: float = DEFAULT_PAIR_TOL
     colour_distance: float = DEFAULT_MAX_DISTANCE
+    notes: tuple[str, ...] = ()
 
     def table(self) -> str:
         """The table of assignments: one line per shape, then the patterns and colours."""
@@ -158,6 +162,7 @@ class ImportResult:
             lines.append(f"colour {m.fill} -> {m.name} ({what})")
         lines += [f"role {role} = {name}" for role, name in self.makeup.colours.items()]
         lines += self.lattices.report()
+        lines += [f"note: {n}" for n in self.notes]
         return "\n".join(lines)
 
     def __str__(self) -> str:
@@ -192,10 +197,10 @@ def _classify(drawing: Drawing, placed: list[list[np.ndarray]], face: int | None
                 forced, "map.toml")
         elif k == face:
             cls, how = None, "face outline"
-        elif any(names_only(p, SKIP_WORDS) for p in [s.id, *s.label.split("/")]):
+        elif any(names_only(p, SKIP_WORDS) for p in [s.id, s.group, *s.label.split("/")]):
             cls, how = None, "skipped (the canvas draws its own hair and contour)"
         else:
-            named = label_class(s.label, s.id)
+            named = label_class(s.label, s.id, s.group)
             if named is not None and (side != "across" or "centre" in CLASSES[named[0]].sides):
                 cls, how = named[0], f"label {named[1]!r}"
             else:
@@ -233,8 +238,10 @@ def _pieces(drawing: Drawing, rows: list[Assignment], placed, tol: float) -> lis
     for a in rows:
         if a.class_ is None or a.index in seen:
             continue
-        piece = taken.get(a.index)
-        if piece is None:
+        found = taken.get(a.index)
+        if found is not None:
+            piece = found
+        else:
             s = shapes[a.index]
             side = {"across": "centre"}.get(a.side, a.side)
             if "right" not in CLASSES[a.class_].sides:
@@ -244,10 +251,9 @@ def _pieces(drawing: Drawing, rows: list[Assignment], placed, tol: float) -> lis
         seen.update(piece.shapes)
         # Consecutive pieces of one group, class, fill and side are one pattern of several
         # shapes (a bank pattern with several <path>s comes back as it was).
-        prev = out[-1] if out else None
-        same_group = prev is not None and (shapes[prev.shapes[0]].group
-                                           == shapes[piece.shapes[0]].group)
-        if (same_group and prev.class_ == piece.class_ and prev.fill == piece.fill
+        prev = out[-1] if out else piece
+        if (out and shapes[prev.shapes[0]].group == shapes[piece.shapes[0]].group
+                and prev.class_ == piece.class_ and prev.fill == piece.fill
                 and prev.side == piece.side and prev.mirror == piece.mirror):
             dist = max(d for d in (prev.distance, piece.distance, 0.0) if d is not None)
             out[-1] = dataclasses.replace(prev, shapes=prev.shapes + piece.shapes,
@@ -361,7 +367,7 @@ def build_import(drawing: Drawing, id: str, mapping: Any = None, *,
         face, labelled = forced_face[0], True
     placement = (landmark_placement(m["landmarks"], canvas, "map.toml: landmarks")
                  if m.get("landmarks") else face_placement(drawing, canvas, face))
-    placed = [[placement.apply(sub) for sub in s.subpaths] for s in drawing.shapes]
+    placed = [[placement.apply(sub) for sub in s.subpaths or ()] for s in drawing.shapes]
     rows = _classify(drawing, placed, face if labelled else None, aub.lattices, overrides)
     x0, y0, w, h = CANVAS
     outside = [a for a in rows if a.class_ is not None and (
@@ -406,5 +412,9 @@ def build_import(drawing: Drawing, id: str, mapping: Any = None, *,
     makeup = Makeup(id, name_zh, name_en, colours, layers, face_type=m.get("face_type", ""),
                     credits=m.get("credits", f"Imported from {source or 'a drawing'}."),
                     palette=palette, canvas=canvas)
+    notes = [*drawing.warnings]
+    notes += [f"shape {s.id!r}: opacity {s.opacity:.2f} not kept (bank patterns are opaque)"
+              for k, s in enumerate(drawing.shapes)
+              if s.opacity < 1 and rows[k].class_ is not None]
     return ImportResult(id, makeup, tuple(patterns), custom, matches, tuple(rows),
-                        tuple(pieces), placement, growth, tol, max_distance)
+                        tuple(pieces), placement, growth, tol, max_distance, tuple(notes))

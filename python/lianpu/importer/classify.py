@@ -12,6 +12,7 @@ share of the shape's box, the smallest box among near ties (see :func:`position_
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 from collections.abc import Mapping
 
@@ -31,7 +32,7 @@ CLASS_NAMES: dict[str, tuple[str, ...]] = {
     "nose_ground": ("nose ground", "nose bridge", "鼻白底", "鼻底", "鼻梁", "豆腐块"),
     "brow": ("brow", "eyebrow", "眉"),
     "socket": ("socket", "eye socket", "eye outline", "眼窝", "眼眶", "眼"),
-    "forehead": ("forehead", "third eye", "脑门", "印堂", "额", "天眼", "月牙"),
+    "forehead": ("forehead", "third eye", "emblem", "脑门", "印堂", "额", "天眼", "月牙"),
     "nose": ("nose", "nose socket", "nostril", "鼻窝", "鼻"),
     "mouth_corner": ("mouth corner", "fang", "嘴叉", "嘴角", "嘴", "獠牙"),
     "cheek": ("cheek", "mole", "腮", "颊", "痣"),
@@ -39,7 +40,8 @@ CLASS_NAMES: dict[str, tuple[str, ...]] = {
     "pupil": ("pupil", "iris", "瞳"),
     "lid": ("lid", "eyelid", "lid line", "眼睑", "睑"),
     "teeth": ("teeth", "tooth", "牙"),
-    "interior": ("interior", "mouth interior", "mouth opening", "口腔", "口"),
+    "interior": ("interior", "mouth", "lips", "mouth interior", "mouth opening", "口腔", "口",
+                 "嘴唇"),
 }
 
 #: Labels of shapes the canvas draws itself (its hair and contour go over every makeup):
@@ -47,6 +49,9 @@ CLASS_NAMES: dict[str, tuple[str, ...]] = {
 SKIP_WORDS = ("hair", "发", "contour", "轮廓")
 
 _CJK = re.compile(r"[\u3400-\u9fff]")
+#: Weight of the size mismatch ``|log(shape box area / class box area)|`` against the
+#: centre offset (in box halves) when boxes tie (see :func:`position_class`).
+_SIZE_WEIGHT = 0.5
 
 
 def _normal(text: str) -> str:
@@ -69,15 +74,20 @@ def _names():
 _NAMES = _names()
 
 
-def label_class(label: str, id: str = "") -> tuple[str, str] | None:
+def label_class(label: str, id: str = "", group: str = "") -> tuple[str, str] | None:
     """The class a label names, and the name found.
+
+    The shape's id is read first (editors make up ids like ``path12``, so an id that names
+    a class was given by the artist; a clone's ``use/source`` id is read use first), then
+    the innermost label component, the group's id, and the outer label components (its
+    groups' and layers' labels) inwards out.
 
     Parameters
     ----------
     label : str
         ``/``-separated labels (layers and groups outwards in, the shape's own last).
-    id : str, optional
-        The shape's id, tried after the label.
+    id, group : str, optional
+        The shape's id and its group's id.
 
     Returns
     -------
@@ -93,7 +103,8 @@ def label_class(label: str, id: str = "") -> tuple[str, str] | None:
     >>> label_class("path12") is None
     True
     """
-    for part in [*reversed(label.split("/")), id]:
+    parts = label.split("/") if label else []
+    for part in [*id.split("/"), *parts[-1:], group, *reversed(parts[:-1])]:
         text = _normal(part)
         for _, cls, name, rx in _NAMES:
             if (name in text) if rx is None else rx.search(text):
@@ -151,7 +162,11 @@ def position_class(bounds: tuple[float, float, float, float],
         bx0, by0, bx1, by1 = spec.box
         ix = max(0.0, min(b[2], bx1) - max(b[0], bx0))
         iy = max(0.0, min(b[3], by1) - max(b[1], by0))
-        held[cls] = (ix * iy / area, (bx1 - bx0) * (by1 - by0))
+        # How far off the box's centre the shape's centre lies, in box halves.
+        off = max(abs(b[0] + b[2] - bx0 - bx1) / (bx1 - bx0),
+                  abs(b[1] + b[3] - by0 - by1) / (by1 - by0))
+        held[cls] = (ix * iy / area, off + _SIZE_WEIGHT * abs(math.log(
+            area / ((bx1 - bx0) * (by1 - by0)))))
     if not held:
         return "field", 0.0
     best = max(h for h, _ in held.values())

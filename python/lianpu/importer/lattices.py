@@ -9,12 +9,12 @@ grown lattice.
 Re-expressing is exact for lattices without weights: an FFD displacement field on a box is
 a tensor polynomial of degree ``(l, m)`` (Bernstein basis, Cai & Yu eq. 2), and a larger box
 of the same degree spans the same polynomials, so the new control displacements that give
-the same field are found by least squares on a grid of ``3(l+1) x 3(m+1)`` points of the old
-box (the residual, reported, is round-off). Inside the old box every pattern moves as
-before; the grown margin continues the same polynomial. Each action is then re-checked at
-full intensity: the Jacobian determinant of the deformation on a 41 x 41 grid of the grown
-box must stay positive (no fold). An action that folds there, and did not on its old box,
-no longer fits, and the report names it.
+the same field are found by interpolating it at the ``(l+1) x (m+1)`` Chebyshev points of
+the old box (the difference on a finer grid, reported, is round-off). Inside the old box
+every pattern moves as before; the grown margin continues the same polynomial. Each action
+is then re-checked at full intensity: the Jacobian determinant of the deformation on a
+41 x 41 grid of the grown box must stay positive (no fold). An action that folds there,
+and did not on its old box, no longer fits, and the report names it.
 """
 
 from __future__ import annotations
@@ -58,7 +58,7 @@ class LatticeGrowth:
     """
 
     lattices: dict[str, LatticeSpec]
-    grown: dict[str, tuple[tuple[float, ...], tuple[float, ...]]]
+    grown: dict[str, tuple[tuple[float, float, float, float], tuple[float, float, float, float]]]
     actions: dict[tuple[str, str, str], np.ndarray]
     residual: float = 0.0
     folds: list[tuple[str, str, str, float]] = dataclasses.field(default_factory=list)
@@ -90,32 +90,45 @@ def _grid(box, nx: int, ny: int) -> np.ndarray:
     return np.stack([xs.ravel(), ys.ravel()], axis=1)
 
 
-def reexpress(old: Lattice, new: Lattice, dP: np.ndarray) -> tuple[np.ndarray, float]:
-    """Absolute control displacements on ``new`` giving ``dP``'s field on ``old``'s box.
+def reexpress(old: Lattice, new: Lattice) -> tuple[np.ndarray, float]:
+    """The map from control displacements on ``old`` to those on ``new`` with the same field.
 
     Parameters
     ----------
     old, new : Lattice
-        Lattices of one degree; ``new``'s box holds ``old``'s.
-    dP : ndarray of shape (l+1, m+1, 2)
-        Absolute control displacements on ``old``, canvas units.
+        Lattices of one degree ``(l, m)``; ``new``'s box holds ``old``'s.
 
     Returns
     -------
-    (ndarray of shape (l+1, m+1, 2), float)
-        The displacements on ``new``, and the largest difference of the two fields on a
-        check grid of the old box, canvas units.
+    (ndarray of shape (K, K), float)
+        ``T`` with ``dP_new = T @ dP_old`` (``K = (l+1)(m+1)`` control points, rows of
+        ``dP`` flattened ``i``-major), and the largest difference of the two fields over a
+        check grid of the old box per canvas unit of control displacement (round-off for
+        lattices without weights).
+
+    Examples
+    --------
+    >>> from lianpu import Lattice
+    >>> T, err = reexpress(Lattice((0, 0, 10, 10), (2, 2)), Lattice((-5, 0, 10, 20), (2, 2)))
+    >>> T.shape, err < 1e-12
+    ((9, 9), True)
     """
     l, m = old.degree
-    fit = _grid(old.box, 3 * (l + 1), 3 * (m + 1))
-    field = old.weights_matrix(fit) @ dP.reshape(-1, 2)
-    sol, *_ = np.linalg.lstsq(new.weights_matrix(fit), field, rcond=None)
+    # Interpolation at the (l+1) x (m+1) Chebyshev points of the old box: a tensor grid
+    # of distinct nodes determines a polynomial of degree (l, m) uniquely.
+    x0, y0, x1, y1 = old.box
+    u = 0.5 - 0.5 * np.cos(np.pi * (np.arange(l + 1) + 0.5) / (l + 1))
+    v = 0.5 - 0.5 * np.cos(np.pi * (np.arange(m + 1) + 0.5) / (m + 1))
+    xs, ys = np.meshgrid(x0 + u * (x1 - x0), y0 + v * (y1 - y0), indexing="ij")
+    fit = np.stack([xs.ravel(), ys.ravel()], axis=1)
+    T = np.linalg.solve(new.weights_matrix(fit), old.weights_matrix(fit))
     check = _grid(old.box, 4 * l + 5, 4 * m + 5)
-    err = old.weights_matrix(check) @ dP.reshape(-1, 2) - new.weights_matrix(check) @ sol
-    return sol.reshape(dP.shape), float(np.abs(err).max())
+    err = np.abs(old.weights_matrix(check) - new.weights_matrix(check) @ T).sum(axis=1).max()
+    return T, float(err)
 
 
-def _grown_box(spec: LatticeSpec, members: Sequence[Pattern]):
+def _grown_box(spec: LatticeSpec, members: Sequence[Pattern]
+               ) -> tuple[float, float, float, float]:
     x0, y0, x1, y1 = spec.box
     p = spec.pad
     for pat in members:
@@ -165,6 +178,7 @@ def grow_lattices(au_bank: AUBank, patterns: Sequence[Pattern]) -> LatticeGrowth
         for inst in old_spec.instances:
             old, new = old_spec.lattice(inst), new_spec.lattice(inst)
             old_grid, new_grid = _grid(old.box, _CHECK, _CHECK), _grid(new.box, _CHECK, _CHECK)
+            T, err = reexpress(old, new)
             for au in au_bank.names:
                 if cls not in au_bank.classes_moved(au):
                     continue
@@ -172,8 +186,8 @@ def grow_lattices(au_bank: AUBank, patterns: Sequence[Pattern]) -> LatticeGrowth
                 if not np.any(D):
                     continue
                 dP = D * np.array(old_spec.size)
-                dP_new, err = reexpress(old, new, dP)
-                residual = max(residual, err)
+                dP_new = (T @ dP.reshape(-1, 2)).reshape(dP.shape)
+                residual = max(residual, err * float(np.abs(dP).max()))
                 actions[(au, cls, inst)] = dP_new / np.array(new_spec.size)
                 det_new = float(new.jacobian_det(new_grid, dP_new).min())
                 det_old = float(old.jacobian_det(old_grid, dP).min())

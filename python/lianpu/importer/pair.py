@@ -4,7 +4,7 @@ A shape on the subject's right (X <= 500) and one on the left (X >= 500) of the 
 class, fill and fill rule are a pair when the mirror image ``X -> 1000 - X`` of the left one
 lies within ``tol`` of the right one: the symmetric Hausdorff distance between their
 outlines, in canvas units, measured on the outlines flattened within 0.05 units and
-sampled every 0.25 units (so the measured distance is within 0.3 units of the exact one).
+sampled every 0.5 units (so the measured distance is within 0.3 units of the exact one).
 Pairs are taken closest first, each shape in one pair at most; the rest stay one-sided
 (``right`` or ``left`` patterns without a mirror, so asymmetric 歪脸 work).
 """
@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import cv2
 import numpy as np
 
 from lianpu._kernels import flatten_cubics
@@ -25,7 +26,7 @@ __all__ = ["DEFAULT_PAIR_TOL", "hausdorff", "mirror_pairs", "outline_samples"]
 DEFAULT_PAIR_TOL = 4.0
 
 _FLAT = 0.05
-_STEP = 0.25
+_STEP = 0.5
 
 
 def _rings(subpaths: Sequence[np.ndarray]) -> list[np.ndarray]:
@@ -34,7 +35,7 @@ def _rings(subpaths: Sequence[np.ndarray]) -> list[np.ndarray]:
 
 
 def outline_samples(subpaths: Sequence[np.ndarray]) -> np.ndarray:
-    """Points along every closed sub-path, at most 0.25 canvas units apart.
+    """Points along every closed sub-path, at most 0.5 canvas units apart.
 
     Parameters
     ----------
@@ -55,28 +56,35 @@ def outline_samples(subpaths: Sequence[np.ndarray]) -> np.ndarray:
     return np.concatenate(out) if out else np.zeros((0, 2))
 
 
-def _directed(points: np.ndarray, rings: list[np.ndarray]) -> float:
-    """Largest distance from ``points`` to the nearest edge of ``rings``."""
-    best = np.full(len(points), np.inf)
-    for ring in rings:
-        a, b = ring, np.roll(ring, -1, axis=0)
-        ab = b - a
-        L = np.maximum((ab * ab).sum(axis=1), 1e-300)
-        for start in range(0, len(points), 2048):  # bounded memory: 2048 x edges at once
-            p = points[start:start + 2048, None, :]
-            t = np.clip(((p - a) * ab).sum(axis=2) / L, 0.0, 1.0)
-            d = np.hypot(*(p - (a + t[..., None] * ab)).transpose(2, 0, 1)).min(axis=1)
-            best[start:start + 2048] = np.minimum(best[start:start + 2048], d)
-    return float(best.max()) if len(best) else 0.0
+def _directed(points: np.ndarray, rings: list[np.ndarray], limit: float = np.inf) -> float:
+    """Largest distance from ``points`` to the nearest edge of ``rings``.
+
+    Point-to-polygon distances by OpenCV (``cv2.pointPolygonTest``, float32 vertices: 1e-4
+    units on the canvas); stops early, returning a value above ``limit``, once some point
+    is farther than it.
+    """
+    polys = [np.ascontiguousarray(r, dtype=np.float32).reshape(-1, 1, 2) for r in rings]
+    worst = 0.0
+    for x, y in points.tolist():
+        d = min(abs(cv2.pointPolygonTest(poly, (x, y), True)) for poly in polys)
+        if d > worst:
+            worst = d
+            if worst > limit:
+                break
+    return worst
 
 
-def hausdorff(a: Sequence[np.ndarray], b: Sequence[np.ndarray]) -> float:
+def hausdorff(a: Sequence[np.ndarray], b: Sequence[np.ndarray],
+              limit: float = np.inf) -> float:
     """Symmetric Hausdorff distance between two outlines, canvas units (within 0.3).
 
     Parameters
     ----------
     a, b : sequence of ndarray of shape (S, 4, 2)
         Closed cubic sub-paths.
+    limit : float, optional
+        Stop measuring once the distance is known to exceed it (then some value above it
+        is returned).
 
     Returns
     -------
@@ -89,8 +97,8 @@ def hausdorff(a: Sequence[np.ndarray], b: Sequence[np.ndarray]) -> float:
     >>> round(hausdorff(sq, parse_path("M0 0 H10 V12 H0 Z")), 6)
     2.0
     """
-    return max(_directed(outline_samples(a), _rings(b)),
-               _directed(outline_samples(b), _rings(a)))
+    return max(_directed(outline_samples(a), _rings(b), limit),
+               _directed(outline_samples(b), _rings(a), limit))
 
 
 def _mirror(subpaths: Sequence[np.ndarray]) -> list[np.ndarray]:
@@ -135,7 +143,7 @@ def mirror_pairs(right: Sequence[Sequence[np.ndarray]], left: Sequence[Sequence[
             # The boxes' largest side offset is a lower bound of the Hausdorff distance.
             if max(abs(u - v) for u, v in zip(boxes[0][i], mboxes[j], strict=True)) > tol:
                 continue
-            d = hausdorff(r, m)
+            d = hausdorff(r, m, tol)
             if d <= tol:
                 found.append((d, i, j))
     out, used_r, used_l = [], set(), set()

@@ -67,23 +67,27 @@ class Placement:
 
 
 def names_only(text: str, words) -> bool:
-    """Whether ``text`` (an id or one label component) is made of ``words`` only."""
-    parts = text.strip().lower().replace("_", " ").replace("-", " ").split()
+    """Whether ``text`` (an id or one label component) is made of ``words`` only.
+
+    Numbers are ignored (``face-2``, ``Layer 1``: editors number copies).
+    """
+    parts = [p for p in text.strip().lower().replace("_", " ").replace("-", " ").split()
+             if not p.isdigit()]
     return bool(parts) and all(p in words for p in parts)
 
 
 def is_face(shape) -> bool:
-    """Whether a shape's id or a component of its label names the face outline."""
-    return names_only(shape.id, FACE_LABELS) or any(names_only(p, FACE_LABELS)
-                                                   for p in shape.label.split("/"))
+    """Whether a shape's id, group or a component of its label names the face outline."""
+    return any(names_only(p, FACE_LABELS)
+               for p in [shape.id, shape.group, *shape.label.split("/")])
 
 
 def face_shape(drawing: Drawing) -> tuple[int, bool]:
     """The index of the drawing's face outline, and whether it is labelled so.
 
-    The first shape whose id, or a component of whose ``/``-separated label, is made of
-    the words of :data:`FACE_LABELS` (case-insensitive); otherwise the shape with the
-    largest bounding box.
+    The first shape whose id, group, or a component of whose ``/``-separated label, is
+    made of the words of :data:`FACE_LABELS` (case-insensitive, numbers ignored);
+    otherwise the shape with the largest bounding box.
 
     Parameters
     ----------
@@ -103,7 +107,7 @@ def face_shape(drawing: Drawing) -> tuple[int, bool]:
         return named[0], True
     areas = []
     for s in shapes:
-        x0, y0, x1, y1 = cubic_bounds(np.concatenate(s.subpaths))
+        x0, y0, x1, y1 = cubic_bounds(np.concatenate(s.subpaths or ()))
         areas.append((x1 - x0) * (y1 - y0))
     return int(np.argmax(areas)), False
 
@@ -128,7 +132,7 @@ def face_placement(drawing: Drawing, canvas: Canvas, face: int | None = None) ->
     """
     face = face_shape(drawing)[0] if face is None else face
     s = drawing.shapes[face]
-    x0, y0, x1, y1 = cubic_bounds(np.concatenate(s.subpaths))
+    x0, y0, x1, y1 = cubic_bounds(np.concatenate(s.subpaths or ()))
     if not (y1 > y0 and x1 > x0):
         raise InputError(f"shape {s.id!r} (the face outline): expected an area, got the box "
                          f"({x0:g}, {y0:g}, {x1:g}, {y1:g})")

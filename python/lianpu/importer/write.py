@@ -31,6 +31,7 @@ from lianpu.au.aubank import AUBank
 from lianpu.au.lattices import format_lattices
 from lianpu.bank.drawing import Drawing
 from lianpu.bank.patternbank import PatternBank
+from lianpu.bank.svgread import read_svg
 from lianpu.bank.svgwrite import pattern_file_svg
 from lianpu.errors import AUBankError, InputError
 from lianpu.importer.build import ImportResult, build_import
@@ -221,10 +222,8 @@ def import_drawing(path: str | os.PathLike | Drawing, out_dir: str | os.PathLike
         drawing, source = path, path.title or "a drawing"
         ident = id if id is not None else "imported"
     else:
-        from lianpu.importer.read import read_drawing
-
         p = Path(path)
-        drawing, source = read_drawing(p), p.name
+        drawing, source = read_svg(p), p.name
         ident = id if id is not None else _default_id(p)
     aub = au_bank if au_bank is not None else AUBank()
     result = build_import(drawing, ident, mapping, pattern_bank=PatternBank(), au_bank=aub,

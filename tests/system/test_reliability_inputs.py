@@ -1444,6 +1444,80 @@ for id_, args, fragment in CLI_BUDGETS:
          2, fragment, _cli_budget(args))
 
 
+# -- the importer: drawings from vector editors ---------------------------------------------
+group("importer")
+
+INKSCAPE = TESTS / "data" / "inkscape"
+_FACE_D = "M500 20C800 20 900 300 900 620C900 1000 700 1230 500 1230C300 1230 100 1000 100 620C100 300 200 20 500 20Z"  # noqa: E501
+
+
+def _drawing(*shapes: tuple[str, str, str], polylines: bool = False) -> lianpu.Drawing:
+    """A drawing of (id, label, path data) shapes, a face first; fills cycle through hues."""
+    items = [("face", "face", _FACE_D), *shapes]
+    out = []
+    for k, (ident, label, d) in enumerate(items):
+        subs = tuple(parse_path(d))
+        fill = "#f1d9c4" if k == 0 else "#" + "".join(f"{(f * k) % 256:02x}"
+                                                      for f in (37, 91, 53))
+        out.append(lianpu.FilledShape(ident, label, ident, fill, 1.0, "nonzero",
+                                      subpaths=None if polylines else subs,
+                                      polylines=tuple(s[:, 0] for s in subs) if polylines
+                                      else None))
+    return lianpu.Drawing.from_shapes(out)
+
+
+_BROW_ACROSS = "M400 500C450 480 550 480 600 500C550 520 450 520 400 500Z"
+_DOTS = [(f"dot{k}", "", f"M{150 + 60 * k} 1100h20v20h-20z") for k in range(12)]
+
+case("import-not-a-path", "import_drawing", "path: the number 5", InputError,
+     "path: expected an SVG file name or a lianpu.Drawing",
+     lambda tmp: lianpu.import_drawing(5, tmp / "out"))
+case("import-missing-file", "import_drawing", "a file that does not exist", LianpuError,
+     "nope.svg", lambda tmp: lianpu.import_drawing(tmp / "nope.svg", tmp / "out"))
+case("import-bad-id", "import_drawing", "id 'Guan Yu'", InputError,
+     "id: expected ASCII snake_case", lambda tmp: lianpu.import_drawing(
+         INKSCAPE / "layers_css.svg", tmp / "out", id="Guan Yu"))
+case("import-bank-id", "import_drawing", "id of a bundled makeup", InputError,
+     "is a makeup of the bank already", lambda tmp: lianpu.import_drawing(
+         INKSCAPE / "layers_css.svg", tmp / "out", id="guan_yu"))
+case("import-exists", "import_drawing", "an existing out_dir", InputError, "exists",
+     lambda tmp: lianpu.import_drawing(INKSCAPE / "layers_css.svg", folder_at(tmp / "out")))
+case("import-polylines", "import_drawing", "a polyline drawing", InputError,
+     "expected cubic sub-paths", lambda tmp: lianpu.import_drawing(
+         _drawing(("b", "brow", _BROW_ACROSS), polylines=True), tmp / "out", id="x"))
+case("import-across", "import_drawing", "map.toml makes a shape across the midline a brow",
+     InputError, "class 'brow' has one-sided patterns only", lambda tmp: lianpu.import_drawing(
+         _drawing(("b", "", _BROW_ACROSS)), tmp / "out", id="x",
+         mapping={"classes": {"b": "brow"}}))
+case("import-off-canvas", "import_drawing", "a shape outside the head", InputError,
+     "shape 'cheek_r' (no label): off the face canvas",
+     lambda tmp: lianpu.import_drawing(INKSCAPE / "transforms.svg", tmp / "out"))
+case("import-colours", "import_drawing", "13 fills, more than the roles", InputError,
+     "more colours than the makeup's 10 colour roles",
+     lambda tmp: lianpu.import_drawing(_drawing(*_DOTS), tmp / "out", id="x"))
+MAP_CASES = [  # (id, mapping, fragment)
+    ("unknown-field", {"colour": 1}, "mapping.colour: unknown field"),
+    ("class", {"classes": {"b": "eyebrows"}}, "classes.b: expected a class"),
+    ("landmark-shape", {"landmarks": {"chin": [1.0]}}, "landmarks.chin: expected [x, y]"),
+    ("landmark-name", {"landmarks": {"nose_tipp": [1, 2], "chin": [3, 4]}},
+     "landmarks.nose_tipp: not a canvas landmark"),
+    ("one-landmark", {"landmarks": {"chin": [3, 4]}}, "expected at least two landmarks"),
+    ("tolerance", {"pair_tolerance": -1}, "pair_tolerance: expected a number >= 0"),
+    ("names", {"name_zh": ""}, "name_zh: expected a non-empty string"),
+]
+for id_, mapping, fragment in MAP_CASES:
+    case(f"import-map-{id_}", "import_drawing", f"mapping {mapping}", InputError, fragment,
+         lambda tmp, mapping=mapping: lianpu.import_drawing(
+             _drawing(("b", "brow", "M230 470C300 420 400 410 455 440C440 470 330 470 240 505Z")),
+             tmp / "out", id="x", mapping=mapping))
+case("import-map-not-toml", "import_drawing", "map.toml that is not TOML", InputError,
+     "not valid TOML", lambda tmp: lianpu.import_drawing(
+         INKSCAPE / "layers_css.svg", tmp / "out", mapping=write(tmp, "map.toml", "a = ")))
+case("cli-import-exists", "lianpu import", "--out an existing folder", 2, "exists",
+     lambda tmp: cli("import", str(INKSCAPE / "layers_css.svg"), "--out",
+                     str(folder_at(tmp / "out"))))
+
+
 # -- the command line: every failure one line, the conventional status -------------------
 group("command line: failures")
 

@@ -3,7 +3,7 @@
 A label names a class when one of its ``/``-separated components (the shape's own label
 first, then its groups and layers outwards) contains an English or Chinese name of the
 class (:data:`CLASS_NAMES`: ``brow``, ``eye socket``, ``眉``, ``眼窝`` ...); the longest
-name found wins (a Chinese character counting as three letters), so ``眼白底`` (an eye
+name found wins (a Chinese character counting as five letters), so ``眼白底`` (an eye
 ground) is not read as ``眼白`` (an eyeball). Other shapes go to the class whose lattice
 box (today's, ``au_bank/lattices.toml``) holds them best: the largest held
 share of the shape's box, the smallest box among near ties (see :func:`position_class`).
@@ -24,9 +24,9 @@ __all__ = ["CLASS_NAMES", "SKIP_WORDS", "Assignment", "label_class", "position_c
 
 #: Names that identify each class in a label: English (matched as whole words, plural
 #: ``s`` allowed, ``_`` and ``-`` read as spaces) and Chinese (matched anywhere). The
-#: longest name found wins, a Chinese character counting as three letters (one word).
+#: longest name found wins, a Chinese character counting as five letters (one word).
 CLASS_NAMES: dict[str, tuple[str, ...]] = {
-    "field": ("field", "face field", "主色", "脸膛", "脸"),
+    "field": ("field", "face field", "主色", "脸膛", "整脸"),
     "brow_ground": ("brow ground", "eyebrow ground", "眉白底", "眉底"),
     "eye_ground": ("eye ground", "socket ground", "眼白底", "眼底", "眼圈", "眼窝底"),
     "nose_ground": ("nose ground", "nose bridge", "鼻白底", "鼻底", "鼻梁", "豆腐块"),
@@ -63,7 +63,7 @@ def _names():
     for cls, names in CLASS_NAMES.items():
         for name in names:
             if _CJK.search(name):
-                out.append((3 * len(name), cls, name, None))
+                out.append((5 * len(name), cls, name, None))
             else:
                 phrase = _normal(name)
                 rx = re.compile(r"(?<![a-z0-9])" + re.escape(phrase) + r"s?(?![a-z0-9])")

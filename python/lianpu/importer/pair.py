@@ -4,7 +4,8 @@ A shape on the subject's right (X <= 500) and one on the left (X >= 500) of the 
 class, fill and fill rule are a pair when the mirror image ``X -> 1000 - X`` of the left one
 lies within ``tol`` of the right one: the symmetric Hausdorff distance between their
 outlines, in canvas units, measured on the outlines flattened within 0.05 units and
-sampled every 0.5 units (so the measured distance is within 0.3 units of the exact one).
+sampled every 0.5 units (so the measured distance is within 0.3 units of the exact one;
+OpenCV measures in float32, 1e-4 units on the canvas).
 Pairs are taken closest first, each shape in one pair at most; the rest stay one-sided
 (``right`` or ``left`` patterns without a mirror, so asymmetric 歪脸 work).
 """

@@ -218,6 +218,9 @@ def import_drawing(path: str | os.PathLike | Drawing, out_dir: str | os.PathLike
     SvgError
         The file is not an SVG document it can read.
     """
+    if not isinstance(path, (str, os.PathLike, Drawing)):
+        raise InputError(f"path: expected an SVG file name or a lianpu.Drawing, got "
+                         f"{type(path).__name__}")
     if isinstance(path, Drawing):
         drawing, source = path, path.title or "a drawing"
         ident = id if id is not None else "imported"

@@ -24,7 +24,7 @@ def test_every_notebook_is_in_the_gallery():
 
 
 @pytest.mark.parametrize("stage", ["bank", "au", "rig", "render", "comparison", "animate",
-                                   "editor"])
+                                   "editor", "importer"])
 def test_every_stage_has_a_reference_page_with_all_its_modules(stage):
     page = (DOCS / "reference" / f"{stage}.rst").read_text(encoding="utf-8")
     modules = sorted(p.stem for p in (ROOT / "python" / "lianpu" / stage).glob("*.py")

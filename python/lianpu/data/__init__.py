@@ -7,6 +7,9 @@
                          a capture rate: animate it with ``video_fps=`` / ``--video-fps``.
 ``keyframes_file()``     ``keyframes.toml``: 关羽 smiles, holds it, turns angry and calms
                          down over 4 s (the format is in :mod:`lianpu.animate.keyframe_file`).
+``inkscape_face_file()`` ``inkscape_face.svg``: a makeup drawn as Inkscape 1.2 saves it
+                         (layers, a ``<style>`` sheet, ellipses, a hidden layer), for
+                         :func:`lianpu.read_svg` and :func:`lianpu.import_drawing`.
 =======================  ==================================================================
 
 The functions return paths inside the installed package; read them with
@@ -18,12 +21,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["FILES", "keyframes_file", "path", "sample_track_file"]
+__all__ = ["FILES", "inkscape_face_file", "keyframes_file", "path", "sample_track_file"]
 
 HERE = Path(__file__).resolve().parent
 
 #: The name `lianpu data` takes -> the shipped file.
-FILES = {"sample-track": "openface_sample.csv", "keyframes": "keyframes.toml"}
+FILES = {"sample-track": "openface_sample.csv", "keyframes": "keyframes.toml",
+         "inkscape-face": "inkscape_face.svg"}
 
 
 def path(name: str) -> Path:
@@ -32,7 +36,7 @@ def path(name: str) -> Path:
     Parameters
     ----------
     name : str
-        ``"sample-track"`` or ``"keyframes"``.
+        ``"sample-track"``, ``"keyframes"`` or ``"inkscape-face"``.
 
     Returns
     -------
@@ -83,3 +87,20 @@ def keyframes_file() -> Path:
     'guan_yu'
     """
     return path("keyframes")
+
+
+def inkscape_face_file() -> Path:
+    """A makeup drawn as Inkscape saves it (SVG): layers, CSS classes, ellipses.
+
+    Returns
+    -------
+    Path
+        ``inkscape_face.svg`` inside the package.
+
+    Examples
+    --------
+    >>> import lianpu
+    >>> len(lianpu.read_svg(inkscape_face_file()))
+    10
+    """
+    return path("inkscape-face")

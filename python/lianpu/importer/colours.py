@@ -41,7 +41,7 @@ def lab(hex_colour: str) -> np.ndarray:
 
     Examples
     --------
-    >>> [round(float(v), 3) for v in lab("#ffffff")]
+    >>> [round(float(v), 3) + 0.0 for v in lab("#ffffff")]
     [100.0, 0.0, 0.0]
     """
     c = np.array(parse_hex(hex_colour), dtype=np.float64) / 255.0

@@ -10,7 +10,10 @@ around it; a bevel where that differs by less than the tolerance).
 
 Those pieces all have the same orientation, so the ring that goes round them all, one side
 forward and the other back, the inner side of every turn through the path's own vertex,
-has a winding number that is the sum of theirs: positive exactly on their union. Filled with
+has a winding number that is the sum of theirs: nonzero exactly on their union. Where the
+two inner edges of a turn cross within both chords, the ring goes through that crossing
+instead, which leaves out once the kite both rectangles cover (so the inner side is the
+plain offset wherever the curve is not tighter than the stroke). Filled with
 ``nonzero`` it paints the stroke, loops and overlaps included, without any boolean operation.
 A closed sub-path gives two rings (the two sides); an open one gives one, with its caps. The
 outline lies within ``tol`` of the exact stroke.
@@ -217,7 +220,8 @@ def stroke_outline(subpath, closed: bool, width: float, *, join: str = "miter",
     closed = closed and len(pts) > 2
     nxt = np.roll(pts, -1, axis=0) if closed else pts[1:]
     chords = nxt - pts[: len(nxt)]
-    d = chords / np.hypot(chords[:, 0], chords[:, 1])[:, None]
+    lengths = np.hypot(chords[:, 0], chords[:, 1])
+    d = chords / lengths[:, None]
     n = np.stack([-d[:, 1], d[:, 0]], axis=1)
     count = len(d)
 
@@ -233,9 +237,18 @@ def stroke_outline(subpath, closed: bool, width: float, *, join: str = "miter",
         outer, inner = (chain_l, chain_r) if outer_left else (chain_r, chain_l)
         side = 1.0 if outer_left else -1.0
         _join(outer, v, n[i], n[j], side, h, kind, miter_limit, tol, d[i])
-        inner.line(v - side * h * n[i])
-        inner.line(v)
-        inner.line(v - side * h * n[j])
+        cos = float(np.clip(n[i] @ n[j], -1.0, 1.0))
+        # Where the two inner edges cross, h tan(turn / 2) before the vertex on each: going
+        # through that point instead of the vertex leaves out once the kite the two
+        # rectangles share (winding 2 there, 1 after), when it lies within both chords'
+        # halves (so that no two kites overlap).
+        if cos > -1.0 and h * math.sqrt((1.0 - cos) / (1.0 + cos)) <= 0.5 * min(
+                lengths[i], lengths[j]):
+            inner.line(v - side * h * (n[i] + n[j]) / (1.0 + cos))
+        else:
+            inner.line(v - side * h * n[i])
+            inner.line(v)
+            inner.line(v - side * h * n[j])
 
     if closed:
         left, right = _Chain(pts[0] + h * n[0]), _Chain(pts[0] - h * n[0])

@@ -128,7 +128,9 @@ ACTIONS = {
     "layers_css": "",
     # Every shape to a path: ellipses become Inkscape arcs, rects paths, styles rewritten.
     "layers_css_paths": "select-all:all;object-to-path",
-    "transforms": "select-by-id:cheek_r;transform-rotate:25;select-by-id:emblem_box;transform-rotate:45;select-clear",
+    # Inkscape rotates a circle (it writes its own transform) and a nested svg (it cannot).
+    "transforms": ("select-by-id:cheek_r;transform-rotate:25;select-by-id:emblem_box;"
+                   "transform-rotate:45;select-clear"),
     "clones": ("select-by-id:brow_r;clone;object-flip-horizontal;"
                "transform-translate:63,0;select-clear"),
     "strokes": "",

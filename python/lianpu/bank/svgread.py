@@ -104,7 +104,11 @@ class _Reader:
         self.warnings: list[str] = []
         self.shapes: list[FilledShape] = []
         self.groups: list[Group] = []
-        self.ids: set[str] = set()
+        self.ids: set[str] = set()  # of shapes
+        self.group_ids: set[str] = set()
+        self._next: dict[str, int] = {}  # the next suffix to try for a taken id
+        self.counts: dict[str, int] = {}  # shape elements drawn so far, by tag
+        self.parent = {id(child): el for el in root.iter() for child in el}
         self.by_id = {el.get("id"): el for el in root.iter() if el.get("id")}
         self.cascade = Cascade(root, name, self.warn)
         self._declared: dict[int, dict[str, str]] = {}
@@ -246,7 +250,7 @@ class _Reader:
         if style["display"].strip().lower() == "none":
             return
         if ctx.group is None:  # a child of the root: its own group
-            gid = self.unique(el.get("id") or f"{tag}{len(self.groups) + 1}")
+            gid = self.unique(el.get("id") or f"{tag}{len(self.groups) + 1}", self.group_ids)
             label = el.get(f"{{{_INKSCAPE}}}label") or ""
             self.groups.append(Group(gid, label.strip()))
             ctx = dataclasses.replace(ctx, group=gid)
@@ -273,11 +277,14 @@ class _Reader:
                           f"{len(self.shapes) - first} shapes (where they overlap they are "
                           "darker than the group drawn as one)")
 
-    def unique(self, ident: str) -> str:
-        base, k = ident, 2
-        while ident in self.ids:
+    def unique(self, ident: str, taken: set[str] | None = None) -> str:
+        taken = self.ids if taken is None else taken
+        base = ident
+        k = self._next.get(base, 2)
+        while ident in taken:
             ident, k = f"{base}-{k}", k + 1
-        self.ids.add(ident)
+        self._next[base] = k
+        taken.add(ident)
         return ident
 
     def viewport_size(self, el, ctx: _Context) -> tuple[float, float]:
@@ -315,7 +322,10 @@ class _Reader:
         if target is None:
             self.warn(el, f"href {href[:60]!r}: no element with that id, left out")
             return
-        if id(target) in ctx.using:
+        ancestor = el
+        while ancestor is not None and ancestor is not target:
+            ancestor = self.parent.get(id(ancestor))
+        if ancestor is not None or id(target) in ctx.using:
             self.warn(el, f"href {href[:60]!r}: refers to an element it is inside (a cycle), "
                           "left out")
             return
@@ -359,12 +369,14 @@ class _Reader:
         for prop in ("marker-start", "marker-mid", "marker-end"):
             if style[prop].strip().lower() != "none":
                 self.warn(el, f"{prop}: markers not honoured, left out")
-        ident = ctx.id_prefix + (el.get("id") or f"{tag}{len(self.shapes) + 1}")
+        self.counts[tag] = self.counts.get(tag, 0) + 1
+        ident = ctx.id_prefix + (el.get("id") or f"{tag}{self.counts[tag]}")
         label = "/".join(inner.labels)
         given = [w for w in style["paint-order"].lower().split() if w != "normal"]
         order = given + [w for w in ("fill", "stroke", "markers") if w not in given]
         stroke_first = order.index("stroke") < order.index("fill")
-        fill = self.fill_shape(el, geometry, inner, style, ident, label)
+        fill = None if tag == "line" else self.fill_shape(el, geometry, inner, style, ident,
+                                                          label)
         stroke = self.stroke_shape(el, geometry, inner, style, ident, label, local_tol)
         for s in ((stroke, fill) if stroke_first else (fill, stroke)):
             if s is not None:
@@ -395,11 +407,15 @@ class _Reader:
                            f"got {style['fill-rule'][:80]!r}")
         rings = []
         for sub, _ in geometry:
+            if _flat(sub):
+                continue  # no area to fill: a straight open stroke, say
             if (sub[-1, 3] != sub[0, 0]).any():  # filled as if closed (SVG 2, 13.1)
                 d = sub[0, 0] - sub[-1, 3]
                 sub = np.concatenate([sub, [[sub[-1, 3], sub[-1, 3] + d / 3.0,
                                              sub[0, 0] - d / 3.0, sub[0, 0]]]])
             rings.append(np.ascontiguousarray(apply(ctx.matrix, sub)))
+        if not rings:
+            return None
         opacity = paint[1] * self.opacity(style["fill-opacity"], el, "fill-opacity")
         return FilledShape(ident, label, ctx.group or "", paint[0], opacity * ctx.opacity, rule,
                            subpaths=tuple(rings))
@@ -454,6 +470,16 @@ class _Reader:
                           "one)")
         return FilledShape(f"{ident}-stroke", label, ctx.group or "", paint[0],
                            opacity * ctx.opacity, "nonzero", subpaths=tuple(rings))
+
+
+def _flat(sub: np.ndarray) -> bool:
+    """All control points of a sub-path on one straight line (it encloses no area)."""
+    p = sub.reshape(-1, 2)
+    d = p - p[0]
+    far = d[np.argmax(np.abs(d).sum(axis=1))]
+    scale = float(np.abs(d).max(initial=0.0))
+    return scale == 0.0 or bool(np.all(np.abs(d[:, 0] * far[1] - d[:, 1] * far[0])
+                                       <= 1e-12 * scale * scale))
 
 
 def _view(root, name: str) -> tuple[tuple[float, float, float, float], tuple[float, float]]:

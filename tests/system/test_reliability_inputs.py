@@ -589,6 +589,42 @@ def _check_broken_report(report, folder) -> None:
 
 
 # -- the AU bank ----------------------------------------------------------------------------
+group("SVG drawings (read_svg)")
+DRAWING = ('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 100 100">{}</svg>')
+DRAWING_CASES = [
+    ("doctype", "a DOCTYPE", "<!DOCTYPE svg>" + DRAWING.format(""), SvgError,
+     "DOCTYPE: not allowed"),
+    ("no-size", "no viewBox, width or height", DRAWING.replace(' viewBox="0 0 100 100"',
+                                                               "").format(""),
+     SvgError, "viewBox: missing, and width is missing"),
+    ("transform", "transform='rotate(1 2)'",
+     DRAWING.format('<rect width="5" height="5" transform="rotate(1 2)"/>'), SvgError,
+     "<rect>: transform: rotate: expected 1 or 3 numbers, got 2"),
+    ("length", "width='wide'", DRAWING.format('<rect width="wide" height="5"/>'), SvgError,
+     "<rect>: width: expected a length"),
+    ("colour", "fill='reddish'", DRAWING.format('<circle r="5" fill="reddish"/>'), SvgError,
+     "<circle>: fill: expected a colour"),
+    ("non-scaling", "vector-effect='non-scaling-stroke' on a stroke",
+     DRAWING.format('<path d="M0 0H5" stroke="red" vector-effect="non-scaling-stroke"/>'),
+     SvgError, "non-scaling-stroke is not supported"),
+    ("use-bomb", "<use> of <use> ten deep, ten wide", DRAWING.format(
+        '<defs><g id="l0"/>' + "".join(f'<g id="l{k}">' + f'<use href="#l{k - 1}"/>' * 10
+                                       + "</g>" for k in range(1, 11))
+        + '</defs><use href="#l10"/>'), SvgError, "too many elements"),
+]
+for id_, words, data, expect, fragment in DRAWING_CASES:
+    case(f"drawing-{id_}", "read_svg", words, expect, fragment,
+         lambda tmp, data=data: lianpu.read_svg(write(tmp, "drawing.svg", data)))
+case("drawing-missing-file", "read_svg", "a file that does not exist", SvgError,
+     "cannot be read", lambda tmp: lianpu.read_svg(tmp / "nope.svg"))
+case("drawing-gradient", "read_svg", "a gradient fill, a text", None,
+     "a warning each, the shape in its stops' mean colour",
+     lambda tmp: lianpu.read_svg(write(tmp, "drawing.svg", DRAWING.format(
+         '<linearGradient id="g"><stop stop-color="#000"/><stop stop-color="#fff"/>'
+         '</linearGradient><rect width="5" height="5" fill="url(#g)"/><text>x</text>'))),
+     check=lambda d: (len(d.warnings) == 2 and d.shapes[0].fill == "#808080")
+     or pytest.fail(str(d.warnings)))
+
 group("AU bank")
 
 

@@ -410,3 +410,37 @@ def test_root_needs_a_size():
         parse_svg(f"<svg {NS}/>")
     with pytest.raises(SvgError, match="root element: expected <svg> in the SVG namespace"):
         parse_svg("<svg/>")
+
+
+def test_stroke_outlines_count_against_the_segment_budget():
+    # One cubic of huge extent, stroked at the default tolerance: refused before flattening.
+    with pytest.raises(SvgError, match=r"<path>: too many cubic segments: stroke: the "
+                                       r"outline needs \d+ cubic segments or more"):
+        parse_svg(doc('<path d="M0 0C1e7 1e7 -1e7 1e7 0 0" stroke="red" fill="none"/>'),
+                  name="test.svg", max_segments=5000)
+
+
+def test_nested_viewports_clip_is_reported():
+    d = read('<svg x="10" y="10" width="20" height="20" viewBox="0 0 10 10">'
+             '<circle cx="10" cy="5" r="4"/></svg>'
+             '<svg width="20" height="20" viewBox="0 0 10 10" overflow="visible">'
+             '<circle cx="10" cy="5" r="4"/></svg>'
+             '<svg width="20" height="20" viewBox="0 0 10 10"><circle cx="5" cy="5" r="4"/>'
+             '</svg><svg width="0" height="20"><circle r="4"/></svg>')
+    assert len(d.shapes) == 3  # the viewport of zero width draws nothing
+    assert d.warnings == ("test.svg: line 1: <svg>: clipping to the viewport not honoured: "
+                          "shapes reach outside it",)
+
+
+def test_gradient_stops_from_css_and_attributes():
+    d = read('<style>#b { stop-color: #0000ff }</style><linearGradient id="g">'
+             '<stop stop-color="#ff0000"/><stop id="b" stop-color="#00ff00"/>'
+             '<stop style="stop-color: #ffffff; stop-opacity: 0.5"/></linearGradient>'
+             '<linearGradient id="h" href="#g"/>'
+             '<rect width="5" height="5" fill="url(#h)"/>'
+             '<rect width="5" height="5" fill="url(#missing) #123456"/>')
+    a, b = d.shapes
+    # Mean of red, blue (CSS over the attribute) and white: (255+0+255)/3, 255/3, 510/3.
+    assert (a.fill, a.opacity) == ("#aa55aa", pytest.approx(2.5 / 3))
+    assert b.fill == "#123456"
+    assert "painted in its fallback colour #123456" in d.warnings[1]

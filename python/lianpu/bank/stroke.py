@@ -28,13 +28,35 @@ import numpy as np
 from lianpu.bank.svgpath import arc_error_bound
 from lianpu.errors import InputError
 
-__all__ = ["CAPS", "JOINS", "flatten_segment", "stroke_outline"]
+__all__ = ["CAPS", "JOINS", "chord_count", "flatten_segment", "stroke_outline"]
 
 #: ``stroke-linejoin`` values honoured.
 JOINS = ("miter", "round", "bevel")
 #: ``stroke-linecap`` values honoured.
 CAPS = ("butt", "round", "square")
 _MAX_CHORDS = 10_000
+
+
+def chord_count(segment: np.ndarray, tol: float) -> int:
+    """Chords that flatten a cubic segment within ``tol`` (Wang's bound), at most 10 000.
+
+    Parameters
+    ----------
+    segment : ndarray of shape (4, 2)
+        Control points.
+    tol : float
+        Largest distance of the chords from the curve, in the points' units.
+
+    Returns
+    -------
+    int
+        ``ceil(sqrt(0.75 M / tol))`` for the largest second difference ``M`` of the control
+        points (1 for a straight segment).
+    """
+    d2 = segment[2:] - 2.0 * segment[1:-1] + segment[:-2]
+    m = float(np.hypot(d2[:, 0], d2[:, 1]).max())
+    n = max(1, math.ceil(math.sqrt(0.75 * m / tol))) if m > 0 else 1
+    return min(n, _MAX_CHORDS)
 
 
 def flatten_segment(segment: np.ndarray, tol: float) -> np.ndarray:
@@ -52,10 +74,7 @@ def flatten_segment(segment: np.ndarray, tol: float) -> np.ndarray:
     ndarray of shape (n + 1, 2)
         The points at ``t = k / n``; the first and last are the end points, bit for bit.
     """
-    d2 = segment[2:] - 2.0 * segment[1:-1] + segment[:-2]
-    m = float(np.hypot(d2[:, 0], d2[:, 1]).max())
-    n = max(1, math.ceil(math.sqrt(0.75 * m / tol))) if m > 0 else 1
-    n = min(n, _MAX_CHORDS)
+    n = chord_count(segment, tol)
     t = np.linspace(0.0, 1.0, n + 1)[:, None]
     s = 1.0 - t
     p = segment
@@ -153,8 +172,8 @@ def _dot(p, h: float, kind: str, tol: float) -> list[np.ndarray]:
 
 
 def stroke_outline(subpath, closed: bool, width: float, *, join: str = "miter",
-                   cap: str = "butt", miter_limit: float = 4.0, tol: float = 0.01
-                   ) -> list[np.ndarray]:
+                   cap: str = "butt", miter_limit: float = 4.0, tol: float = 0.01,
+                   max_segments: int | None = None) -> list[np.ndarray]:
     """The outline of the stroke of one sub-path, as closed cubic rings.
 
     Parameters
@@ -174,6 +193,10 @@ def stroke_outline(subpath, closed: bool, width: float, *, join: str = "miter",
         to the stroke width; longer miters are bevelled.
     tol : float, default 0.01
         Largest distance of the outline from the exact stroke, user units.
+    max_segments : int, optional
+        Refuse, before any work, a sub-path whose outline would take more cubic segments
+        than this (two per chord at least): a few bytes of path data with huge coordinates
+        and a small ``tol`` ask for millions.
 
     Returns
     -------
@@ -184,7 +207,8 @@ def stroke_outline(subpath, closed: bool, width: float, *, join: str = "miter",
     Raises
     ------
     InputError
-        A width that is not > 0, an unknown join or cap, or a miter limit below 1.
+        A width that is not > 0, an unknown join or cap, a miter limit below 1, or an
+        outline over ``max_segments``.
     """
     if not (math.isfinite(width) and width > 0):
         raise InputError(f"width: expected a finite number > 0, got {width!r}")
@@ -196,6 +220,11 @@ def stroke_outline(subpath, closed: bool, width: float, *, join: str = "miter",
         raise InputError(f"miter_limit: expected a number >= 1, got {miter_limit!r}")
     h = width / 2.0
     sub = np.asarray(subpath, dtype=np.float64).reshape(-1, 4, 2)
+    if max_segments is not None:
+        need = 2 * sum(chord_count(seg, tol) for seg in sub)
+        if need > max_segments:
+            raise InputError(f"stroke: the outline needs {need} cubic segments or more, "
+                             f"expected at most {max_segments}")
     # The polyline, and which of its vertices are corners between segments.
     points: list[np.ndarray] = [sub[0, 0]] if len(sub) else []
     corner: list[bool] = [True] if len(sub) else []

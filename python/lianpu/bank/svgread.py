@@ -190,12 +190,10 @@ class _Reader:
         out = []
         for stop in server:
             if _local(stop.tag)[1] == "stop":
+                # The cascade's CSS (sheet and style attribute) over the attributes.
                 declared = self.declared(stop)
                 colour = declared.get("stop-color", stop.get("stop-color", "black"))
-                match = re.search(r"stop-color\s*:\s*([^;]+)", stop.get("style", ""))
-                colour = match.group(1) if match else colour
-                match = re.search(r"stop-opacity\s*:\s*([^;]+)", stop.get("style", ""))
-                alpha = match.group(1) if match else stop.get("stop-opacity", "1")
+                alpha = declared.get("stop-opacity", stop.get("stop-opacity", "1"))
                 c, a = parse_svg_colour(colour, where=f"{self.where(stop)}: stop-color")
                 out.append((c, a * self.opacity(alpha, stop, "stop-opacity")))
         href = server.get("href") or server.get(f"{{{_XLINK}}}href")
@@ -261,8 +259,10 @@ class _Reader:
         elif tag == "use":
             self.use(el, ctx, style)
         else:
-            inner = self.child_context(el, ctx, style, self.nested_svg(el, ctx)
-                                       if tag == "svg" else None)
+            fit = self.nested_svg(el, ctx) if tag == "svg" else None
+            if tag == "svg" and fit is None:
+                return
+            inner = self.child_context(el, ctx, style, fit)
             if tag == "svg":
                 inner = dataclasses.replace(inner, viewport=self.viewport_size(el, ctx))
             children = [c for c in el if _local(c.tag)[0] == SVG_NS]
@@ -271,6 +271,8 @@ class _Reader:
                 children = children[:1]
             for child in children:
                 self.walk(child, inner)
+            if tag == "svg":
+                self.check_clip(el, ctx, style, first, self.viewport_rect(el, ctx))
         translucent = self.opacity(style["opacity"], el, "opacity") < 1.0
         if translucent and len(self.shapes) - first > 1:
             self.warn(el, f"opacity {style['opacity']}: applied to each of its "
@@ -296,10 +298,13 @@ class _Reader:
         return (self.length(el, "width", "x", ctx, "100%"),
                 self.length(el, "height", "y", ctx, "100%"))
 
-    def nested_svg(self, el, ctx: _Context, width=None, height=None) -> np.ndarray:
+    def nested_svg(self, el, ctx: _Context, width=None, height=None) -> np.ndarray | None:
+        """The map of a nested ``svg`` or a ``symbol`` into its parent; None: not drawn."""
         x, y = self.length(el, "x", "x", ctx), self.length(el, "y", "y", ctx)
         w = width if width is not None else self.length(el, "width", "x", ctx, "100%")
         h = height if height is not None else self.length(el, "height", "y", ctx, "100%")
+        if w <= 0 or h <= 0:
+            return None  # a viewport of no size draws nothing
         vb = el.get("viewBox")
         if vb is None:
             return np.array([[1.0, 0, x], [0, 1.0, y], [0, 0, 1]])
@@ -307,10 +312,33 @@ class _Reader:
         if len(v) != 4 or v[2] <= 0 or v[3] <= 0:
             raise SvgError(f"{self.where(el)}: viewBox: expected 4 numbers 'x y width "
                            f"height' with width and height > 0, got {vb[:80]!r}")
-        if w <= 0 or h <= 0:
-            return np.zeros((3, 3))
         return viewbox_transform((v[0], v[1], v[2], v[3]), (x, y, w, h),
                                  el.get("preserveAspectRatio"), self.where(el))
+
+    def viewport_rect(self, el, ctx: _Context) -> tuple[float, float, float, float]:
+        return (self.length(el, "x", "x", ctx), self.length(el, "y", "y", ctx),
+                self.length(el, "width", "x", ctx, "100%"),
+                self.length(el, "height", "y", ctx, "100%"))
+
+    def check_clip(self, el, ctx: _Context, style, first: int, rect) -> None:
+        """Warn when shapes drawn in a nested viewport reach outside it (SVG clips there)."""
+        # Nested viewports clip unless told not to (the user-agent style sheet of SVG 2
+        # gives them overflow: hidden).
+        if self.declared(el).get("overflow", "hidden").strip().lower() in ("visible", "auto"):
+            return
+        drawn = [p for s in self.shapes[first:] for p in (s.subpaths or ())]
+        if not drawn:
+            return
+        # Back into the viewport's own units: the parent's user units.
+        inverse = np.linalg.inv(ctx.matrix) if abs(np.linalg.det(ctx.matrix)) > 0 else None
+        if inverse is None:
+            return
+        pts = apply(inverse, np.concatenate([p.reshape(-1, 2) for p in drawn]))
+        x, y, w, h = rect
+        slack = 1e-6 * max(w, h)
+        if (pts.min(axis=0) < (x - slack, y - slack)).any() or (
+                pts.max(axis=0) > (x + w + slack, y + h + slack)).any():
+            self.warn(el, "clipping to the viewport not honoured: shapes reach outside it")
 
     def use(self, el, ctx: _Context, style: dict[str, str]) -> None:
         href = el.get("href") or el.get(f"{{{_XLINK}}}href") or ""
@@ -342,10 +370,16 @@ class _Reader:
             w = self.length(el, "width", "x", ctx, "100%")
             h = self.length(el, "height", "y", ctx, "100%")
             fit = self.nested_svg(target, ctx, w, h)
+            if fit is None:
+                return
+            first = len(self.shapes)
+            outer = inner
             inner = self.child_context(target, inner, tstyle, fit)
             inner = dataclasses.replace(inner, viewport=self.viewport_size(target, ctx))
             for child in target:
                 self.walk(child, inner)
+            x, y = self.length(target, "x", "x", ctx), self.length(target, "y", "y", ctx)
+            self.check_clip(target, outer, tstyle, first, (x, y, w, h))
         else:
             self.walk(target, inner)
 
@@ -454,11 +488,13 @@ class _Reader:
                           "honoured, stroked solid")
         rings: list[np.ndarray] = []
         for sub, closed in geometry:
+            left = self.max_segments - self.segments - sum(len(r) for r in rings)
             try:
                 outline = stroke_outline(sub, closed, width, join=join, cap=cap,
-                                         miter_limit=limit, tol=tol)
-            except InputError as e:  # pragma: no cover - arguments checked above
-                raise SvgError(f"{self.where(el)}: stroke: {e}") from None
+                                         miter_limit=limit, tol=tol, max_segments=left)
+            except InputError as e:
+                raise SvgError(f"{self.where(el)}: too many cubic segments: {e} (the "
+                               "file's budget, max_segments)") from None
             rings.extend(np.ascontiguousarray(apply(ctx.matrix, r)) for r in outline)
         if not rings:
             return None
@@ -544,8 +580,6 @@ def parse_svg(data: bytes | str, *, name: str = "<string>", tol: float = 0.01,
     reader.unhonoured(root, style)
     if style["display"].strip().lower() != "none":
         inner = reader.child_context(root, ctx, style)
-        inner = dataclasses.replace(inner, matrix=np.eye(3) if root.get("transform") is None
-                                    else inner.matrix, depth=2)
         for child in root:
             reader.walk(child, inner)
     titles = [c for c in root if _local(c.tag) == (SVG_NS, "title")]

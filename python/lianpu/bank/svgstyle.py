@@ -14,6 +14,7 @@ percentages, ``currentColor``, ``transparent``.
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Callable, Iterable
 
@@ -34,6 +35,7 @@ INITIAL: dict[str, str] = {
     "paint-order": "normal", "marker-start": "none", "marker-mid": "none",
     "marker-end": "none", "opacity": "1", "display": "inline", "clip-path": "none",
     "mask": "none", "filter": "none", "vector-effect": "none", "transform": "none",
+    "overflow": "visible",
 }
 #: Those of :data:`INITIAL` that children inherit when they do not declare them.
 INHERITED = frozenset({
@@ -95,8 +97,8 @@ def parse_svg_colour(text: str, current: str = "#000000", where: str = "colour"
     if m is not None:
         channels = []
         for part in m.groups()[:3]:
-            v = float(part[:-1]) * 2.55 if part.endswith("%") else float(part)
-            channels.append(min(max(round(v), 0), 255))
+            v = float(part[:-1]) * 255.0 / 100.0 if part.endswith("%") else float(part)
+            channels.append(min(max(math.floor(v + 0.5), 0), 255))  # halves up, as CSS
         alpha = 1.0
         if m.group(4) is not None:
             a = m.group(4)

@@ -444,3 +444,11 @@ def test_gradient_stops_from_css_and_attributes():
     assert (a.fill, a.opacity) == ("#aa55aa", pytest.approx(2.5 / 3))
     assert b.fill == "#123456"
     assert "painted in its fallback colour #123456" in d.warnings[1]
+
+
+def test_switch_draws_the_first_child_it_can():
+    # As Illustrator writes it: foreign content for itself first, then the art.
+    d = read('<switch><foreignObject requiredExtensions="http://ns.adobe.com/AdobeIllustrator'
+             '/10.0/"><x/></foreignObject><g id="art"><rect id="a" width="5" height="5"/>'
+             '</g><rect id="b" width="5" height="5"/></switch>')
+    assert [s.id for s in d.shapes] == ["a"] and d.warnings == ()

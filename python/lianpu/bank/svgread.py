@@ -29,7 +29,15 @@ import numpy as np
 from lianpu._util.files import read_bounded
 from lianpu.bank.drawing import Drawing, FilledShape, Group
 from lianpu.bank.stroke import CAPS, JOINS, stroke_outline
-from lianpu.bank.svgfile import MAX_BYTES, MAX_DEPTH, MAX_SEGMENTS, SVG_NS, parse_xml
+from lianpu.bank.svgfile import (
+    MAX_BYTES,
+    MAX_DEPTH,
+    MAX_SEGMENTS,
+    SVG_NS,
+    _describe,
+    _local,
+    parse_xml,
+)
 from lianpu.bank.svgpath import parse_path
 from lianpu.bank.svgshapes import (
     apply,
@@ -78,22 +86,9 @@ class _Context:
     using: frozenset[int]
 
 
-def _local(tag) -> tuple[str | None, str]:
-    if not isinstance(tag, str):
-        return None, ""
-    if tag.startswith("{"):
-        ns, _, name = tag[1:].partition("}")
-        return ns, name
-    return None, tag
-
-
-def _describe(el) -> str:
-    _, name = _local(el.tag)
-    ident = el.get("id")
-    return f'<{name} id="{ident}">' if ident else f"<{name}>"
-
-
 class _Reader:
+    """One document's walk: the shapes, groups and warnings so far, and the budgets."""
+
     def __init__(self, root, name: str, tol: float, max_segments: int, max_depth: int):
         self.name = name
         self.tol = tol
@@ -112,9 +107,6 @@ class _Reader:
         self.by_id = {el.get("id"): el for el in root.iter() if el.get("id")}
         self.cascade = Cascade(root, name, self.warn)
         self._declared: dict[int, dict[str, str]] = {}
-        # Group opacity applied per shape: (element, context) of groups with opacity < 1
-        # and how many shapes they hold.
-        self._translucent: dict[int, list] = {}
 
     # -- messages ---------------------------------------------------------------------------
     def where(self, el) -> str:
@@ -267,17 +259,35 @@ class _Reader:
                 inner = dataclasses.replace(inner, viewport=self.viewport_size(el, ctx))
             children = [c for c in el if _local(c.tag)[0] == SVG_NS]
             if tag == "switch":
-                self.warn(el, "switch: drawn as its first child (conditions not evaluated)")
-                children = children[:1]
+                children = self.switch_choice(el, children)
             for child in children:
                 self.walk(child, inner)
-            if tag == "svg":
-                self.check_clip(el, ctx, style, first, self.viewport_rect(el, ctx))
+            if tag == "svg" and fit is not None:
+                # The viewport lies in the parent's units after the svg's own transform.
+                outer = dataclasses.replace(ctx, matrix=inner.matrix @ np.linalg.inv(fit))
+                self.check_clip(el, outer, style, first, self.viewport_rect(el, ctx))
         translucent = self.opacity(style["opacity"], el, "opacity") < 1.0
         if translucent and len(self.shapes) - first > 1:
             self.warn(el, f"opacity {style['opacity']}: applied to each of its "
                           f"{len(self.shapes) - first} shapes (where they overlap they are "
                           "darker than the group drawn as one)")
+
+    def switch_choice(self, el, children: list) -> list:
+        """The child a ``switch`` draws: the first whose conditions hold (SVG 2, 5.8.2).
+
+        No extension is supported (``requiredExtensions`` fails, as does foreign content,
+        which is what Illustrator puts first), ``requiredFeatures`` holds (SVG 2 dropped
+        it) and ``systemLanguage`` holds with a warning (no language is known here).
+        """
+        for child in children:
+            if child.get("requiredExtensions") is not None or _local(child.tag)[1] in (
+                    "foreignObject",):
+                continue
+            if child.get("systemLanguage") is not None:
+                self.warn(el, f"switch: systemLanguage {child.get('systemLanguage')[:30]!r} "
+                              "not evaluated, its first such child drawn")
+            return [child]
+        return []
 
     def unique(self, ident: str, taken: set[str] | None = None) -> str:
         taken = self.ids if taken is None else taken
@@ -588,7 +598,8 @@ def parse_svg(data: bytes | str, *, name: str = "<string>", tol: float = 0.01,
     drawing = Drawing.from_shapes(reader.shapes,
                                   groups=[g for g in reader.groups if g.id in used],
                                   view=view, title=title)
-    return dataclasses.replace(drawing, warnings=tuple(reader.warnings))
+    # An element drawn through several <use> is reported once.
+    return dataclasses.replace(drawing, warnings=tuple(dict.fromkeys(reader.warnings)))
 
 
 def read_svg(path: str | os.PathLike, *, tol: float = 0.01, max_bytes: int = MAX_BYTES,

@@ -329,13 +329,11 @@ def test_paint_order():
 
 
 def test_warnings_name_the_element_and_line():
-    d = parse_svg(doc('\n<rect id="r" width="5" height="5" stroke="red" '
-                      'stroke-dasharray="2 1" mask="url(#m)"/>\n<image id="i"/>'),
-                  name="face.svg")
+    d = parse_svg(doc('\n<path id="p" d="M0 0H5" stroke="red" marker-end="url(#m)" '
+                      'mask="url(#m)"/>\n<image id="i"/>'), name="face.svg")
     assert d.warnings == (
-        'face.svg: line 2: <rect id="r">: mask url(#m): mask not honoured, drawn without it',
-        'face.svg: line 2: <rect id="r">: stroke-dasharray 2 1: dashes not honoured, stroked '
-        "solid",
+        'face.svg: line 2: <path id="p">: mask url(#m): mask not honoured, drawn without it',
+        'face.svg: line 2: <path id="p">: marker-end: markers not honoured, left out',
         'face.svg: line 3: <image id="i">: an image: not honoured, left out')
 
 
@@ -452,3 +450,33 @@ def test_switch_draws_the_first_child_it_can():
              '/10.0/"><x/></foreignObject><g id="art"><rect id="a" width="5" height="5"/>'
              '</g><rect id="b" width="5" height="5"/></switch>')
     assert [s.id for s in d.shapes] == ["a"] and d.warnings == ()
+
+
+def test_dashes():
+    # 100 long, "10 5" from 3 into the pattern: dashes of 7, then 10 every 15, the last cut.
+    d = read('<path d="M0 50H100" stroke="red" stroke-width="2" stroke-dasharray="10,5" '
+             'stroke-dashoffset="3" fill="none"/>')
+    (s,) = d.shapes
+    spans = [(r[:, 0, 0].min(), r[:, 0, 0].max()) for r in s.subpaths]
+    assert np.allclose(spans, [(0, 7), (12, 22), (27, 37), (42, 52), (57, 67), (72, 82),
+                               (87, 97)])
+    assert d.warnings == ()
+    # An odd list repeats; all zeros is solid; a negative length is an error.
+    odd = read('<path d="M0 50H100" stroke="red" stroke-dasharray="10" fill="none"/>')
+    assert len(odd.shapes[0].subpaths) == 5
+    solid = read('<path d="M0 50H100" stroke="red" stroke-dasharray="0 0" fill="none"/>')
+    assert len(solid.shapes[0].subpaths) == 1
+    with pytest.raises(SvgError, match="<path>: stroke-dasharray: expected lengths >= 0"):
+        read('<path d="M0 50H100" stroke="red" stroke-dasharray="3 -1"/>')
+
+
+def test_dashed_curves_agree_with_cairosvg(tmp_path):
+    path = tmp_path / "dashes.svg"
+    path.write_text(doc('<path d="M10 20C40 -10 60 60 90 20" stroke="#204060" '
+                        'stroke-width="4" stroke-dasharray="12 4 1 4" stroke-linecap="round" '
+                        'fill="none"/><rect x="10" y="50" width="80" height="40" rx="8" '
+                        'fill="#fc8" stroke="#000" stroke-width="3" stroke-dasharray="9 3" '
+                        'stroke-linejoin="round"/>', 'viewBox="0 0 100 100" width="200" '
+                        'height="200"'), encoding="utf-8")
+    _, share = _agreement(path)
+    assert share >= 0.99

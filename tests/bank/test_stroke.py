@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from lianpu.bank.stroke import flatten_segment, stroke_outline
+from lianpu.bank.stroke import dash, flatten_segment, stroke_outline
 from lianpu.errors import InputError
 
 TOL = 0.01
@@ -220,3 +220,23 @@ def test_bad_arguments(kwargs, message):
     width = args.pop("width")
     with pytest.raises(InputError, match=message):
         stroke_outline(line((0, 0), (1, 0))[None], False, width, **args)
+
+
+def test_dashes_follow_the_arc_length_of_curves():
+    seg = np.array([[0, 0], [30, 80], [70, -60], [100, 20]], float)
+    pieces = dash(seg[None], [7.0, 3.0], tol=1e-4)
+    # Each dash is a part of the curve (its ends on it) of arc length 7, 10 apart.
+    def length(sub):
+        return sum(np.hypot(*np.diff(bezier(s, np.linspace(0, 1, 2001)), axis=0).T).sum()
+                   for s in sub)
+    total = length(seg[None])
+    assert len(pieces) == math.ceil(total / 10)
+    assert all(abs(length(p) - 7.0) < 1e-3 for p in pieces[:-1])
+    starts = [p[0, 0] for p in pieces]
+    t = np.linspace(0, 1, 20001)
+    on_curve = bezier(seg, t)
+    assert max(np.hypot(*(on_curve - s).T).min() for s in starts) < 1e-2
+    with pytest.raises(InputError, match="pattern: expected lengths >= 0, not all 0"):
+        dash(seg[None], [0.0, 0.0])
+    with pytest.raises(InputError, match="dashes"):
+        dash(seg[None], [1e-6, 1e-6])

@@ -28,13 +28,15 @@ import numpy as np
 from lianpu.bank.svgpath import arc_error_bound
 from lianpu.errors import InputError
 
-__all__ = ["CAPS", "JOINS", "chord_count", "flatten_segment", "stroke_outline"]
+__all__ = ["CAPS", "JOINS", "chord_count", "dash", "flatten_segment", "stroke_outline"]
 
 #: ``stroke-linejoin`` values honoured.
 JOINS = ("miter", "round", "bevel")
 #: ``stroke-linecap`` values honoured.
 CAPS = ("butt", "round", "square")
 _MAX_CHORDS = 10_000
+#: Most dashes one sub-path is cut into (a pattern of tiny lengths asks for millions).
+MAX_DASHES = 100_000
 
 
 def chord_count(segment: np.ndarray, tol: float) -> int:
@@ -80,6 +82,90 @@ def flatten_segment(segment: np.ndarray, tol: float) -> np.ndarray:
     p = segment
     out = s**3 * p[0] + 3 * s * s * t * p[1] + 3 * s * t * t * p[2] + t**3 * p[3]
     out[0], out[-1] = p[0], p[3]
+    return out
+
+
+def _portion(seg: np.ndarray, t0: float, t1: float) -> np.ndarray:
+    """The part of a cubic segment between parameters ``t0 <= t1`` (de Casteljau)."""
+    def split(p, t):  # the part before t
+        a = p[:-1] + t * (p[1:] - p[:-1])
+        b = a[:-1] + t * (a[1:] - a[:-1])
+        c = b[:-1] + t * (b[1:] - b[:-1])
+        return np.array([p[0], a[0], b[0], c[0]])
+
+    head = split(seg, t1) if t1 < 1.0 else seg
+    if t0 <= 0.0:
+        return head
+    # The part of head after t0 / t1: split the reversed curve.
+    return split(head[::-1], 1.0 - t0 / t1)[::-1] if t1 > 0 else np.repeat(seg[:1], 4, 0)
+
+
+def dash(subpath, pattern, offset: float = 0.0, tol: float = 0.01) -> list[np.ndarray]:
+    """Cut a sub-path into the dashes of ``stroke-dasharray`` (SVG 2, 13.5.5).
+
+    Parameters
+    ----------
+    subpath : array-like of shape (S, 4, 2)
+        Cubic segments end to end, user units.
+    pattern : sequence of float
+        Dash and gap lengths, user units, >= 0 and not all 0; an odd count is repeated once
+        (as SVG does).
+    offset : float, default 0
+        ``stroke-dashoffset``: how far into the pattern the path starts, user units.
+    tol : float, default 0.01
+        Arc lengths are measured along chords within ``tol`` of the curve.
+
+    Returns
+    -------
+    list of ndarray of shape (K, 4, 2)
+        The dashes, open sub-paths in order; a dash of zero length is one segment of four
+        equal points (a round or square cap paints it as a dot).
+
+    Raises
+    ------
+    InputError
+        A bad pattern, or more than :data:`MAX_DASHES` dashes.
+    """
+    lengths = [float(v) for v in pattern]
+    if not lengths or any(not math.isfinite(v) or v < 0 for v in lengths) or sum(
+            lengths) <= 0:
+        raise InputError(f"pattern: expected lengths >= 0, not all 0, got {pattern!r}")
+    if len(lengths) % 2:
+        lengths = lengths * 2
+    sub = np.asarray(subpath, dtype=np.float64).reshape(-1, 4, 2)
+    # Arc length at the chord ends of every segment, and the parameter there.
+    where: list[tuple[np.ndarray, np.ndarray]] = []
+    total = 0.0
+    for seg in sub:
+        pts = flatten_segment(seg, tol)
+        run = total + np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+        where.append((run, np.linspace(0.0, 1.0, len(pts))))
+        total = float(run[-1])
+    period = sum(lengths)
+    if total / period * len(lengths) > 2 * MAX_DASHES:
+        raise InputError(f"pattern: {pattern!r} cuts a path of length {total:g} into more "
+                         f"than {MAX_DASHES} dashes")
+
+    def locate(s: float) -> tuple[int, float]:
+        for k, (run, ts) in enumerate(where):
+            if s <= run[-1] or k == len(where) - 1:
+                return k, float(np.interp(s, run, ts)) if run[-1] > run[0] else 0.0
+        raise AssertionError  # pragma: no cover
+
+    out = []
+    pos, k, on = -(float(offset) % period), 0, True
+    while pos <= total:
+        end = pos + lengths[k]
+        a, b = max(pos, 0.0), min(end, total)
+        if on and (a < b or (a == b and pos >= 0.0 and lengths[k] == 0.0)):
+            (ka, ta), (kb, tb) = locate(a), locate(b)
+            if ka == kb:
+                pieces = [_portion(sub[ka], ta, tb)]
+            else:
+                pieces = [_portion(sub[ka], ta, 1.0), *sub[ka + 1:kb],
+                          _portion(sub[kb], 0.0, tb)]
+            out.append(np.array(pieces))
+        pos, k, on = end, (k + 1) % len(lengths), not on
     return out
 
 

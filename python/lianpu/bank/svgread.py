@@ -12,8 +12,8 @@ applied; the CSS cascade of :mod:`lianpu.bank.svgstyle`. A shape's fill becomes 
 
 What it cannot honour is reported in :attr:`Drawing.warnings`, one line per element and
 feature (file, line, element, what was done instead): gradients and patterns (painted in a
-flat colour), filters, masks, clip paths, markers, dashes, text, images, external
-references, and group opacity over overlapping shapes (applied per shape).
+flat colour), filters, masks, clip paths, the clipping of nested viewports, markers, text,
+images, external references, and group opacity over overlapping shapes (applied per shape).
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ import numpy as np
 
 from lianpu._util.files import read_bounded
 from lianpu.bank.drawing import Drawing, FilledShape, Group
-from lianpu.bank.stroke import CAPS, JOINS, stroke_outline
+from lianpu.bank.stroke import CAPS, JOINS, dash, stroke_outline
 from lianpu.bank.svgfile import (
     MAX_BYTES,
     MAX_DEPTH,
@@ -464,6 +464,24 @@ class _Reader:
         return FilledShape(ident, label, ctx.group or "", paint[0], opacity * ctx.opacity, rule,
                            subpaths=tuple(rings))
 
+    def dashes(self, el, style, ctx: _Context) -> tuple[list[float] | None, float]:
+        """``stroke-dasharray`` as lengths in user units (None: solid), and the offset."""
+        text = style["stroke-dasharray"].strip()
+        if text.lower() == "none":
+            return None, 0.0
+        w, h = ctx.viewport
+        diagonal = math.hypot(w, h) / math.sqrt(2.0)
+        where = f"{self.where(el)}: stroke-dasharray"
+        parts = [p for p in re.split(r"[\s,]+", text) if p]
+        pattern = [parse_length(p, where, diagonal) for p in parts]
+        if any(v < 0 for v in pattern):
+            raise SvgError(f"{where}: expected lengths >= 0, got {text[:80]!r}")
+        if sum(pattern) == 0:
+            return None, 0.0  # all zero: solid, as SVG says
+        offset = parse_length(style["stroke-dashoffset"], f"{self.where(el)}: "
+                              "stroke-dashoffset", diagonal)
+        return pattern, offset
+
     def stroke_shape(self, el, geometry, ctx: _Context, style, ident, label, tol):
         paint = self.paint(style["stroke"], el, "stroke", style)
         if paint is None:
@@ -493,9 +511,13 @@ class _Reader:
             raise SvgError(f"{self.where(el)}: stroke-linecap: expected one of "
                            f"{', '.join(CAPS)}, got {cap!r}")
         limit = self.number(style["stroke-miterlimit"], el, "stroke-miterlimit", 1.0)
-        if style["stroke-dasharray"].strip().lower() != "none":
-            self.warn(el, f"stroke-dasharray {style['stroke-dasharray'][:40]}: dashes not "
-                          "honoured, stroked solid")
+        pattern, offset = self.dashes(el, style, ctx)
+        if pattern is not None:
+            try:
+                geometry = [(d, False) for sub, _ in geometry
+                            for d in dash(sub, pattern, offset, tol)]
+            except InputError as e:
+                raise SvgError(f"{self.where(el)}: stroke-dasharray: {e}") from None
         rings: list[np.ndarray] = []
         for sub, closed in geometry:
             left = self.max_segments - self.segments - sum(len(r) for r in rings)

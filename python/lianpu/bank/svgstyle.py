@@ -31,7 +31,7 @@ INITIAL: dict[str, str] = {
     "fill": "black", "fill-opacity": "1", "fill-rule": "nonzero",
     "stroke": "none", "stroke-width": "1", "stroke-opacity": "1",
     "stroke-linejoin": "miter", "stroke-linecap": "butt", "stroke-miterlimit": "4",
-    "stroke-dasharray": "none", "color": "black", "visibility": "visible",
+    "stroke-dasharray": "none", "stroke-dashoffset": "0", "color": "black", "visibility": "visible",
     "paint-order": "normal", "marker-start": "none", "marker-mid": "none",
     "marker-end": "none", "opacity": "1", "display": "inline", "clip-path": "none",
     "mask": "none", "filter": "none", "vector-effect": "none", "transform": "none",
@@ -40,7 +40,8 @@ INITIAL: dict[str, str] = {
 #: Those of :data:`INITIAL` that children inherit when they do not declare them.
 INHERITED = frozenset({
     "fill", "fill-opacity", "fill-rule", "stroke", "stroke-width", "stroke-opacity",
-    "stroke-linejoin", "stroke-linecap", "stroke-miterlimit", "stroke-dasharray", "color",
+    "stroke-linejoin", "stroke-linecap", "stroke-miterlimit", "stroke-dasharray",
+    "stroke-dashoffset", "color",
     "visibility", "paint-order", "marker-start", "marker-mid", "marker-end",
 })
 

@@ -4,6 +4,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 from lianpu.bank.stroke import dash, flatten_segment, stroke_outline
 from lianpu.errors import InputError
@@ -240,3 +242,88 @@ def test_dashes_follow_the_arc_length_of_curves():
         dash(seg[None], [0.0, 0.0])
     with pytest.raises(InputError, match="dashes"):
         dash(seg[None], [1e-6, 1e-6])
+
+
+# -- properties: the outline filled with nonzero is the stroke, for any polyline ----------
+
+polylines = st.lists(st.tuples(st.integers(0, 11), st.integers(0, 11)), min_size=2,
+                     max_size=6).map(lambda p: [np.array(q, float) * 5 for q in p])
+
+
+def _distinct(points):
+    keep = [points[0]]
+    for p in points[1:]:
+        if (p != keep[-1]).any():
+            keep.append(p)
+    return keep
+
+
+@settings(max_examples=25, deadline=None)
+@given(polylines, st.booleans(), st.floats(1.0, 20.0))
+def test_round_stroke_is_the_points_within_half_the_width(points, closed, width):
+    keep = _distinct(points)
+    assume(len(keep) >= 2)
+    closed = closed and len(keep) > 2
+    sub = polyline(*keep, *([keep[0]] if closed else []))
+    rings = stroke_outline(sub, closed, width, join="round", cap="round", tol=1e-3)
+    q = np.random.default_rng(0).uniform(-15, 70, (600, 2))
+    d = distance_to_curve(q, sub, 50)
+    w = winding(rings, q)
+    clear = np.abs(d - width / 2) > 0.05
+    assert (w >= 0).all() or (w <= 0).all()
+    assert ((w != 0) == (d <= width / 2))[clear].all()
+
+
+def _in_convex(poly, q):
+    p, r = poly, np.roll(poly, -1, axis=0)
+    area = np.sum(p[:, 0] * r[:, 1] - r[:, 0] * p[:, 1])
+    if abs(area) < 1e-12:
+        return np.zeros(len(q), bool)
+    side = ((r[:, 0] - p[:, 0]) * (q[:, 1:2] - p[:, 1])
+            - (r[:, 1] - p[:, 1]) * (q[:, 0:1] - p[:, 0]))
+    return (side * np.sign(area) >= 0).all(axis=1)
+
+
+def _pieces_union(points, closed, h, join, limit, q):
+    """The stroke as SVG defines it: chord rectangles and the joins' wedges (butt caps)."""
+    p = np.array(points + ([points[0]] if closed else []))
+    d = np.diff(p, axis=0)
+    d /= np.hypot(*d.T)[:, None]
+    n = np.stack([-d[:, 1], d[:, 0]], axis=1)
+    out = np.zeros(len(q), bool)
+    for i in range(len(d)):
+        out |= _in_convex(np.array([p[i] + h * n[i], p[i + 1] + h * n[i], p[i + 1] - h * n[i],
+                                    p[i] - h * n[i]]), q)
+    for j in range(len(d)) if closed else range(1, len(d)):
+        i, v = j - 1, p[j]
+        cross = d[i, 0] * d[j, 1] - d[i, 1] * d[j, 0]
+        s = 1.0 if cross < 0 else -1.0  # the outer side
+        out |= _in_convex(np.array([v, v + s * h * n[i], v + s * h * n[j]]), q)
+        c = n[i] @ n[j]
+        if join == "miter" and c > -1 and math.sqrt(2 / (1 + c)) <= limit:
+            tip = v + s * h * (n[i] + n[j]) / (1 + c)
+            out |= _in_convex(np.array([v + s * h * n[i], tip, v + s * h * n[j], v]), q)
+    return out
+
+
+@settings(max_examples=25, deadline=None)
+@given(polylines, st.booleans(), st.floats(1.0, 20.0), st.sampled_from(["miter", "bevel"]),
+       st.floats(1.0, 6.0))
+def test_mitred_and_bevelled_strokes_are_the_union_of_their_pieces(points, closed, width,
+                                                                      join, limit):
+    keep = _distinct(points)
+    assume(len(keep) >= 3 and (keep[-1] != keep[0]).any())
+    sub = polyline(*keep, *([keep[0]] if closed else []))
+    rings = stroke_outline(sub, closed, width, join=join, cap="butt", miter_limit=limit)
+    q = np.random.default_rng(1).uniform(-15, 70, (600, 2))
+    w = winding(rings, q)
+    want = _pieces_union(keep, closed, width / 2, join, limit, q)
+    # Off the outline by more than rounding (points on it may fall either way).
+    edges = np.concatenate([np.stack([r[:, 0], r[:, 3]], axis=1) for r in rings])
+    a, ab = edges[:, 0], edges[:, 1] - edges[:, 0]
+    t = np.clip(np.einsum("qk,ek->qe", q, ab) - np.einsum("ek,ek->e", a, ab), 0, None)
+    t = np.clip(t / np.maximum(np.einsum("ek,ek->e", ab, ab), 1e-300), 0, 1)
+    gap = np.hypot(*(a[None] + t[..., None] * ab[None] - q[:, None]).transpose(2, 0, 1))
+    clear = gap.min(axis=1) > 1e-6
+    assert (w >= 0).all() or (w <= 0).all()
+    assert ((w != 0) == want)[clear].all()

@@ -267,11 +267,20 @@ def test_round_stroke_is_the_points_within_half_the_width(points, closed, width)
     sub = polyline(*keep, *([keep[0]] if closed else []))
     rings = stroke_outline(sub, closed, width, join="round", cap="round", tol=1e-3)
     q = np.random.default_rng(0).uniform(-15, 70, (600, 2))
-    d = distance_to_curve(q, sub, 50)
+    d = _distance_to_segments(q, sub[:, 0], sub[:, 3]).min(axis=1)  # exact: the legs are straight
     w = winding(rings, q)
     clear = np.abs(d - width / 2) > 0.05
     assert (w >= 0).all() or (w <= 0).all()
     assert ((w != 0) == (d <= width / 2))[clear].all()
+
+
+def _distance_to_segments(q, a, b):
+    """Distance of each point to each straight segment ``a[e] b[e]``: (points, segments)."""
+    ab = b - a
+    t = (np.einsum("qk,ek->qe", q, ab) - np.einsum("ek,ek->e", a, ab)) / np.maximum(
+        np.einsum("ek,ek->e", ab, ab), 1e-300)
+    t = np.clip(t, 0, 1)
+    return np.hypot(*(a[None] + t[..., None] * ab[None] - q[:, None]).transpose(2, 0, 1))
 
 
 def _in_convex(poly, q):
@@ -319,11 +328,7 @@ def test_mitred_and_bevelled_strokes_are_the_union_of_their_pieces(points, close
     w = winding(rings, q)
     want = _pieces_union(keep, closed, width / 2, join, limit, q)
     # Off the outline by more than rounding (points on it may fall either way).
-    edges = np.concatenate([np.stack([r[:, 0], r[:, 3]], axis=1) for r in rings])
-    a, ab = edges[:, 0], edges[:, 1] - edges[:, 0]
-    t = np.clip(np.einsum("qk,ek->qe", q, ab) - np.einsum("ek,ek->e", a, ab), 0, None)
-    t = np.clip(t / np.maximum(np.einsum("ek,ek->e", ab, ab), 1e-300), 0, 1)
-    gap = np.hypot(*(a[None] + t[..., None] * ab[None] - q[:, None]).transpose(2, 0, 1))
-    clear = gap.min(axis=1) > 1e-6
+    edges = np.concatenate([r[:, [0, 3]] for r in rings])
+    clear = _distance_to_segments(q, edges[:, 0], edges[:, 1]).min(axis=1) > 1e-6
     assert (w >= 0).all() or (w <= 0).all()
     assert ((w != 0) == want)[clear].all()

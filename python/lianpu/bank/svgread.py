@@ -12,8 +12,8 @@ applied; the CSS cascade of :mod:`lianpu.bank.svgstyle`. A shape's fill becomes 
 
 What it cannot honour is reported in :attr:`Drawing.warnings`, one line per element and
 feature (file, line, element, what was done instead): gradients and patterns (painted in a
-flat colour), filters, masks, clip paths, markers, dashes, text, images, external
-references, and group opacity over overlapping shapes (applied per shape).
+flat colour), filters, masks, clip paths, the clipping of nested viewports, markers, text,
+images, external references, and group opacity over overlapping shapes (applied per shape).
 """
 
 from __future__ import annotations
@@ -28,8 +28,16 @@ import numpy as np
 
 from lianpu._util.files import read_bounded
 from lianpu.bank.drawing import Drawing, FilledShape, Group
-from lianpu.bank.stroke import CAPS, JOINS, stroke_outline
-from lianpu.bank.svgfile import MAX_BYTES, MAX_DEPTH, MAX_SEGMENTS, SVG_NS, parse_xml
+from lianpu.bank.stroke import CAPS, JOINS, dash, stroke_outline
+from lianpu.bank.svgfile import (
+    MAX_BYTES,
+    MAX_DEPTH,
+    MAX_SEGMENTS,
+    SVG_NS,
+    _describe,
+    _local,
+    parse_xml,
+)
 from lianpu.bank.svgpath import parse_path
 from lianpu.bank.svgshapes import (
     apply,
@@ -78,22 +86,9 @@ class _Context:
     using: frozenset[int]
 
 
-def _local(tag) -> tuple[str | None, str]:
-    if not isinstance(tag, str):
-        return None, ""
-    if tag.startswith("{"):
-        ns, _, name = tag[1:].partition("}")
-        return ns, name
-    return None, tag
-
-
-def _describe(el) -> str:
-    _, name = _local(el.tag)
-    ident = el.get("id")
-    return f'<{name} id="{ident}">' if ident else f"<{name}>"
-
-
 class _Reader:
+    """One document's walk: the shapes, groups and warnings so far, and the budgets."""
+
     def __init__(self, root, name: str, tol: float, max_segments: int, max_depth: int):
         self.name = name
         self.tol = tol
@@ -104,13 +99,14 @@ class _Reader:
         self.warnings: list[str] = []
         self.shapes: list[FilledShape] = []
         self.groups: list[Group] = []
-        self.ids: set[str] = set()
+        self.ids: set[str] = set()  # of shapes
+        self.group_ids: set[str] = set()
+        self._next: dict[str, int] = {}  # the next suffix to try for a taken id
+        self.counts: dict[str, int] = {}  # shape elements drawn so far, by tag
+        self.parent = {id(child): el for el in root.iter() for child in el}
         self.by_id = {el.get("id"): el for el in root.iter() if el.get("id")}
         self.cascade = Cascade(root, name, self.warn)
         self._declared: dict[int, dict[str, str]] = {}
-        # Group opacity applied per shape: (element, context) of groups with opacity < 1
-        # and how many shapes they hold.
-        self._translucent: dict[int, list] = {}
 
     # -- messages ---------------------------------------------------------------------------
     def where(self, el) -> str:
@@ -186,12 +182,10 @@ class _Reader:
         out = []
         for stop in server:
             if _local(stop.tag)[1] == "stop":
+                # The cascade's CSS (sheet and style attribute) over the attributes.
                 declared = self.declared(stop)
                 colour = declared.get("stop-color", stop.get("stop-color", "black"))
-                match = re.search(r"stop-color\s*:\s*([^;]+)", stop.get("style", ""))
-                colour = match.group(1) if match else colour
-                match = re.search(r"stop-opacity\s*:\s*([^;]+)", stop.get("style", ""))
-                alpha = match.group(1) if match else stop.get("stop-opacity", "1")
+                alpha = declared.get("stop-opacity", stop.get("stop-opacity", "1"))
                 c, a = parse_svg_colour(colour, where=f"{self.where(stop)}: stop-color")
                 out.append((c, a * self.opacity(alpha, stop, "stop-opacity")))
         href = server.get("href") or server.get(f"{{{_XLINK}}}href")
@@ -246,7 +240,7 @@ class _Reader:
         if style["display"].strip().lower() == "none":
             return
         if ctx.group is None:  # a child of the root: its own group
-            gid = self.unique(el.get("id") or f"{tag}{len(self.groups) + 1}")
+            gid = self.unique(el.get("id") or f"{tag}{len(self.groups) + 1}", self.group_ids)
             label = el.get(f"{{{_INKSCAPE}}}label") or ""
             self.groups.append(Group(gid, label.strip()))
             ctx = dataclasses.replace(ctx, group=gid)
@@ -257,27 +251,52 @@ class _Reader:
         elif tag == "use":
             self.use(el, ctx, style)
         else:
-            inner = self.child_context(el, ctx, style, self.nested_svg(el, ctx)
-                                       if tag == "svg" else None)
+            fit = self.nested_svg(el, ctx) if tag == "svg" else None
+            if tag == "svg" and fit is None:
+                return
+            inner = self.child_context(el, ctx, style, fit)
             if tag == "svg":
                 inner = dataclasses.replace(inner, viewport=self.viewport_size(el, ctx))
             children = [c for c in el if _local(c.tag)[0] == SVG_NS]
             if tag == "switch":
-                self.warn(el, "switch: drawn as its first child (conditions not evaluated)")
-                children = children[:1]
+                children = self.switch_choice(el, children)
             for child in children:
                 self.walk(child, inner)
+            if tag == "svg" and fit is not None:
+                # The viewport lies in the parent's units after the svg's own transform.
+                outer = dataclasses.replace(ctx, matrix=inner.matrix @ np.linalg.inv(fit))
+                self.check_clip(el, outer, style, first, self.viewport_rect(el, ctx))
         translucent = self.opacity(style["opacity"], el, "opacity") < 1.0
         if translucent and len(self.shapes) - first > 1:
             self.warn(el, f"opacity {style['opacity']}: applied to each of its "
                           f"{len(self.shapes) - first} shapes (where they overlap they are "
                           "darker than the group drawn as one)")
 
-    def unique(self, ident: str) -> str:
-        base, k = ident, 2
-        while ident in self.ids:
+    def switch_choice(self, el, children: list) -> list:
+        """The child a ``switch`` draws: the first whose conditions hold (SVG 2, 5.8.2).
+
+        No extension is supported (``requiredExtensions`` fails, as does foreign content,
+        which is what Illustrator puts first), ``requiredFeatures`` holds (SVG 2 dropped
+        it) and ``systemLanguage`` holds with a warning (no language is known here).
+        """
+        for child in children:
+            if child.get("requiredExtensions") is not None or _local(child.tag)[1] in (
+                    "foreignObject",):
+                continue
+            if child.get("systemLanguage") is not None:
+                self.warn(el, f"switch: systemLanguage {child.get('systemLanguage')[:30]!r} "
+                              "not evaluated, its first such child drawn")
+            return [child]
+        return []
+
+    def unique(self, ident: str, taken: set[str] | None = None) -> str:
+        taken = self.ids if taken is None else taken
+        base = ident
+        k = self._next.get(base, 2)
+        while ident in taken:
             ident, k = f"{base}-{k}", k + 1
-        self.ids.add(ident)
+        self._next[base] = k
+        taken.add(ident)
         return ident
 
     def viewport_size(self, el, ctx: _Context) -> tuple[float, float]:
@@ -289,10 +308,13 @@ class _Reader:
         return (self.length(el, "width", "x", ctx, "100%"),
                 self.length(el, "height", "y", ctx, "100%"))
 
-    def nested_svg(self, el, ctx: _Context, width=None, height=None) -> np.ndarray:
+    def nested_svg(self, el, ctx: _Context, width=None, height=None) -> np.ndarray | None:
+        """The map of a nested ``svg`` or a ``symbol`` into its parent; None: not drawn."""
         x, y = self.length(el, "x", "x", ctx), self.length(el, "y", "y", ctx)
         w = width if width is not None else self.length(el, "width", "x", ctx, "100%")
         h = height if height is not None else self.length(el, "height", "y", ctx, "100%")
+        if w <= 0 or h <= 0:
+            return None  # a viewport of no size draws nothing
         vb = el.get("viewBox")
         if vb is None:
             return np.array([[1.0, 0, x], [0, 1.0, y], [0, 0, 1]])
@@ -300,10 +322,33 @@ class _Reader:
         if len(v) != 4 or v[2] <= 0 or v[3] <= 0:
             raise SvgError(f"{self.where(el)}: viewBox: expected 4 numbers 'x y width "
                            f"height' with width and height > 0, got {vb[:80]!r}")
-        if w <= 0 or h <= 0:
-            return np.zeros((3, 3))
         return viewbox_transform((v[0], v[1], v[2], v[3]), (x, y, w, h),
                                  el.get("preserveAspectRatio"), self.where(el))
+
+    def viewport_rect(self, el, ctx: _Context) -> tuple[float, float, float, float]:
+        return (self.length(el, "x", "x", ctx), self.length(el, "y", "y", ctx),
+                self.length(el, "width", "x", ctx, "100%"),
+                self.length(el, "height", "y", ctx, "100%"))
+
+    def check_clip(self, el, ctx: _Context, style, first: int, rect) -> None:
+        """Warn when shapes drawn in a nested viewport reach outside it (SVG clips there)."""
+        # Nested viewports clip unless told not to (the user-agent style sheet of SVG 2
+        # gives them overflow: hidden).
+        if self.declared(el).get("overflow", "hidden").strip().lower() in ("visible", "auto"):
+            return
+        drawn = [p for s in self.shapes[first:] for p in (s.subpaths or ())]
+        if not drawn:
+            return
+        # Back into the viewport's own units: the parent's user units.
+        inverse = np.linalg.inv(ctx.matrix) if abs(np.linalg.det(ctx.matrix)) > 0 else None
+        if inverse is None:
+            return
+        pts = apply(inverse, np.concatenate([p.reshape(-1, 2) for p in drawn]))
+        x, y, w, h = rect
+        slack = 1e-6 * max(w, h)
+        if (pts.min(axis=0) < (x - slack, y - slack)).any() or (
+                pts.max(axis=0) > (x + w + slack, y + h + slack)).any():
+            self.warn(el, "clipping to the viewport not honoured: shapes reach outside it")
 
     def use(self, el, ctx: _Context, style: dict[str, str]) -> None:
         href = el.get("href") or el.get(f"{{{_XLINK}}}href") or ""
@@ -315,7 +360,10 @@ class _Reader:
         if target is None:
             self.warn(el, f"href {href[:60]!r}: no element with that id, left out")
             return
-        if id(target) in ctx.using:
+        ancestor = el
+        while ancestor is not None and ancestor is not target:
+            ancestor = self.parent.get(id(ancestor))
+        if ancestor is not None or id(target) in ctx.using:
             self.warn(el, f"href {href[:60]!r}: refers to an element it is inside (a cycle), "
                           "left out")
             return
@@ -332,10 +380,16 @@ class _Reader:
             w = self.length(el, "width", "x", ctx, "100%")
             h = self.length(el, "height", "y", ctx, "100%")
             fit = self.nested_svg(target, ctx, w, h)
+            if fit is None:
+                return
+            first = len(self.shapes)
+            outer = inner
             inner = self.child_context(target, inner, tstyle, fit)
             inner = dataclasses.replace(inner, viewport=self.viewport_size(target, ctx))
             for child in target:
                 self.walk(child, inner)
+            x, y = self.length(target, "x", "x", ctx), self.length(target, "y", "y", ctx)
+            self.check_clip(target, outer, tstyle, first, (x, y, w, h))
         else:
             self.walk(target, inner)
 
@@ -359,12 +413,14 @@ class _Reader:
         for prop in ("marker-start", "marker-mid", "marker-end"):
             if style[prop].strip().lower() != "none":
                 self.warn(el, f"{prop}: markers not honoured, left out")
-        ident = ctx.id_prefix + (el.get("id") or f"{tag}{len(self.shapes) + 1}")
+        self.counts[tag] = self.counts.get(tag, 0) + 1
+        ident = ctx.id_prefix + (el.get("id") or f"{tag}{self.counts[tag]}")
         label = "/".join(inner.labels)
         given = [w for w in style["paint-order"].lower().split() if w != "normal"]
         order = given + [w for w in ("fill", "stroke", "markers") if w not in given]
         stroke_first = order.index("stroke") < order.index("fill")
-        fill = self.fill_shape(el, geometry, inner, style, ident, label)
+        fill = None if tag == "line" else self.fill_shape(el, geometry, inner, style, ident,
+                                                          label)
         stroke = self.stroke_shape(el, geometry, inner, style, ident, label, local_tol)
         for s in ((stroke, fill) if stroke_first else (fill, stroke)):
             if s is not None:
@@ -395,14 +451,36 @@ class _Reader:
                            f"got {style['fill-rule'][:80]!r}")
         rings = []
         for sub, _ in geometry:
+            if _flat(sub):
+                continue  # no area to fill: a straight open stroke, say
             if (sub[-1, 3] != sub[0, 0]).any():  # filled as if closed (SVG 2, 13.1)
                 d = sub[0, 0] - sub[-1, 3]
                 sub = np.concatenate([sub, [[sub[-1, 3], sub[-1, 3] + d / 3.0,
                                              sub[0, 0] - d / 3.0, sub[0, 0]]]])
             rings.append(np.ascontiguousarray(apply(ctx.matrix, sub)))
+        if not rings:
+            return None
         opacity = paint[1] * self.opacity(style["fill-opacity"], el, "fill-opacity")
         return FilledShape(ident, label, ctx.group or "", paint[0], opacity * ctx.opacity, rule,
                            subpaths=tuple(rings))
+
+    def dashes(self, el, style, ctx: _Context) -> tuple[list[float] | None, float]:
+        """``stroke-dasharray`` as lengths in user units (None: solid), and the offset."""
+        text = style["stroke-dasharray"].strip()
+        if text.lower() == "none":
+            return None, 0.0
+        w, h = ctx.viewport
+        diagonal = math.hypot(w, h) / math.sqrt(2.0)
+        where = f"{self.where(el)}: stroke-dasharray"
+        parts = [p for p in re.split(r"[\s,]+", text) if p]
+        pattern = [parse_length(p, where, diagonal) for p in parts]
+        if any(v < 0 for v in pattern):
+            raise SvgError(f"{where}: expected lengths >= 0, got {text[:80]!r}")
+        if sum(pattern) == 0:
+            return None, 0.0  # all zero: solid, as SVG says
+        offset = parse_length(style["stroke-dashoffset"], f"{self.where(el)}: "
+                              "stroke-dashoffset", diagonal)
+        return pattern, offset
 
     def stroke_shape(self, el, geometry, ctx: _Context, style, ident, label, tol):
         paint = self.paint(style["stroke"], el, "stroke", style)
@@ -433,16 +511,22 @@ class _Reader:
             raise SvgError(f"{self.where(el)}: stroke-linecap: expected one of "
                            f"{', '.join(CAPS)}, got {cap!r}")
         limit = self.number(style["stroke-miterlimit"], el, "stroke-miterlimit", 1.0)
-        if style["stroke-dasharray"].strip().lower() != "none":
-            self.warn(el, f"stroke-dasharray {style['stroke-dasharray'][:40]}: dashes not "
-                          "honoured, stroked solid")
+        pattern, offset = self.dashes(el, style, ctx)
+        if pattern is not None:
+            try:
+                geometry = [(d, False) for sub, _ in geometry
+                            for d in dash(sub, pattern, offset, tol)]
+            except InputError as e:
+                raise SvgError(f"{self.where(el)}: stroke-dasharray: {e}") from None
         rings: list[np.ndarray] = []
         for sub, closed in geometry:
+            left = self.max_segments - self.segments - sum(len(r) for r in rings)
             try:
                 outline = stroke_outline(sub, closed, width, join=join, cap=cap,
-                                         miter_limit=limit, tol=tol)
-            except InputError as e:  # pragma: no cover - arguments checked above
-                raise SvgError(f"{self.where(el)}: stroke: {e}") from None
+                                         miter_limit=limit, tol=tol, max_segments=left)
+            except InputError as e:
+                raise SvgError(f"{self.where(el)}: too many cubic segments: {e} (the "
+                               "file's budget, max_segments)") from None
             rings.extend(np.ascontiguousarray(apply(ctx.matrix, r)) for r in outline)
         if not rings:
             return None
@@ -454,6 +538,16 @@ class _Reader:
                           "one)")
         return FilledShape(f"{ident}-stroke", label, ctx.group or "", paint[0],
                            opacity * ctx.opacity, "nonzero", subpaths=tuple(rings))
+
+
+def _flat(sub: np.ndarray) -> bool:
+    """All control points of a sub-path on one straight line (it encloses no area)."""
+    p = sub.reshape(-1, 2)
+    d = p - p[0]
+    far = d[np.argmax(np.abs(d).sum(axis=1))]
+    scale = float(np.abs(d).max(initial=0.0))
+    return scale == 0.0 or bool(np.all(np.abs(d[:, 0] * far[1] - d[:, 1] * far[0])
+                                       <= 1e-12 * scale * scale))
 
 
 def _view(root, name: str) -> tuple[tuple[float, float, float, float], tuple[float, float]]:
@@ -518,8 +612,6 @@ def parse_svg(data: bytes | str, *, name: str = "<string>", tol: float = 0.01,
     reader.unhonoured(root, style)
     if style["display"].strip().lower() != "none":
         inner = reader.child_context(root, ctx, style)
-        inner = dataclasses.replace(inner, matrix=np.eye(3) if root.get("transform") is None
-                                    else inner.matrix, depth=2)
         for child in root:
             reader.walk(child, inner)
     titles = [c for c in root if _local(c.tag) == (SVG_NS, "title")]
@@ -528,7 +620,8 @@ def parse_svg(data: bytes | str, *, name: str = "<string>", tol: float = 0.01,
     drawing = Drawing.from_shapes(reader.shapes,
                                   groups=[g for g in reader.groups if g.id in used],
                                   view=view, title=title)
-    return dataclasses.replace(drawing, warnings=tuple(reader.warnings))
+    # An element drawn through several <use> is reported once.
+    return dataclasses.replace(drawing, warnings=tuple(dict.fromkeys(reader.warnings)))
 
 
 def read_svg(path: str | os.PathLike, *, tol: float = 0.01, max_bytes: int = MAX_BYTES,

@@ -14,6 +14,7 @@ percentages, ``currentColor``, ``transparent``.
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Callable, Iterable
 
@@ -30,15 +31,17 @@ INITIAL: dict[str, str] = {
     "fill": "black", "fill-opacity": "1", "fill-rule": "nonzero",
     "stroke": "none", "stroke-width": "1", "stroke-opacity": "1",
     "stroke-linejoin": "miter", "stroke-linecap": "butt", "stroke-miterlimit": "4",
-    "stroke-dasharray": "none", "color": "black", "visibility": "visible",
+    "stroke-dasharray": "none", "stroke-dashoffset": "0", "color": "black", "visibility": "visible",
     "paint-order": "normal", "marker-start": "none", "marker-mid": "none",
     "marker-end": "none", "opacity": "1", "display": "inline", "clip-path": "none",
     "mask": "none", "filter": "none", "vector-effect": "none", "transform": "none",
+    "overflow": "visible",
 }
 #: Those of :data:`INITIAL` that children inherit when they do not declare them.
 INHERITED = frozenset({
     "fill", "fill-opacity", "fill-rule", "stroke", "stroke-width", "stroke-opacity",
-    "stroke-linejoin", "stroke-linecap", "stroke-miterlimit", "stroke-dasharray", "color",
+    "stroke-linejoin", "stroke-linecap", "stroke-miterlimit", "stroke-dasharray",
+    "stroke-dashoffset", "color",
     "visibility", "paint-order", "marker-start", "marker-mid", "marker-end",
 })
 
@@ -95,8 +98,8 @@ def parse_svg_colour(text: str, current: str = "#000000", where: str = "colour"
     if m is not None:
         channels = []
         for part in m.groups()[:3]:
-            v = float(part[:-1]) * 2.55 if part.endswith("%") else float(part)
-            channels.append(min(max(round(v), 0), 255))
+            v = float(part[:-1]) * 255.0 / 100.0 if part.endswith("%") else float(part)
+            channels.append(min(max(math.floor(v + 0.5), 0), 255))  # halves up, as CSS
         alpha = 1.0
         if m.group(4) is not None:
             a = m.group(4)

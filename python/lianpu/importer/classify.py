@@ -187,8 +187,8 @@ class Assignment:
     class_ : str or None
         The pattern class; None for the face outline and skipped shapes.
     how : str
-        Why: ``label 'brow'``, ``position (IoU 0.42)``, ``map.toml``, ``face outline``,
-        ``skipped (hair)``.
+        Why: ``label 'brow'``, ``position (97% in the brow box)``, ``map.toml``,
+        ``face outline``, ``skipped (...)``.
     side : str
         ``"right"``, ``"left"`` or ``"across"`` the midline, on the canvas.
     bounds : tuple of 4 floats

@@ -109,3 +109,31 @@ def test_the_folders_makeup_uses_its_own_au_bank(grown, tmp_path):
                        "--expression", "angry", "--size", "96", "-o", str(png)])
     assert status == 0, err.getvalue()
     assert png.stat().st_size > 0
+
+
+def test_actions_that_fold_on_a_thin_grown_box_are_refitted_fold_free(tmp_path):
+    # The drawing's lips are taller than the 34-unit mouth-interior box: the exact
+    # re-expression of the mouth-opening AUs folds in the grown margin, the refit does not.
+    from paths import ROOT
+
+    result = import_drawing(ROOT / "tests" / "data" / "inkscape" / "layers_css.svg",
+                            tmp_path / "bank")
+    growth = result.lattices
+    assert "interior" in growth.grown and growth.refitted and not growth.folds
+    written = lianpu.AUBank(tmp_path / "bank" / "au_bank")
+    before = lianpu.AUBank()
+    spec, old_spec = written.lattices["interior"], before.lattices["interior"]
+    lat, old = spec.lattice("centre"), old_spec.lattice("centre")
+    x0, y0, x1, y1 = spec.box
+    xs, ys = np.meshgrid(np.linspace(x0, x1, 33), np.linspace(y0, y1, 33))
+    grid = np.column_stack([xs.ravel(), ys.ravel()])
+    ox0, oy0, ox1, oy1 = old_spec.box
+    inside = np.column_stack([np.linspace(ox0, ox1, 50), np.linspace(oy0, oy1, 50)])
+    for au, cls, inst, change in growth.refitted:
+        dP = written.displacement(au, cls, inst) * np.array(spec.size)
+        assert lat.jacobian_det(grid, dP).min() > 0, au
+        dP0 = before.displacement(au, cls, inst) * np.array(old_spec.size)
+        moved = np.abs(lat.deform(inside, dP) - old.deform(inside, dP0)).max()
+        # The report measured on its own grid; these points lie between its nodes.
+        assert moved <= 1.1 * change + 1e-9, au
+    assert any("refitted" in line for line in growth.report())

@@ -13,8 +13,15 @@ the same field are found by interpolating it at the ``(l+1) x (m+1)`` Chebyshev 
 the old box (the difference on a finer grid, reported, is round-off). Inside the old box
 every pattern moves as before; the grown margin continues the same polynomial. Each action
 is then re-checked at full intensity: the Jacobian determinant of the deformation on a
-41 x 41 grid of the grown box must stay positive (no fold). An action that folds there,
-and did not on its old box, no longer fits, and the report names it.
+41 x 41 grid of the grown box must stay positive (no fold).
+
+The grown margin of a thin box (the mouth interior is 34 units tall) can carry the
+polynomial far from where it was fitted, and an action may fold there. Such an action is
+refitted instead (:func:`clamped_refit`): the new control displacements whose field best
+matches, in the least-squares sense over the grown box, the old field continued outside
+the old box by its value at the nearest point of the old box; no longer exact inside the old
+box, so the report gives its largest difference there. An action that folds either way no
+longer fits, and the report names it.
 """
 
 from __future__ import annotations
@@ -31,7 +38,7 @@ from lianpu.au.lattices import LatticeSpec
 from lianpu.bank.pattern import Pattern
 from lianpu.bank.schema import MIDLINE
 
-__all__ = ["LatticeGrowth", "grow_lattices", "reexpress"]
+__all__ = ["LatticeGrowth", "clamped_refit", "grow_lattices", "reexpress"]
 
 _CHECK = 41
 
@@ -55,6 +62,9 @@ class LatticeGrowth:
     folds : list of (str, str, str, float)
         ``(AU, class, instance, least Jacobian determinant)`` of the actions that fold on
         the grown box at full intensity and did not on the old one.
+    refitted : list of (str, str, str, float)
+        ``(AU, class, instance, largest change on the old box, canvas units)`` of the actions
+        whose exact re-expression folded and whose clamped refit does not.
     """
 
     lattices: dict[str, LatticeSpec]
@@ -62,6 +72,7 @@ class LatticeGrowth:
     actions: dict[tuple[str, str, str], np.ndarray]
     residual: float = 0.0
     folds: list[tuple[str, str, str, float]] = dataclasses.field(default_factory=list)
+    refitted: list[tuple[str, str, str, float]] = dataclasses.field(default_factory=list)
 
     def report(self) -> list[str]:
         """Lines for the import's table."""
@@ -74,10 +85,13 @@ class LatticeGrowth:
         n = len(self.actions)
         out.append(f"{n} actions re-expressed on the grown lattices (largest change of the "
                    f"field on the old boxes {self.residual:.2g} canvas units)")
+        out += [f"action {au} on {cls} ({inst}) refitted: its exact re-expression folds on the "
+                f"grown box, the clamped refit does not (within {err:.2f} units of the old "
+                "field on the old box)" for au, cls, inst, err in self.refitted]
         if self.folds:
             out += [f"action {au} on {cls} ({inst}) no longer fits: it folds on the grown box "
-                    f"at full intensity (least Jacobian determinant {det:.3f})"
-                    for au, cls, inst, det in self.folds]
+                    f"at full intensity, exact or refitted (least Jacobian determinant "
+                    f"{det:.3f})" for au, cls, inst, det in self.folds]
         else:
             out.append("every action re-checked: none folds on the grown boxes at full "
                        "intensity")
@@ -127,6 +141,29 @@ def reexpress(old: Lattice, new: Lattice) -> tuple[np.ndarray, float]:
     return T, float(err)
 
 
+def clamped_refit(old: Lattice, new: Lattice) -> np.ndarray:
+    """The least-squares map to ``new`` of a field on ``old`` continued by clamping.
+
+    Parameters
+    ----------
+    old, new : Lattice
+        Lattices of one degree; ``new``'s box holds ``old``'s.
+
+    Returns
+    -------
+    ndarray of shape (K, K)
+        ``C`` with ``dP_new = C @ dP_old``: the control displacements on ``new`` whose field
+        best matches, on a ``6(l+1) x 6(m+1)`` grid of the new box, the old field at each
+        point's nearest point of the old box.
+    """
+    l, m = new.degree
+    pts = _grid(new.box, 6 * (l + 1), 6 * (m + 1))
+    x0, y0, x1, y1 = old.box
+    clamped = np.column_stack([np.clip(pts[:, 0], x0, x1), np.clip(pts[:, 1], y0, y1)])
+    C, *_ = np.linalg.lstsq(new.weights_matrix(pts), old.weights_matrix(clamped), rcond=None)
+    return C
+
+
 def _grown_box(spec: LatticeSpec, members: Sequence[Pattern]
                ) -> tuple[float, float, float, float]:
     x0, y0, x1, y1 = spec.box
@@ -171,7 +208,7 @@ def grow_lattices(au_bank: AUBank, patterns: Sequence[Pattern]) -> LatticeGrowth
         specs[cls] = dataclasses.replace(spec, box=box)
         grown[cls] = (spec.box, box)
     actions: dict[tuple[str, str, str], np.ndarray] = {}
-    folds = []
+    folds, refitted = [], []
     residual = 0.0
     for cls in grown:
         old_spec, new_spec = au_bank.lattices[cls], specs[cls]
@@ -179,6 +216,8 @@ def grow_lattices(au_bank: AUBank, patterns: Sequence[Pattern]) -> LatticeGrowth
             old, new = old_spec.lattice(inst), new_spec.lattice(inst)
             old_grid, new_grid = _grid(old.box, _CHECK, _CHECK), _grid(new.box, _CHECK, _CHECK)
             T, err = reexpress(old, new)
+            C: np.ndarray | None = None  # the clamped refit, made when an action needs it
+            check = _grid(old.box, 4 * old.degree[0] + 5, 4 * old.degree[1] + 5)
             for au in au_bank.names:
                 if cls not in au_bank.classes_moved(au):
                     continue
@@ -191,6 +230,15 @@ def grow_lattices(au_bank: AUBank, patterns: Sequence[Pattern]) -> LatticeGrowth
                 actions[(au, cls, inst)] = dP_new / np.array(new_spec.size)
                 det_new = float(new.jacobian_det(new_grid, dP_new).min())
                 det_old = float(old.jacobian_det(old_grid, dP).min())
-                if det_new <= 0 < det_old:
-                    folds.append((au, cls, inst, det_new))
-    return LatticeGrowth(specs, grown, actions, residual, folds)
+                if not det_new <= 0 < det_old:
+                    continue
+                C = clamped_refit(old, new) if C is None else C
+                dP_fit = (C @ dP.reshape(-1, 2)).reshape(dP.shape)
+                det_fit = float(new.jacobian_det(new_grid, dP_fit).min())
+                if det_fit > 0:
+                    actions[(au, cls, inst)] = dP_fit / np.array(new_spec.size)
+                    change = np.abs(new.deform(check, dP_fit) - old.deform(check, dP)).max()
+                    refitted.append((au, cls, inst, float(change)))
+                else:
+                    folds.append((au, cls, inst, max(det_new, det_fit)))
+    return LatticeGrowth(specs, grown, actions, residual, folds, refitted)

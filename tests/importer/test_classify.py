@@ -62,3 +62,9 @@ def test_the_smallest_holding_box_wins_and_left_shapes_mirror():
     cls, _ = position_class((450, 700, 550, 900), LATTICES, light=False)
     assert lianpu.bank.schema.CLASSES[cls].region != "ground"
     assert "centre" in lianpu.bank.schema.CLASSES[cls].sides
+
+
+def test_no_pinyin_id_of_the_bank_reads_as_a_class_name():
+    # Ids are read before labels, and the bank's (and many artists') ids are pinyin: no
+    # English class name may be a pinyin syllable ("fang" was one: 方 in fang_jiao_...).
+    assert [p.id for p in BANK.patterns() if label_class("", p.id) is not None] == []

@@ -23,7 +23,8 @@ __all__ = ["CLASS_NAMES", "SKIP_WORDS", "Assignment", "label_class", "position_c
            "side_of"]
 
 #: Names that identify each class in a label: English (matched as whole words, plural
-#: ``s`` allowed, ``_`` and ``-`` read as spaces) and Chinese (matched anywhere). The
+#: ``s`` allowed, ``_`` and ``-`` read as spaces; none is a pinyin syllable, since ids are
+#: often pinyin) and Chinese (matched anywhere). The
 #: longest name found wins, a Chinese character counting as five letters (one word).
 CLASS_NAMES: dict[str, tuple[str, ...]] = {
     "field": ("field", "face field", "主色", "脸膛", "整脸"),
@@ -34,7 +35,7 @@ CLASS_NAMES: dict[str, tuple[str, ...]] = {
     "socket": ("socket", "eye socket", "eye outline", "眼窝", "眼眶", "眼"),
     "forehead": ("forehead", "third eye", "emblem", "脑门", "印堂", "额", "天眼", "月牙"),
     "nose": ("nose", "nose socket", "nostril", "鼻窝", "鼻"),
-    "mouth_corner": ("mouth corner", "fang", "嘴叉", "嘴角", "嘴", "獠牙"),
+    "mouth_corner": ("mouth corner", "嘴叉", "嘴角", "嘴", "獠牙"),
     "cheek": ("cheek", "mole", "腮", "颊", "痣"),
     "eyeball": ("eyeball", "eye white", "sclera", "眼白", "眼球"),
     "pupil": ("pupil", "iris", "瞳"),

@@ -137,3 +137,15 @@ def test_actions_that_fold_on_a_thin_grown_box_are_refitted_fold_free(tmp_path):
         # The report measured on its own grid; these points lie between its nodes.
         assert moved <= 1.1 * change + 1e-9, au
     assert any("refitted" in line for line in growth.report())
+
+
+def test_which_folders_carry_an_au_bank(grown, tmp_path):
+    from lianpu.au.aubank import bank_au_folder
+
+    out, _ = grown
+    assert bank_au_folder(out) == out / "au_bank"
+    assert bank_au_folder(tmp_path) is None and bank_au_folder(None) is None
+    # Bundled makeups and makeups built in Python keep the bundled AU bank.
+    assert lianpu.AUBank.for_makeup(BANK.makeup("guan_yu")) is lianpu.AUBank.bundled()
+    made = BANK.new_makeup("made_here", "试", "Trial", {"main": "zhu_hong"})
+    assert lianpu.AUBank.for_makeup(made) is lianpu.AUBank.bundled()

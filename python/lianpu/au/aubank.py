@@ -45,7 +45,7 @@ from lianpu.errors import AUBankError
 if TYPE_CHECKING:
     from lianpu.au.expression import Expression
 
-__all__ = ["AUBank", "ActionUnit", "au_bank_path", "mirror_displacement"]
+__all__ = ["AUBank", "ActionUnit", "au_bank_path", "bank_au_folder", "mirror_displacement"]
 
 _NAME = re.compile(r"AU([1-9][0-9]?)([RL]?)")
 _AU_FIELDS = {"name": str, "facs": int, "side": str, "facs_name": str, "muscle": str,
@@ -66,6 +66,28 @@ def au_bank_path() -> Path | None:
         The folder.
     """
     return bundled_folder("au_bank", ("action_units.toml",), "LIANPU_AU_BANK")
+
+
+def bank_au_folder(bank_folder: str | os.PathLike | None) -> Path | None:
+    """The AU bank a pattern-bank folder carries, ``<bank_folder>/au_bank/``, or None.
+
+    ``lianpu import`` writes one beside patterns that need grown lattices; the makeups of
+    that folder use it by default (:meth:`AUBank.for_makeup`, ``--bank`` on the command line).
+
+    Parameters
+    ----------
+    bank_folder : path-like or None
+        A pattern-bank folder.
+
+    Returns
+    -------
+    Path or None
+        The folder, when it holds ``action_units.toml``.
+    """
+    if bank_folder is None:
+        return None
+    folder = Path(bank_folder) / "au_bank"
+    return folder if (folder / "action_units.toml").is_file() else None
 
 
 def mirror_displacement(D) -> np.ndarray:
@@ -301,11 +323,8 @@ class AUBank:
         AUBank
         """
         file = getattr(makeup, "file", None)
-        if file is not None:
-            folder = Path(file).parent.parent / "au_bank"
-            if (folder / "action_units.toml").is_file():
-                return cls(folder)
-        return cls.bundled()
+        folder = bank_au_folder(Path(file).parent.parent) if file is not None else None
+        return cls(folder) if folder is not None else cls.bundled()
 
     def presets(self) -> dict[str, Expression]:
         """The preset expressions of ``expressions.toml``, by name, read once per bank.

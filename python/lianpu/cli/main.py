@@ -44,13 +44,10 @@ def _cmd_makeups(args) -> int:
 
 
 def _au_bank(folder: str | None, bank: str | None = None):
-    from pathlib import Path
+    from lianpu.au.aubank import AUBank, bank_au_folder
 
-    from lianpu.au.aubank import AUBank
-
-    if folder is None and bank and (Path(bank) / "au_bank" / "action_units.toml").is_file():
-        folder = str(Path(bank) / "au_bank")  # the bank folder's own (lianpu import grew it)
-    return AUBank(folder)
+    # Without --au-bank, a --bank folder's own au_bank/ (lianpu import grew its lattices).
+    return AUBank(folder if folder is not None else bank_au_folder(bank))
 
 
 def _cmd_import(args) -> int:

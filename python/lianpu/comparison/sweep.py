@@ -63,10 +63,12 @@ DASK_CONNECT_TIMEOUT = 5.0
 
 @functools.lru_cache(maxsize=4)
 def _banks(bank: str | None, au_bank: str | None):
-    from lianpu.au.aubank import AUBank
+    from lianpu.au.aubank import AUBank, bank_au_folder
     from lianpu.bank.patternbank import PatternBank
 
-    return (PatternBank(bank) if bank else PatternBank()), AUBank(au_bank)
+    # Without an AU bank, the --bank folder's own au_bank/ when it has one (lianpu import).
+    return ((PatternBank(bank) if bank else PatternBank()),
+            AUBank(au_bank if au_bank is not None else bank_au_folder(bank)))
 
 
 @functools.lru_cache(maxsize=8)
@@ -301,7 +303,8 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
         Run the jobs on Dask: True for a ``LocalCluster``, a scheduler address
         (``"tcp://host:8786"``) for a real cluster, or a ``Client``.
     bank, au_bank : str, optional
-        Pattern and AU bank folders; the bundled ones by default.
+        Pattern and AU bank folders; the bundled ones by default (the AU bank: the pattern
+        folder's own ``au_bank/`` when it has one).
     figures : bool, optional
         Write the figures (with ``out``); by default when matplotlib (``lianpu[plot]``) is
         installed. True without it raises :class:`~lianpu.errors.MissingExtraError` before

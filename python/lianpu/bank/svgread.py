@@ -434,6 +434,9 @@ class _Reader:
         return left
 
     def add(self, el, shape: FilledShape) -> None:
+        if not all(np.isfinite(s).all() for s in shape.subpaths or ()):
+            raise SvgError(f"{self.where(el)}: coordinates that stay finite: the geometry, "
+                           "its stroke or its transforms go past 1.8e308")
         self.segments += sum(len(s) for s in shape.subpaths or ())
         if self.segments > self.max_segments:
             raise SvgError(f"{self.where(el)}: too many cubic segments: expected at most "
@@ -573,6 +576,9 @@ def _view(root, name: str) -> tuple[tuple[float, float, float, float], tuple[flo
     return (0.0, 0.0, sizes[0], sizes[1]), (sizes[0], sizes[1])
 
 
+# Huge coordinates and transforms may overflow on the way; _Reader.add refuses what is not
+# finite with an SvgError, rather than NumPy warning and a NaN reaching the drawing.
+@np.errstate(over="ignore", invalid="ignore", divide="ignore")
 def parse_svg(data: bytes | str, *, name: str = "<string>", tol: float = 0.01,
               max_bytes: int = MAX_BYTES, max_depth: int = MAX_DEPTH,
               max_segments: int = MAX_SEGMENTS) -> Drawing:

@@ -15,7 +15,7 @@ import re
 import numpy as np
 
 from lianpu.bank.svgpath import arc_to_cubics
-from lianpu.errors import SvgError
+from lianpu.errors import InputError, SvgError
 
 __all__ = ["LENGTH_UNITS", "apply", "parse_length", "parse_numbers", "parse_transform",
            "shape_geometry", "viewbox_transform"]
@@ -262,6 +262,14 @@ def shape_geometry(tag: str, get, length, tol: float, where: str
         Sub-paths and whether each is closed; empty when the shape draws nothing (a zero
         width, height or radius, as SVG 2 says).
     """
+    try:
+        return _geometry(tag, get, length, tol, where)
+    except InputError as e:  # an arc the tolerance cannot approximate, or overflow
+        raise SvgError(f"{where}: {e}") from None
+
+
+def _geometry(tag: str, get, length, tol: float, where: str
+              ) -> list[tuple[np.ndarray, bool]]:
     if tag == "rect":
         x, y, w, h = length("x", "x"), length("y", "y"), length("width", "x"), length(
             "height", "y")

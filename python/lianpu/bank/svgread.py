@@ -5,10 +5,11 @@ the bank reader (:mod:`lianpu.bank.svgfile`: bounded size, defusedxml with every
 refused, bounded depth and cubic segment count, and a bound on the elements ``<use>``
 instantiates). It walks the document in painting order: ``g``, nested ``svg`` (its viewBox
 and ``preserveAspectRatio``), ``use`` of any element or ``symbol``, ``a`` and ``switch``
-(its first child) as groups; ``path``, ``rect``, ``circle``, ``ellipse``, ``line``,
+(its first child whose conditions hold) as groups; ``path``, ``rect``, ``circle``, ``ellipse``, ``line``,
 ``polyline`` and ``polygon`` as shapes (:mod:`lianpu.bank.svgshapes`); every ``transform``
 applied; the CSS cascade of :mod:`lianpu.bank.svgstyle`. A shape's fill becomes a
-:class:`~lianpu.FilledShape`, and so does its stroke, outlined (:mod:`lianpu.bank.stroke`).
+:class:`~lianpu.FilledShape`, and so does its stroke, cut into its dashes and outlined
+(:mod:`lianpu.bank.stroke`).
 
 What it cannot honour is reported in :attr:`Drawing.warnings`, one line per element and
 feature (file, line, element, what was done instead): gradients and patterns (painted in a
@@ -434,6 +435,9 @@ class _Reader:
         return left
 
     def add(self, el, shape: FilledShape) -> None:
+        if not all(np.isfinite(s).all() for s in shape.subpaths or ()):
+            raise SvgError(f"{self.where(el)}: coordinates that stay finite: the geometry, "
+                           "its stroke or its transforms go past 1.8e308")
         self.segments += sum(len(s) for s in shape.subpaths or ())
         if self.segments > self.max_segments:
             raise SvgError(f"{self.where(el)}: too many cubic segments: expected at most "
@@ -573,6 +577,9 @@ def _view(root, name: str) -> tuple[tuple[float, float, float, float], tuple[flo
     return (0.0, 0.0, sizes[0], sizes[1]), (sizes[0], sizes[1])
 
 
+# Huge coordinates and transforms may overflow on the way; _Reader.add refuses what is not
+# finite with an SvgError, rather than NumPy warning and a NaN reaching the drawing.
+@np.errstate(over="ignore", invalid="ignore", divide="ignore")
 def parse_svg(data: bytes | str, *, name: str = "<string>", tol: float = 0.01,
               max_bytes: int = MAX_BYTES, max_depth: int = MAX_DEPTH,
               max_segments: int = MAX_SEGMENTS) -> Drawing:

@@ -1528,6 +1528,8 @@ case("import-across", "import_drawing", "map.toml makes a shape across the midli
 case("import-off-canvas", "import_drawing", "a shape outside the head", InputError,
      "shape 'cheek_r' (no label): off the face canvas",
      lambda tmp: lianpu.import_drawing(INKSCAPE / "transforms.svg", tmp / "out"))
+case("import-face-only", "import_drawing", "a drawing of the face alone", InputError,
+     "no shape to import", lambda tmp: lianpu.import_drawing(_drawing(), tmp / "out", id="x"))
 case("import-colours", "import_drawing", "13 fills, more than the roles", InputError,
      "more colours than the makeup's 10 colour roles",
      lambda tmp: lianpu.import_drawing(_drawing(*_DOTS), tmp / "out", id="x"))

@@ -382,6 +382,9 @@ def build_import(drawing: Drawing, id: str, mapping: Any = None, *,
             f"{len(outside)} shape(s) so: crop them, mark them skip in map.toml [classes], "
             "or place the drawing by [landmarks]")
     pieces = _pieces(drawing, rows, placed, tol)
+    if not pieces:
+        raise InputError(f"drawing: no shape to import: its {len(rows)} shape(s) are the face "
+                         "outline or skipped (a makeup needs at least one pattern)")
     fills = [p.fill for p in pieces]
     skin_fill = drawing.shapes[face].fill if labelled else None
     matches = match_colours(fills + ([skin_fill] if skin_fill else []), bank.palette,

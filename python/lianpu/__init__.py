@@ -25,6 +25,7 @@ from lianpu.bank.drawing import Drawing, FilledShape, Frames
 from lianpu.bank.makeup import Layer, Makeup
 from lianpu.bank.pattern import Pattern
 from lianpu.bank.patternbank import PatternBank
+from lianpu.bank.svgread import read_svg
 from lianpu.comparison.sweep import compare
 from lianpu.editor.model import EditorModel
 from lianpu.errors import (
@@ -39,6 +40,7 @@ from lianpu.errors import (
     SvgError,
     WriteError,
 )
+from lianpu.importer import import_drawing
 from lianpu.render.files import write_render
 from lianpu.render.plot import plot
 from lianpu.render.raster import rasterize_makeup
@@ -62,6 +64,7 @@ __all__ = [
     "Animation",
     "Keyframe",
     "read_keyframes",
+    "read_svg",
     "AUDataError",
     "AUTrack",
     "ExpressionTrack",
@@ -103,6 +106,7 @@ __all__ = [
     "write_render",
     "express",
     "flatten_cubics",
+    "import_drawing",
     "parse_expression",
     "preset",
     "presets",

@@ -589,6 +589,42 @@ def _check_broken_report(report, folder) -> None:
 
 
 # -- the AU bank ----------------------------------------------------------------------------
+group("SVG drawings (read_svg)")
+DRAWING = ('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 100 100">{}</svg>')
+DRAWING_CASES = [
+    ("doctype", "a DOCTYPE", "<!DOCTYPE svg>" + DRAWING.format(""), SvgError,
+     "DOCTYPE: not allowed"),
+    ("no-size", "no viewBox, width or height", DRAWING.replace(' viewBox="0 0 100 100"',
+                                                               "").format(""),
+     SvgError, "viewBox: missing, and width is missing"),
+    ("transform", "transform='rotate(1 2)'",
+     DRAWING.format('<rect width="5" height="5" transform="rotate(1 2)"/>'), SvgError,
+     "<rect>: transform: rotate: expected 1 or 3 numbers, got 2"),
+    ("length", "width='wide'", DRAWING.format('<rect width="wide" height="5"/>'), SvgError,
+     "<rect>: width: expected a length"),
+    ("colour", "fill='reddish'", DRAWING.format('<circle r="5" fill="reddish"/>'), SvgError,
+     "<circle>: fill: expected a colour"),
+    ("non-scaling", "vector-effect='non-scaling-stroke' on a stroke",
+     DRAWING.format('<path d="M0 0H5" stroke="red" vector-effect="non-scaling-stroke"/>'),
+     SvgError, "non-scaling-stroke is not supported"),
+    ("use-bomb", "<use> of <use> ten deep, ten wide", DRAWING.format(
+        '<defs><g id="l0"/>' + "".join(f'<g id="l{k}">' + f'<use href="#l{k - 1}"/>' * 10
+                                       + "</g>" for k in range(1, 11))
+        + '</defs><use href="#l10"/>'), SvgError, "too many elements"),
+]
+for id_, words, data, expect, fragment in DRAWING_CASES:
+    case(f"drawing-{id_}", "read_svg", words, expect, fragment,
+         lambda tmp, data=data: lianpu.read_svg(write(tmp, "drawing.svg", data)))
+case("drawing-missing-file", "read_svg", "a file that does not exist", SvgError,
+     "cannot be read", lambda tmp: lianpu.read_svg(tmp / "nope.svg"))
+case("drawing-gradient", "read_svg", "a gradient fill, a text", None,
+     "a warning each, the shape in its stops' mean colour",
+     lambda tmp: lianpu.read_svg(write(tmp, "drawing.svg", DRAWING.format(
+         '<linearGradient id="g"><stop stop-color="#000"/><stop stop-color="#fff"/>'
+         '</linearGradient><rect width="5" height="5" fill="url(#g)"/><text>x</text>'))),
+     check=lambda d: (len(d.warnings) == 2 and d.shapes[0].fill == "#808080")
+     or pytest.fail(str(d.warnings)))
+
 group("AU bank")
 
 
@@ -1442,6 +1478,82 @@ for id_, args, fragment in CLI_BUDGETS:
     case(f"cli-budget-{id_}", f"lianpu {args[0]}", " ".join(a for a in args[1:]
                                                              if not a.startswith("/")),
          2, fragment, _cli_budget(args))
+
+
+# -- the importer: drawings from vector editors ---------------------------------------------
+group("importer")
+
+INKSCAPE = TESTS / "data" / "inkscape"
+_FACE_D = "M500 20C800 20 900 300 900 620C900 1000 700 1230 500 1230C300 1230 100 1000 100 620C100 300 200 20 500 20Z"  # noqa: E501
+
+
+def _drawing(*shapes: tuple[str, str, str], polylines: bool = False) -> lianpu.Drawing:
+    """A drawing of (id, label, path data) shapes, a face first; fills cycle through hues."""
+    items = [("face", "face", _FACE_D), *shapes]
+    out = []
+    for k, (ident, label, d) in enumerate(items):
+        subs = tuple(parse_path(d))
+        fill = "#f1d9c4" if k == 0 else "#" + "".join(f"{(f * k) % 256:02x}"
+                                                      for f in (37, 91, 53))
+        out.append(lianpu.FilledShape(ident, label, ident, fill, 1.0, "nonzero",
+                                      subpaths=None if polylines else subs,
+                                      polylines=tuple(s[:, 0] for s in subs) if polylines
+                                      else None))
+    return lianpu.Drawing.from_shapes(out)
+
+
+_BROW_ACROSS = "M400 500C450 480 550 480 600 500C550 520 450 520 400 500Z"
+_DOTS = [(f"dot{k}", "", f"M{150 + 60 * k} 1100h20v20h-20z") for k in range(12)]
+
+case("import-not-a-path", "import_drawing", "path: the number 5", InputError,
+     "path: expected an SVG file name or a lianpu.Drawing",
+     lambda tmp: lianpu.import_drawing(5, tmp / "out"))
+case("import-missing-file", "import_drawing", "a file that does not exist", LianpuError,
+     "nope.svg", lambda tmp: lianpu.import_drawing(tmp / "nope.svg", tmp / "out"))
+case("import-bad-id", "import_drawing", "id 'Guan Yu'", InputError,
+     "id: expected ASCII snake_case", lambda tmp: lianpu.import_drawing(
+         INKSCAPE / "layers_css.svg", tmp / "out", id="Guan Yu"))
+case("import-bank-id", "import_drawing", "id of a bundled makeup", InputError,
+     "is a makeup of the bank already", lambda tmp: lianpu.import_drawing(
+         INKSCAPE / "layers_css.svg", tmp / "out", id="guan_yu"))
+case("import-exists", "import_drawing", "an existing out_dir", InputError, "exists",
+     lambda tmp: lianpu.import_drawing(INKSCAPE / "layers_css.svg", folder_at(tmp / "out")))
+case("import-polylines", "import_drawing", "a polyline drawing", InputError,
+     "expected cubic sub-paths", lambda tmp: lianpu.import_drawing(
+         _drawing(("b", "brow", _BROW_ACROSS), polylines=True), tmp / "out", id="x"))
+case("import-across", "import_drawing", "map.toml makes a shape across the midline a brow",
+     InputError, "class 'brow' has one-sided patterns only", lambda tmp: lianpu.import_drawing(
+         _drawing(("b", "", _BROW_ACROSS)), tmp / "out", id="x",
+         mapping={"classes": {"b": "brow"}}))
+case("import-off-canvas", "import_drawing", "a shape outside the head", InputError,
+     "shape 'cheek_r' (no label): off the face canvas",
+     lambda tmp: lianpu.import_drawing(INKSCAPE / "transforms.svg", tmp / "out"))
+case("import-face-only", "import_drawing", "a drawing of the face alone", InputError,
+     "no shape to import", lambda tmp: lianpu.import_drawing(_drawing(), tmp / "out", id="x"))
+case("import-colours", "import_drawing", "13 fills, more than the roles", InputError,
+     "more colours than the makeup's 10 colour roles",
+     lambda tmp: lianpu.import_drawing(_drawing(*_DOTS), tmp / "out", id="x"))
+MAP_CASES = [  # (id, mapping, fragment)
+    ("unknown-field", {"colour": 1}, "mapping.colour: unknown field"),
+    ("class", {"classes": {"b": "eyebrows"}}, "classes.b: expected a class"),
+    ("landmark-shape", {"landmarks": {"chin": [1.0]}}, "landmarks.chin: expected [x, y]"),
+    ("landmark-name", {"landmarks": {"nose_tipp": [1, 2], "chin": [3, 4]}},
+     "landmarks.nose_tipp: not a canvas landmark"),
+    ("one-landmark", {"landmarks": {"chin": [3, 4]}}, "expected at least two landmarks"),
+    ("tolerance", {"pair_tolerance": -1}, "pair_tolerance: expected a number >= 0"),
+    ("names", {"name_zh": ""}, "name_zh: expected a non-empty string"),
+]
+for id_, mapping, fragment in MAP_CASES:
+    case(f"import-map-{id_}", "import_drawing", f"mapping {mapping}", InputError, fragment,
+         lambda tmp, mapping=mapping: lianpu.import_drawing(
+             _drawing(("b", "brow", "M230 470C300 420 400 410 455 440C440 470 330 470 240 505Z")),
+             tmp / "out", id="x", mapping=mapping))
+case("import-map-not-toml", "import_drawing", "map.toml that is not TOML", InputError,
+     "not valid TOML", lambda tmp: lianpu.import_drawing(
+         INKSCAPE / "layers_css.svg", tmp / "out", mapping=write(tmp, "map.toml", "a = ")))
+case("cli-import-exists", "lianpu import", "--out an existing folder", 2, "exists",
+     lambda tmp: cli("import", str(INKSCAPE / "layers_css.svg"), "--out",
+                     str(folder_at(tmp / "out"))))
 
 
 # -- the command line: every failure one line, the conventional status -------------------

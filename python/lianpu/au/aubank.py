@@ -48,7 +48,7 @@ from lianpu.errors import AUBankError
 if TYPE_CHECKING:
     from lianpu.au.expression import Expression
 
-__all__ = ["AUBank", "ActionUnit", "au_bank_path", "mirror_displacement"]
+__all__ = ["AUBank", "ActionUnit", "au_bank_path", "bank_au_folder", "mirror_displacement"]
 
 _NAME = re.compile(r"AU([1-9][0-9]?)([RL]?)")
 _AU_FIELDS = {"name": str, "facs": int, "side": str, "facs_name": str, "muscle": str,
@@ -69,6 +69,28 @@ def au_bank_path() -> Path | None:
         The folder.
     """
     return bundled_folder("au_bank", ("action_units.toml",), "LIANPU_AU_BANK")
+
+
+def bank_au_folder(bank_folder: str | os.PathLike | None) -> Path | None:
+    """The AU bank a pattern-bank folder carries, ``<bank_folder>/au_bank/``, or None.
+
+    ``lianpu import`` writes one beside patterns that need grown lattices; the makeups of
+    that folder use it by default (:meth:`AUBank.for_makeup`, ``--bank`` on the command line).
+
+    Parameters
+    ----------
+    bank_folder : path-like or None
+        A pattern-bank folder.
+
+    Returns
+    -------
+    Path or None
+        The folder, when it holds ``action_units.toml``.
+    """
+    if bank_folder is None:
+        return None
+    folder = Path(bank_folder) / "au_bank"
+    return folder if (folder / "action_units.toml").is_file() else None
 
 
 def mirror_displacement(D) -> np.ndarray:
@@ -289,6 +311,28 @@ class AUBank:
         if bank is not None and env == os.environ.get("LIANPU_AU_BANK"):
             return bank
         return cls()
+
+    @classmethod
+    def for_makeup(cls, makeup) -> AUBank:
+        """The AU bank of a makeup's bank folder, ``<folder>/au_bank/``, else the bundled one.
+
+        A folder written by ``lianpu import`` carries its own AU bank when its patterns
+        needed grown lattices; its makeups (``<folder>/makeups/<id>.toml``) use it by
+        default.
+
+        Parameters
+        ----------
+        makeup : Makeup
+            A makeup (its ``file`` says where it was read from; None for one built in
+            Python, which takes the bundled bank).
+
+        Returns
+        -------
+        AUBank
+        """
+        file = getattr(makeup, "file", None)
+        folder = bank_au_folder(Path(file).parent.parent) if file is not None else None
+        return cls(folder) if folder is not None else cls.bundled()
 
     def presets(self) -> dict[str, Expression]:
         """The preset expressions of ``expressions.toml``, by name, read once per bank.

@@ -6,8 +6,8 @@ refused, bounded depth and cubic segment count, and a bound on the elements ``<u
 instantiates). It walks the document in painting order: ``g``, nested ``svg`` (its viewBox
 and ``preserveAspectRatio``), ``use`` of any element or ``symbol``, ``a`` and ``switch``
 (its first child whose conditions hold) as groups; ``path``, ``rect``, ``circle``,
-``ellipse``, ``line``, ``polyline`` and ``polygon`` as shapes (:mod:`lianpu.bank.svgshapes`); every ``transform``
-applied; the CSS cascade of :mod:`lianpu.bank.svgstyle`. A shape's fill becomes a
+``ellipse``, ``line``, ``polyline`` and ``polygon`` as shapes (:mod:`lianpu.bank.svgshapes`);
+every ``transform`` applied; the CSS cascade of :mod:`lianpu.bank.svgstyle`. A shape's fill becomes a
 :class:`~lianpu.FilledShape`, and so does its stroke, cut into its dashes and outlined
 (:mod:`lianpu.bank.stroke`).
 

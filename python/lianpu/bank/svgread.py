@@ -7,8 +7,8 @@ instantiates). It walks the document in painting order: ``g``, nested ``svg`` (i
 and ``preserveAspectRatio``), ``use`` of any element or ``symbol``, ``a`` and ``switch``
 (its first child whose conditions hold) as groups; ``path``, ``rect``, ``circle``,
 ``ellipse``, ``line``, ``polyline`` and ``polygon`` as shapes (:mod:`lianpu.bank.svgshapes`);
-every ``transform`` applied; the CSS cascade of :mod:`lianpu.bank.svgstyle`. A shape's fill becomes a
-:class:`~lianpu.FilledShape`, and so does its stroke, cut into its dashes and outlined
+every ``transform`` applied; the CSS cascade of :mod:`lianpu.bank.svgstyle`. A shape's fill
+becomes a :class:`~lianpu.FilledShape`, and so does its stroke, cut into its dashes and outlined
 (:mod:`lianpu.bank.stroke`).
 
 What it cannot honour is reported in :attr:`Drawing.warnings`, one line per element and

@@ -34,6 +34,7 @@ endif()
 add_library(lianpu_core STATIC
   cpp/src/accumulate.cpp
   cpp/src/bound.cpp
+  cpp/src/cubic_fit.cpp
   cpp/src/ffd_block.cpp
   cpp/src/flatten.cpp
   cpp/src/inverse_map.cpp
@@ -53,6 +54,7 @@ if(LIANPU_BUILD_PYTHON)
   pybind11_add_module(_core
     cpp/bindings/module.cpp
     cpp/bindings/bind_accumulate.cpp
+    cpp/bindings/bind_cubic_fit.cpp
     cpp/bindings/bind_flatten.cpp
     cpp/bindings/bind_lattice.cpp
     cpp/bindings/bind_rasterize.cpp
@@ -79,6 +81,7 @@ if(LIANPU_BUILD_TESTS)
   add_executable(lianpu_tests
     cpp/tests/test_accumulate.cpp
     cpp/tests/test_bernstein.cpp
+    cpp/tests/test_cubic_fit.cpp
     cpp/tests/test_errors.cpp
     cpp/tests/test_flatten.cpp
     cpp/tests/test_lattice.cpp

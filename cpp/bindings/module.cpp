@@ -8,6 +8,7 @@ namespace py = pybind11;
 
 namespace lianpu::bindings {
 void bind_flatten(py::module_& m);
+void bind_cubic_fit(py::module_& m);
 void bind_lattice(py::module_& m);
 void bind_accumulate(py::module_& m);
 void bind_rasterize(py::module_& m);
@@ -15,7 +16,8 @@ void bind_rasterize(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
     m.doc() =
-        "Compiled kernels of lianpu: flattening, FFD lattices, AU accumulation, rasterisation.";
+        "Compiled kernels of lianpu: flattening, cubic fitting, FFD lattices, AU accumulation, "
+        "rasterisation.";
     // lianpu.errors.InputError is a ValueError; kept alive for the life of the process.
     static py::object* input_error =
         new py::object(py::module_::import("lianpu.errors").attr("InputError"));
@@ -27,6 +29,7 @@ PYBIND11_MODULE(_core, m) {
         }
     });
     lianpu::bindings::bind_flatten(m);
+    lianpu::bindings::bind_cubic_fit(m);
     lianpu::bindings::bind_lattice(m);
     lianpu::bindings::bind_accumulate(m);
     lianpu::bindings::bind_rasterize(m);

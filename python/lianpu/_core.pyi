@@ -85,6 +85,9 @@ class Rig:
 def flatten_cubics(
     ctrl: npt.ArrayLike, tol: float = 0.25,
 ) -> tuple[_Floats, npt.NDArray[np.int64], _Floats]: ...
+def fit_cubics(
+    points: npt.ArrayLike, ring_offsets: npt.ArrayLike, tol: float, corner_angle: float = 35.0,
+) -> tuple[_Floats, npt.NDArray[np.int64]]: ...
 def accumulate(D: npt.ArrayLike, alpha: npt.ArrayLike, box_size: npt.ArrayLike,
                gain: float = 1.0) -> _Floats: ...
 def rasterize(

@@ -10,9 +10,10 @@ from lianpu._core import (
     Lattice,
     Rig,
     accumulate,
+    fit_cubics,
     flatten_cubics,
     rasterize,
 )
 
-__all__ = ["BoundPoints", "InverseStatus", "Lattice", "Rig", "accumulate", "flatten_cubics",
-           "rasterize"]
+__all__ = ["BoundPoints", "InverseStatus", "Lattice", "Rig", "accumulate", "fit_cubics",
+           "flatten_cubics", "rasterize"]

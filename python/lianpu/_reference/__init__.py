@@ -7,6 +7,7 @@ dtypes and semantics as its C++ counterpart, and one test suite
 ``tests/kernels/test_properties.py``) runs against both, checking the C++ against this code.
 
 One module per kernel family (:mod:`~lianpu._reference.flatten`,
+:mod:`~lianpu._reference.cubic_fit`,
 :mod:`~lianpu._reference.lattice`, :mod:`~lianpu._reference.accumulate`,
 :mod:`~lianpu._reference.rig`). It is written to be read: each kernel is the formula of
 the spec, vectorised over points but with no attempt at the compiled core's speed. Where
@@ -20,6 +21,7 @@ Coordinates are face-canvas user units (SVG, y down). Points are ``(N, 2)`` floa
 
 from lianpu._reference.accumulate import accumulate
 from lianpu._reference.common import FOLD, INSIDE, NONE, OUTSIDE, OVERLAP
+from lianpu._reference.cubic_fit import fit_cubics
 from lianpu._reference.flatten import flatten_cubics
 from lianpu._reference.lattice import BoundPoints, Lattice
 from lianpu._reference.rig import Rig
@@ -34,5 +36,6 @@ __all__ = [
     "Lattice",
     "Rig",
     "accumulate",
+    "fit_cubics",
     "flatten_cubics",
 ]

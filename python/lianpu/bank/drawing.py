@@ -344,6 +344,38 @@ class Drawing:
         points = np.concatenate(rings) if rings else np.zeros((0, 2))
         return dataclasses.replace(self, layout=flat, points=points)
 
+    def cubics(self, tol: float, *, corner_angle: float = 35.0) -> Drawing:
+        """The drawing with every polyline ring re-fitted as a closed chain of cubics.
+
+        Parameters
+        ----------
+        tol : float
+            Largest distance between each ring's cubics and its polyline, canvas units
+            (measured as :func:`lianpu._kernels.fit_cubics` documents). A ring of the rig
+            lies within the rig's tolerance of the exactly deformed curve, so its cubics lie
+            within the sum of the two (:mod:`lianpu.render.curves` splits one tolerance
+            between them).
+        corner_angle : float, default 35.0
+            A vertex where a ring turns by more than this, degrees, stays a corner; the
+            other joins are G1.
+
+        Returns
+        -------
+        Drawing
+            The same layout but cubic, over new points (4 per segment). A cubic drawing is
+            returned as it is.
+        """
+        if self.cubic:
+            return self
+        from lianpu._kernels import fit_cubics
+
+        lay = self.layout
+        if not len(self.points):
+            return dataclasses.replace(self, layout=dataclasses.replace(lay, cubic=True))
+        ctrl, seg_starts = fit_cubics(self.points, lay.ring_starts, tol, corner_angle)
+        cubic = dataclasses.replace(lay, ring_starts=4 * seg_starts, cubic=True)
+        return dataclasses.replace(self, layout=cubic, points=ctrl.reshape(-1, 2))
+
     def select(self, groups: Sequence[str]) -> Drawing:
         """Only the shapes of the named groups (in this drawing's order)."""
         lay = self.layout

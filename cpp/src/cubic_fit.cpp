@@ -8,51 +8,58 @@
 
 #include "lianpu/errors.hpp"
 #include "lianpu/finite.hpp"
+#include "lianpu/simd.hpp"
 
 namespace lianpu {
 
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-// Refits of a run (each after a Newton step on its parameters) before it is split; a run
-// that misses by more than kReparamReach * tol after its first refit is split at once.
+// Refits of a piece (each after a Newton step on its parameters) before it is given up, and
+// of one with a free handle; from the second refit on, a piece that misses by more than
+// kReparamReach * tol without halving its miss in the last refit is given up at once.
 constexpr int kRefits = 3;
+constexpr int kCornerRefits = 4;
 constexpr double kReparamReach = 2.0;
+// The first segment of a run tries this many vertices; later ones start from the reach of
+// the one before.
+constexpr std::size_t kFirstReach = 16;
 // Points this close to the chord (relative to the coordinates' size) are collinear.
 constexpr double kCollinear = 1e-9;
 
-double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
+LIANPU_INLINE double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
 
-Vec2 unit(Vec2 v) {
+LIANPU_INLINE Vec2 unit(Vec2 v) {
     const double len = glm::length(v);
     return len > 0.0 ? v / len : Vec2(0.0);
 }
 
-Vec2 bezier(const Vec2* c, double t) {
+LIANPU_INLINE Vec2 bezier(const Vec2* c, double t) {
     const double s = 1.0 - t;
     return s * s * s * c[0] + 3.0 * s * s * t * c[1] + 3.0 * s * t * t * c[2] + t * t * t * c[3];
 }
 
-Vec2 bezier_d1(const Vec2* c, double t) {
+LIANPU_INLINE Vec2 bezier_d1(const Vec2* c, double t) {
     const double s = 1.0 - t;
     return 3.0 * (s * s * (c[1] - c[0]) + 2.0 * s * t * (c[2] - c[1]) + t * t * (c[3] - c[2]));
 }
 
-Vec2 bezier_d2(const Vec2* c, double t) {
+LIANPU_INLINE Vec2 bezier_d2(const Vec2* c, double t) {
     return 6.0 * ((1.0 - t) * (c[2] - 2.0 * c[1] + c[0]) + t * (c[3] - 2.0 * c[2] + c[1]));
 }
 
-double segment_distance(Vec2 p, Vec2 a, Vec2 b) {
+LIANPU_INLINE double segment_distance2(Vec2 p, Vec2 a, Vec2 b) {  // squared
     const Vec2 ab = b - a;
     const double len2 = glm::dot(ab, ab);
     const double t = len2 > 0.0 ? std::clamp(glm::dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
-    return glm::length(p - (a + t * ab));
+    const Vec2 d = p - (a + t * ab);
+    return glm::dot(d, d);
 }
 
 // Bessel's tangent at `here`: the derivative of the parabola through the three points with
 // chord-length nodes, which is exact for points on a parabola and weights the shorter
 // (nearer) edge more.
-Vec2 smooth_tangent(Vec2 prev, Vec2 here, Vec2 next) {
+LIANPU_INLINE Vec2 smooth_tangent(Vec2 prev, Vec2 here, Vec2 next) {
     const Vec2 a = here - prev, b = next - here;
     const double la = glm::length(a), lb = glm::length(b);
     return unit((lb / (la + lb)) * (a / la) + (la / (la + lb)) * (b / lb));
@@ -60,7 +67,7 @@ Vec2 smooth_tangent(Vec2 prev, Vec2 here, Vec2 next) {
 
 // The direction leaving q0 along q0, q1, q2 (q2 may be absent): the one-sided derivative
 // of the parabola through them at q0, with chord-length nodes 0, h1, h1 + h2.
-Vec2 end_tangent(Vec2 q0, Vec2 q1, const Vec2* q2) {
+LIANPU_INLINE Vec2 end_tangent(Vec2 q0, Vec2 q1, const Vec2* q2) {
     const Vec2 chord = unit(q1 - q0);
     if (q2 == nullptr) return chord;
     const double h1 = glm::length(q1 - q0), h2 = glm::length(*q2 - q1);
@@ -70,53 +77,108 @@ Vec2 end_tangent(Vec2 q0, Vec2 q1, const Vec2* q2) {
     return glm::dot(t, chord) > 0.0 ? t : chord;  // a hairpin: the first edge is the safer guess
 }
 
-void push_line(std::vector<Vec2>& out, Vec2 p, Vec2 q) {
+// The straight cubic from p to q, its handles where an SVG L command puts them.
+LIANPU_INLINE void push_line_into(Vec2* c, Vec2 p, Vec2 q) {
     const Vec2 d = q - p;
-    out.insert(out.end(), {p, p + d / 3.0, q - d / 3.0, q});  // as an SVG L command reads
+    c[0] = p, c[1] = p + d / 3.0, c[2] = q - d / 3.0, c[3] = q;
 }
 
-// The handle lengths of the cubic from q[0] to q[n-1] whose handles leave along ta and tb,
-// by least squares at the parameters u. Without `previous`, of the point distances
-// (Schneider 1990); with it, of the distances along the normals of the previous cubic at u
-// (tangent distance minimisation, Wang, Pottmann & Liu 2006), which ignores the slip of the
-// parameters along the curve and so converges in a step or two where Schneider's
-// alternation creeps. Returns false, leaving c alone, when the system is singular or a
-// handle turns backwards.
-bool fit_handles(const Vec2* q, const double* u, std::size_t n, Vec2 ta, Vec2 tb,
-                 const Vec2* previous, Vec2* c) {
+void push_line(std::vector<Vec2>& out, Vec2 p, Vec2 q) {
+    Vec2 c[4];
+    push_line_into(c, p, q);
+    out.insert(out.end(), c, c + 4);
+}
+
+// Solves the k x k system M z = x (k <= 4) by Gaussian elimination with partial pivoting;
+// false when it is singular (a pivot below 1e-12 of the largest diagonal entry).
+LIANPU_INLINE bool solve(double (&M)[4][4], double (&x)[4], int k) {
+    double scale = 0.0;
+    for (int i = 0; i < k; ++i) scale = std::max(scale, std::fabs(M[i][i]));
+    for (int col = 0; col < k; ++col) {
+        int pivot = col;
+        for (int r = col + 1; r < k; ++r)
+            if (std::fabs(M[r][col]) > std::fabs(M[pivot][col])) pivot = r;
+        if (!(std::fabs(M[pivot][col]) > 1e-12 * scale)) return false;
+        std::swap(M[pivot], M[col]);
+        std::swap(x[pivot], x[col]);
+        for (int r = col + 1; r < k; ++r) {
+            const double f = M[r][col] / M[col][col];
+            for (int j = col; j < k; ++j) M[r][j] -= f * M[col][j];
+            x[r] -= f * x[col];
+        }
+    }
+    for (int col = k - 1; col >= 0; --col) {
+        for (int j = col + 1; j < k; ++j) x[col] -= M[col][j] * x[j];
+        x[col] /= M[col][col];
+    }
+    return true;
+}
+
+// The handles of the cubic from q[0] to q[n-1], by least squares at the parameters u:
+// each a length along its fixed unit tangent (ta leaving q[0], tb leaving q[n-1]
+// backwards), or, at a corner (free_a, free_b), a free vector. Without `previous`, of the
+// point distances (Schneider 1990); with it, of the distances along the normals of the
+// previous cubic at u (tangent distance minimisation, Wang, Pottmann & Liu 2006), which
+// ignores the slip of the parameters along the curve and so converges in a step or two
+// where Schneider's alternation creeps. Returns false, leaving c alone, when the system is
+// singular or a handle is degenerate (a tangent's length turned backwards or zero).
+LIANPU_INLINE bool fit_handles(const Vec2* q, const double* u, std::size_t n, Vec2 ta, Vec2 tb, bool free_a,
+                 bool free_b, const Vec2* previous, Vec2* c) {
     const Vec2 p0 = q[0], p3 = q[n - 1];
-    double c11 = 0, c12 = 0, c22 = 0, x1 = 0, x2 = 0;
+    const int k = (free_a ? 2 : 1) + (free_b ? 2 : 1);
+    double M[4][4] = {}, x[4] = {};
     for (std::size_t i = 0; i < n; ++i) {
         const double t = u[i], s = 1.0 - t;
         const double b0 = s * s * s, b1 = 3 * s * s * t, b2 = 3 * s * t * t, b3 = t * t * t;
-        const Vec2 a1 = b1 * ta, a2 = b2 * tb;
+        Vec2 cols[4];  // the curve point's derivative by each unknown
+        int j = 0;
+        if (free_a) {
+            cols[j++] = Vec2(b1, 0.0), cols[j++] = Vec2(0.0, b1);
+        } else {
+            cols[j++] = b1 * ta;
+        }
+        if (free_b) {
+            cols[j++] = Vec2(b2, 0.0), cols[j++] = Vec2(0.0, b2);
+        } else {
+            cols[j++] = b2 * tb;
+        }
         const Vec2 rest = q[i] - ((b0 + b1) * p0 + (b2 + b3) * p3);
         if (previous != nullptr) {
             const Vec2 d = bezier_d1(previous, t);
             const Vec2 normal = unit(Vec2(-d.y, d.x));
-            const double n1 = glm::dot(a1, normal), n2 = glm::dot(a2, normal);
+            double row[4];
+            for (int a = 0; a < k; ++a) row[a] = glm::dot(cols[a], normal);
             const double r = glm::dot(rest, normal);
-            c11 += n1 * n1, c12 += n1 * n2, c22 += n2 * n2, x1 += n1 * r, x2 += n2 * r;
+            for (int a = 0; a < k; ++a) {
+                for (int b = 0; b < k; ++b) M[a][b] += row[a] * row[b];
+                x[a] += row[a] * r;
+            }
         } else {
-            c11 += glm::dot(a1, a1), c12 += glm::dot(a1, a2), c22 += glm::dot(a2, a2);
-            x1 += glm::dot(a1, rest), x2 += glm::dot(a2, rest);
+            for (int a = 0; a < k; ++a) {
+                for (int b = 0; b < k; ++b) M[a][b] += glm::dot(cols[a], cols[b]);
+                x[a] += glm::dot(cols[a], rest);
+            }
         }
     }
-    const double det = c11 * c22 - c12 * c12;
-    if (!(std::fabs(det) > 1e-12 * c11 * c22)) return false;
-    const double alpha1 = (x1 * c22 - x2 * c12) / det, alpha2 = (c11 * x2 - c12 * x1) / det;
+    if (!solve(M, x, k)) return false;
+    const Vec2 h1 = free_a ? Vec2(x[0], x[1]) : x[0] * ta;
+    const int second = free_a ? 2 : 1;
+    const Vec2 h2 = free_b ? Vec2(x[second], x[second + 1]) : x[second] * tb;
     const double eps = 1e-6 * glm::length(p3 - p0);
-    if (!(alpha1 > eps && alpha2 > eps)) return false;
+    const auto good = [eps](bool free, double along, Vec2 h) {
+        return free ? glm::length(h) > eps : along > eps;
+    };
+    if (!good(free_a, x[0], h1) || !good(free_b, x[second], h2)) return false;
     c[0] = p0;
-    c[1] = p0 + alpha1 * ta;
-    c[2] = p3 + alpha2 * tb;
+    c[1] = p0 + h1;
+    c[2] = p3 + h2;
     c[3] = p3;
     return true;
 }
 
 // Schneider's fallback when least squares fails: handles a third of the chord long (of the
 // length, for a run that closes on itself).
-void third_handles(const Vec2* q, std::size_t n, Vec2 ta, Vec2 tb, double length, Vec2* c) {
+LIANPU_INLINE void third_handles(const Vec2* q, std::size_t n, Vec2 ta, Vec2 tb, double length, Vec2* c) {
     const double chord = glm::length(q[n - 1] - q[0]);
     const double h = (chord > 1e-6 * length ? chord : length) / 3.0;
     c[0] = q[0];
@@ -126,7 +188,7 @@ void third_handles(const Vec2* q, std::size_t n, Vec2 ta, Vec2 tb, double length
 }
 
 // Newton's step towards the closest curve point, for the inner parameters.
-void reparametrise(const Vec2* c, const Vec2* q, double* u, std::size_t n) {
+LIANPU_INLINE void reparametrise(const Vec2* c, const Vec2* q, double* u, std::size_t n) {
     for (std::size_t i = 1; i + 1 < n; ++i) {
         const Vec2 d = bezier(c, u[i]) - q[i], d1 = bezier_d1(c, u[i]), d2 = bezier_d2(c, u[i]);
         const double den = glm::dot(d1, d1) + glm::dot(d, d2);
@@ -134,39 +196,89 @@ void reparametrise(const Vec2* c, const Vec2* q, double* u, std::size_t n) {
     }
 }
 
+// fit_error, inlined into the clones of fit_cubics.
+LIANPU_INLINE double measure(const Vec2* c, const Vec2* q, const double* u, std::size_t n,
+                             std::size_t* worst, double give_up) {
+    // Squared distances throughout; an edge's neighbours are looked at only when the edge
+    // itself is further than the worst gap so far (they can only lower its distance).
+    const double limit2 = give_up * give_up;
+    double err2 = 0.0, prev_gap2 = 0.0;
+    *worst = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const Vec2 g = bezier(c, u[i]) - q[i];
+        const double gap2 = glm::dot(g, g);
+        if (gap2 > err2) err2 = gap2, *worst = i;
+        if (i > 0) {  // edge i-1 .. i
+            const Vec2 mid = bezier(c, 0.5 * (u[i - 1] + u[i]));
+            double d2 = segment_distance2(mid, q[i - 1], q[i]);
+            if (d2 > err2 && i >= 2) d2 = std::min(d2, segment_distance2(mid, q[i - 2], q[i - 1]));
+            if (d2 > err2 && i + 1 < n) d2 = std::min(d2, segment_distance2(mid, q[i], q[i + 1]));
+            if (d2 > err2) err2 = d2, *worst = prev_gap2 > gap2 ? i - 1 : i;
+        }
+        if (err2 > limit2) break;
+        prev_gap2 = gap2;
+    }
+    return std::sqrt(err2);
+}
+
 class RunFitter {
   public:
     RunFitter(double tol, std::vector<Vec2>& out) : tol_(tol), out_(out) {}
 
-    // A stretch q[a..b] still to fit, leaving q[a] along ta and q[b] backwards along tb.
-    struct Piece {
-        std::size_t a, b;
-        Vec2 ta, tb;
-    };
-
-    // Fits q[0..n-1] (n >= 2) leaving q[0] along ta and q[n-1] (backwards) along tb.
-    void fit(const Vec2* q, std::size_t n, Vec2 ta, Vec2 tb) {
+    // Fits q[0..n-1] (n >= 2) leaving q[0] along ta and q[n-1] (backwards) along tb, greedily:
+    // each segment reaches as far along as a cubic within tol can (found by growing from
+    // the previous segment's reach, then bisection), which keeps the count near the least.
+    // A run that starts (ends) at a corner has free handles there.
+    LIANPU_INLINE void fit(const Vec2* q, std::size_t n, Vec2 ta, Vec2 tb, bool corners) {
         if (u_.size() < n) u_.resize(n);
-        std::vector<Piece>& stack = stack_;
-        stack.assign(1, Piece{0, n - 1, ta, tb});
-        while (!stack.empty()) {
-            const Piece p = stack.back();
-            stack.pop_back();
-            std::size_t worst = 0;
-            if (fit_piece(q + p.a, p.b - p.a + 1, p.ta, p.tb, &worst)) continue;
-            const std::size_t k = std::clamp(p.a + worst, p.a + 1, p.b - 1);
-            const Vec2 t = smooth_tangent(q[k - 1], q[k], q[k + 1]);
-            stack.push_back(Piece{k, p.b, t, p.tb});  // popped second: output stays in order
-            stack.push_back(Piece{p.a, k, p.ta, -t});
+        std::size_t a = 0, reach = kFirstReach;
+        Vec2 leaving = ta, best[4], c[4];
+        const auto attempt = [&](std::size_t b) {
+            const Vec2 back = b == n - 1 ? tb : -smooth_tangent(q[b - 1], q[b], q[b + 1]);
+            if (!fit_piece(q + a, b - a + 1, leaving, back, corners && a == 0,
+                           corners && b == n - 1, c))
+                return false;
+            std::copy(c, c + 4, best);
+            return true;
+        };
+        while (a + 1 < n) {
+            // The last b known to fit (a two-point piece is a line, which always does) and
+            // the first known not to.
+            std::size_t fits = a + 1, misses = n;
+            push_line_into(best, q[a], q[a + 1]);
+            // Grow by half the reach at a time until a fit fails.
+            for (std::size_t b = std::min(a + reach, n - 1); b > fits;
+                 b = std::min(a + (3 * (b - a) + 1) / 2, n - 1)) {
+                if (!attempt(b)) {
+                    misses = b;
+                    break;
+                }
+                fits = b;
+                if (b == n - 1) break;
+            }
+            // Bisection, to within a quarter of the reach: the last few vertices cost
+            // more fits than the segments they would save.
+            while (misses - fits > std::max<std::size_t>(1, (fits - a) / 4)) {
+                const std::size_t mid = fits + (misses - fits) / 2;
+                if (attempt(mid))
+                    fits = mid;
+                else
+                    misses = mid;
+            }
+            out_.insert(out_.end(), best, best + 4);
+            reach = fits - a;
+            a = fits;
+            if (a + 1 < n) leaving = smooth_tangent(q[a - 1], q[a], q[a + 1]);
         }
     }
 
   private:
-    // Appends a cubic through q[0..n-1] and returns true, or returns false with the index of
-    // the worst vertex to split at.
-    bool fit_piece(const Vec2* q, std::size_t n, Vec2 ta, Vec2 tb, std::size_t* worst) {
+    // Whether one cubic `out` fits q[0..n-1] (n >= 2) within tol, leaving along ta and tb
+    // (or, at a corner, with a free handle there: ta or tb is then only the first guess).
+    LIANPU_INLINE bool fit_piece(const Vec2* q, std::size_t n, Vec2 ta, Vec2 tb, bool free_a,
+                                 bool free_b, Vec2* out) {
         if (n == 2) {
-            push_line(out_, q[0], q[1]);
+            push_line_into(out, q[0], q[1]);
             return true;
         }
         double* u = u_.data();
@@ -179,32 +291,39 @@ class RunFitter {
         const double length = u[n - 1];
         for (std::size_t i = 1; i < n; ++i) u[i] /= length;
         if (collinear(q, n, scale)) {
-            push_line(out_, q[0], q[n - 1]);
+            push_line_into(out, q[0], q[n - 1]);
             return true;
         }
-        Vec2 c[4], next[4];
-        if (!fit_handles(q, u, n, ta, tb, nullptr, c)) third_handles(q, n, ta, tb, length, c);
+        Vec2* c = out;
+        Vec2 next[4];
+        std::size_t worst = 0;  // not needed here: a run is split where the fit stops
+        if (!fit_handles(q, u, n, ta, tb, free_a, free_b, nullptr, c))
+            third_handles(q, n, ta, tb, length, c);
         double err = 0.0;
+        // A piece with a free handle (at a corner) converges more slowly: more refits.
+        const int refits = free_a || free_b ? kCornerRefits : kRefits;
+        double before = INFINITY;
         for (int step = 0;; ++step) {
             reparametrise(c, q, u, n);  // gaps measured from (nearly) the closest points
-            err = fit_error(c, q, u, n, worst);
-            if (err <= tol_ || step == kRefits) break;
-            if (step >= 1 && err > kReparamReach * tol_) {
-                // Far off: halve by length. The worst vertex of a poor fit tends to lie near
-                // an end, and splitting there peels off short pieces one after another.
-                *worst = std::size_t(std::lower_bound(u, u + n, 0.5) - u);
-                return false;
-            }
-            if (!fit_handles(q, u, n, ta, tb, c, next)) break;
+            // From the second refit on, a fit more than kReparamReach * tol off that did not
+            // at least halve its gap in the last refit is given up, so the measure may stop
+            // as soon as it sees that much (the first fits' parameters are too far from the
+            // closest points to judge by).
+            const double give_up = step == refits ? tol_
+                                   : step >= 2    ? std::max(kReparamReach * tol_, 0.5 * before)
+                                                  : INFINITY;
+            err = measure(c, q, u, n, &worst, give_up);
+            if (err <= tol_) break;
+            if (err > give_up || step == refits) return false;
+            if (!fit_handles(q, u, n, ta, tb, free_a, free_b, c, next)) return false;
             std::copy(next, next + 4, c);
+            before = err;
         }
-        if (err > tol_) return false;
-        out_.insert(out_.end(), c, c + 4);
-        return true;
+        return err <= tol_;
     }
 
     // All points on the chord, in order along it (a straight edge of the art).
-    static bool collinear(const Vec2* q, std::size_t n, double scale) {
+    LIANPU_INLINE static bool collinear(const Vec2* q, std::size_t n, double scale) {
         const Vec2 chord = q[n - 1] - q[0];
         const double len = glm::length(chord);
         if (!(len > kCollinear * scale)) return false;
@@ -221,31 +340,17 @@ class RunFitter {
 
     double tol_;
     std::vector<Vec2>& out_;
-    std::vector<double> u_;       // parameters of the piece being fitted
-    std::vector<Piece> stack_;    // pieces still to fit, the next one last
+    std::vector<double> u_;  // parameters of the piece being fitted
 };
 
 }  // namespace
 
-double fit_error(const Vec2* c, const Vec2* q, const double* u, std::size_t n, std::size_t* worst) {
-    double err = 0.0, prev_gap = 0.0;
-    *worst = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-        const double gap = glm::length(bezier(c, u[i]) - q[i]);
-        if (gap > err) err = gap, *worst = i;
-        if (i > 0) {  // edge i-1 .. i
-            const Vec2 mid = bezier(c, 0.5 * (u[i - 1] + u[i]));
-            double d = segment_distance(mid, q[i - 1], q[i]);
-            if (i >= 2) d = std::min(d, segment_distance(mid, q[i - 2], q[i - 1]));
-            if (i + 1 < n) d = std::min(d, segment_distance(mid, q[i], q[i + 1]));
-            if (d > err) err = d, *worst = prev_gap > gap ? i - 1 : i;
-        }
-        prev_gap = gap;
-    }
-    return err;
+double fit_error(const Vec2* c, const Vec2* q, const double* u, std::size_t n, std::size_t* worst,
+                 double give_up) {
+    return measure(c, q, u, n, worst, give_up);
 }
 
-CubicFit fit_cubics(const Vec2* points, std::size_t count, const std::int64_t* ring_offsets,
+LIANPU_HOT CubicFit fit_cubics(const Vec2* points, std::size_t count, const std::int64_t* ring_offsets,
                     std::size_t rings, double tol, double corner_angle) {
     if (!(std::isfinite(tol) && tol > 0.0))
         fail("tol", "expected a finite number > 0 (canvas units), got " + repr(tol));
@@ -301,14 +406,14 @@ CubicFit fit_cubics(const Vec2* points, std::size_t count, const std::int64_t* r
             corners.push_back(n);
             if (corners.size() == 1) {  // no corner: one run around, G1 at vertex 0
                 const Vec2 t = smooth_tangent(ring[n - 1], ring[0], ring[1]);
-                fitter.fit(ring.data(), n + 1, t, -t);
+                fitter.fit(ring.data(), n + 1, t, -t, false);
             } else {
                 for (std::size_t k = 0; k + 1 < corners.size(); ++k) {
                     const std::size_t a = corners[k], b = corners[k + 1], m = b - a + 1;
                     const Vec2* q = ring.data() + a;
                     const Vec2 ta = end_tangent(q[0], q[1], m > 2 ? &q[2] : nullptr);
                     const Vec2 tb = end_tangent(q[m - 1], q[m - 2], m > 2 ? &q[m - 3] : nullptr);
-                    fitter.fit(q, m, ta, tb);
+                    fitter.fit(q, m, ta, tb, true);
                 }
             }
         }

@@ -13,15 +13,20 @@
 // G1: the two segments share the tangent direction estimated from the data there (Bessel's
 // three-point tangent).
 //
-// Method: Schneider's fit ("An algorithm for automatically fitting digitized curves",
-// Graphics Gems, 1990). Each run between corners is fitted by least squares with its end
-// tangents fixed and chord-length parameters, the parameters improved by Newton steps
-// towards the closest points, and split at the worst vertex until it passes. A run of
-// collinear points (within 1e-9 of its size) is a straight segment, its handles at a third
-// of the chord from each end, as an SVG `L` reads.
+// Method. One cubic per piece as in Schneider's fit ("An algorithm for automatically
+// fitting digitized curves", Graphics Gems, 1990): the end tangents fixed, the two handle
+// lengths by least squares at chord-length parameters; then Newton steps of the parameters
+// towards the closest points, each followed by a refit that minimises the distances along
+// the normals (tangent distance minimisation, Wang, Pottmann & Liu 2006), which converges
+// in a step or two where Schneider's alternation creeps. The pieces are chosen greedily:
+// from each run's start, the longest piece that fits (grown from the previous piece's
+// length, then bisected), which gives near the fewest segments. A run of collinear points
+// (within 1e-9 of the coordinates' size) is a straight segment, its handles at a third of
+// the chord from each end, as an SVG `L` reads.
 #pragma once
 
 #include <cstddef>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -47,7 +52,9 @@ CubicFit fit_cubics(const Vec2* points, std::size_t count, const std::int64_t* r
 // The distance measure of the contract, for one cubic c[0..3] fitted through the points
 // q[0..n-1] at the parameters u[0..n-1]: the largest vertex gap |c(u_i) - q_i| and edge
 // gap (c at the midpoint parameter of edge i, to edges i-1, i, i+1). `worst` gets the index
-// of the vertex where the largest gap is (an edge's nearer end).
-double fit_error(const Vec2* c, const Vec2* q, const double* u, std::size_t n, std::size_t* worst);
+// of the vertex where the largest gap is (an edge's nearer end). The measure stops at the
+// first vertex where it exceeds give_up, returning what it has seen (more than give_up).
+double fit_error(const Vec2* c, const Vec2* q, const double* u, std::size_t n, std::size_t* worst,
+                 double give_up = INFINITY);
 
 }  // namespace lianpu

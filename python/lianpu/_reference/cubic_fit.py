@@ -1,26 +1,27 @@
 """Twin of ``fit_cubics``: closed polylines re-fitted as chains of cubics within a tolerance.
 
-The method is Schneider's ("An algorithm for automatically fitting digitized curves",
-Graphics Gems, 1990): each run of vertices between corners is fitted by one cubic whose end
-tangents are fixed, its two handle lengths found by least squares at chord-length
-parameters; parameters are improved by Newton steps towards the closest curve points and
-the fit by tangent distance minimisation (Wang, Pottmann & Liu 2006); a
-run that still misses the tolerance is split (at its worst vertex when the fit is near, in
-the middle by length when it is far off), where both halves take the tangent estimated
-from the data (a G1 join).
+One cubic per piece as in Schneider's fit ("An algorithm for automatically fitting
+digitized curves", Graphics Gems, 1990): end tangents fixed, the two handle lengths by least
+squares at chord-length parameters; then Newton steps of the parameters towards the closest
+curve points, each followed by a refit along the normals (tangent distance minimisation,
+Wang, Pottmann & Liu 2006). Each run of vertices between corners is cut greedily: from its
+start, the longest piece that fits (grown from the previous piece's length, then bisected),
+and on from its end, where both pieces take the tangent estimated from the data (a G1 join).
 """
 
 import math
 
 import numpy as np
 
-from lianpu._reference.common import _as_points
 from lianpu.errors import InputError
 
 __all__ = ["fit_cubics", "fit_error"]
 
-_REFITS = 3  # refits of a run (each after a Newton step on its parameters) before a split
-_REPARAM_REACH = 2.0  # a run missing by more tolerances after its first refit is halved
+_REFITS = 3  # refits of a piece (each after a Newton step on its parameters) at most
+_CORNER_REFITS = 4  # of one with a free handle (at a corner), which converges more slowly
+_REPARAM_REACH = 2.0  # from the second refit, a piece missing by more tolerances (and not
+#                       halving its miss) is given up
+_FIRST_REACH = 16  # vertices the first piece of a run tries
 _COLLINEAR = 1e-9  # points this close to the chord (relative to the coordinates) are on it
 
 
@@ -119,34 +120,47 @@ def fit_error(c, q, u):
     return error, worst
 
 
-def _fit_handles(q, u, ta, tb, previous=None):
-    """Handle lengths along ``ta`` (at q[0]) and ``tb`` (at q[-1]) by least squares.
+def _fit_handles(q, u, ta, tb, free_a=False, free_b=False, previous=None):
+    """The handles of the cubic from q[0] to q[-1] by least squares at the parameters ``u``.
 
-    Without ``previous``, of the point distances at the parameters ``u`` (Schneider); with
-    it, of the distances along the previous cubic's normals at ``u`` (tangent distance
-    minimisation, Wang, Pottmann & Liu 2006). None when singular or a handle turns back.
+    Each handle is a length along its unit tangent (``ta`` leaving q[0], ``tb`` leaving
+    q[-1] backwards) or, at a corner (``free_a``, ``free_b``), a free vector. Without
+    ``previous``, of the point distances (Schneider); with it, of the distances along the
+    previous cubic's normals at ``u`` (tangent distance minimisation, Wang, Pottmann & Liu
+    2006). None when singular or a handle is degenerate.
     """
     p0, p3 = q[0], q[-1]
     b = _bernstein3(u)
-    a1, a2 = b[:, 1:2] * ta, b[:, 2:3] * tb
+    cols = []  # (n, 2) each: the curve points' derivatives by each unknown
+    zero = np.zeros_like(b[:, 1])
+    cols += ([np.column_stack([b[:, 1], zero]), np.column_stack([zero, b[:, 1]])] if free_a
+             else [b[:, 1:2] * ta])
+    cols += ([np.column_stack([b[:, 2], zero]), np.column_stack([zero, b[:, 2]])] if free_b
+             else [b[:, 2:3] * tb])
     rest = q - ((b[:, 0] + b[:, 1])[:, None] * p0 + (b[:, 2] + b[:, 3])[:, None] * p3)
     if previous is not None:
         d = _bezier_d1(previous, u)
         normal = np.column_stack([-d[:, 1], d[:, 0]])
         normal /= np.where((length := np.hypot(*normal.T)) > 0, length, 1.0)[:, None]
-        a1, a2 = (a1 * normal).sum(axis=1), (a2 * normal).sum(axis=1)
-        rest = (rest * normal).sum(axis=1)
-    c11, c12, c22 = (a1 * a1).sum(), (a1 * a2).sum(), (a2 * a2).sum()
-    x1, x2 = (a1 * rest).sum(), (a2 * rest).sum()
-    det = c11 * c22 - c12 * c12
-    if not abs(det) > 1e-12 * c11 * c22:
+        rows = np.column_stack([(col * normal).sum(axis=1) for col in cols])  # (n, k)
+        r = (rest * normal).sum(axis=1)
+        M, x = rows.T @ rows, rows.T @ r
+    else:
+        J = np.stack(cols, axis=2)  # (n, 2, k)
+        M = np.einsum("ida,idb->ab", J, J)
+        x = np.einsum("ida,id->a", J, rest)
+    if not np.all(np.abs(np.diag(np.linalg.qr(M)[1])) > 1e-12 * np.abs(np.diag(M)).max()):
         return None
-    alpha1 = (x1 * c22 - x2 * c12) / det
-    alpha2 = (c11 * x2 - c12 * x1) / det
+    z = np.linalg.solve(M, x)
+    h1 = z[:2] if free_a else z[0] * ta
+    second = 2 if free_a else 1
+    h2 = z[second:second + 2] if free_b else z[second] * tb
     eps = 1e-6 * math.hypot(*(p3 - p0))
-    if not (alpha1 > eps and alpha2 > eps):
+    good_a = math.hypot(*h1) > eps if free_a else z[0] > eps
+    good_b = math.hypot(*h2) > eps if free_b else z[second] > eps
+    if not (good_a and good_b):
         return None
-    return np.array([p0, p0 + alpha1 * ta, p3 + alpha2 * tb, p3])
+    return np.array([p0, p0 + h1, p3 + h2, p3])
 
 
 def _third_handles(q, ta, tb, length):
@@ -179,47 +193,76 @@ def _collinear(q, scale):
                 and along[0] >= 0)
 
 
-def _fit_piece(q, ta, tb, tol):
-    """One cubic through ``q`` within ``tol``, or None and the vertex to split at."""
+def _fit_piece(q, ta, tb, tol, free_a=False, free_b=False):
+    """One cubic through ``q`` (leaving along ``ta`` and, backwards, ``tb``) within ``tol``.
+
+    At a corner (``free_a``, ``free_b``) the handle is free, its tangent only a first guess.
+
+    None when it does not fit: after its last refit, or, from the second on, when it is more
+    than ``_REPARAM_REACH`` tolerances off and the last refit did not halve its miss.
+    """
     if len(q) == 2:
-        return _line(q[0], q[1]), 0
+        return _line(q[0], q[1])
     steps = np.hypot(*np.diff(q, axis=0).T)
     length = float(steps.sum())
     u = np.concatenate([[0.0], np.cumsum(steps)]) / length
     scale = max(1.0, float(np.abs(q).max()))
     if _collinear(q, scale):
-        return _line(q[0], q[-1]), 0
-    c = _fit_handles(q, u, ta, tb)
+        return _line(q[0], q[-1])
+    c = _fit_handles(q, u, ta, tb, free_a, free_b)
     if c is None:
         c = _third_handles(q, ta, tb, length)
-    step = 0
-    while True:
+    refits = _CORNER_REFITS if free_a or free_b else _REFITS
+    before = math.inf
+    for step in range(refits + 1):
         u = _reparametrise(c, q, u)  # gaps measured from (nearly) the closest points
-        err, worst = fit_error(c, q, u)
-        if err <= tol or step == _REFITS:
-            break
-        if step >= 1 and err > _REPARAM_REACH * tol:
-            # Far off: halve by length (a poor fit's worst vertex tends to lie near an end).
-            return None, int(np.searchsorted(u, 0.5))
-        refit = _fit_handles(q, u, ta, tb, c)
-        if refit is None:
-            break
-        c, step = refit, step + 1
-    return (c if err <= tol else None), worst
+        err, _ = fit_error(c, q, u)
+        if err <= tol:
+            return c
+        # From the second refit on: given up when far off and not converging fast.
+        if step == refits or (step >= 2 and err > max(_REPARAM_REACH * tol, 0.5 * before)):
+            return None
+        c = _fit_handles(q, u, ta, tb, free_a, free_b, c)
+        if c is None:
+            return None
+        before = err
+    return None
 
 
-def _fit_run(q, ta, tb, tol, out):
-    stack = [(0, len(q) - 1, ta, tb)]
-    while stack:
-        a, b, ta, tb = stack.pop()
-        c, worst = _fit_piece(q[a:b + 1], ta, tb, tol)
-        if c is not None:
-            out.append(c)
-            continue
-        k = min(max(a + worst, a + 1), b - 1)
-        t = _smooth_tangent(q[k - 1], q[k], q[k + 1])
-        stack.append((k, b, t, tb))
-        stack.append((a, k, ta, -t))
+def _fit_run(q, ta, tb, tol, out, corners):
+    """Greedy: from the start, the longest piece that fits, then on from its end.
+
+    With ``corners``, the run starts and ends at corners, where the handles are free.
+    """
+    n = len(q)
+    a, reach, leaving = 0, _FIRST_REACH, ta
+
+    def attempt(b):
+        back = tb if b == n - 1 else -_smooth_tangent(q[b - 1], q[b], q[b + 1])
+        return _fit_piece(q[a:b + 1], leaving, back, tol, corners and a == 0,
+                          corners and b == n - 1)
+
+    while a + 1 < n:
+        fits, misses, best = a + 1, n, _line(q[a], q[a + 1])
+        b = min(a + reach, n - 1)
+        while b > fits:  # grow by half the reach at a time until a fit fails
+            c = attempt(b)
+            if c is None:
+                misses = b
+                break
+            fits, best = b, c
+            b = min(a + (3 * (b - a) + 1) // 2, n - 1)
+        while misses - fits > max(1, (fits - a) // 4):  # bisect to a quarter of the reach
+            mid = fits + (misses - fits) // 2
+            c = attempt(mid)
+            if c is None:
+                misses = mid
+            else:
+                fits, best = mid, c
+        out.append(best)
+        reach, a = fits - a, fits
+        if a + 1 < n:
+            leaving = _smooth_tangent(q[a - 1], q[a], q[a + 1])
 
 
 def _fit_ring(ring, tol, corner_cos, out):
@@ -244,7 +287,7 @@ def _fit_ring(ring, tol, corner_cos, out):
     q = np.vstack([ring, ring[:1]])
     if not len(corners):
         t = _smooth_tangent(ring[-1], ring[0], ring[1])
-        _fit_run(q, t, -t, tol, out)
+        _fit_run(q, t, -t, tol, out, corners=False)
         return
     stops = [*(corners - start), n]
     for a, b in zip(stops[:-1], stops[1:], strict=True):
@@ -252,7 +295,7 @@ def _fit_ring(ring, tol, corner_cos, out):
         third = len(run) > 2
         ta = _end_tangent(run[0], run[1], run[2] if third else None)
         tb = _end_tangent(run[-1], run[-2], run[-3] if third else None)
-        _fit_run(run, ta, tb, tol, out)
+        _fit_run(run, ta, tb, tol, out, corners=True)
 
 
 def fit_cubics(points, ring_offsets, tol, corner_angle=35.0):
@@ -283,7 +326,9 @@ def fit_cubics(points, ring_offsets, tol, corner_angle=35.0):
         raise InputError(f"tol: expected a finite number > 0 (canvas units), got {float(tol)!r}")
     if not 0 < corner_angle <= 180:
         raise InputError(f"corner_angle: expected degrees in (0, 180], got {corner_angle!r}")
-    points = _as_points(points, "points")
+    points = np.asarray(points, dtype=np.float64)
+    if points.ndim != 2 or points.shape[1] != 2 or not len(points):
+        raise InputError(f"points: expected shape (N, 2) with N >= 1, got {points.shape}")
     offsets = np.asarray(ring_offsets)
     if offsets.dtype.kind not in "iu" or offsets.ndim != 1 or len(offsets) < 2:
         raise InputError(f"ring_offsets: expected shape (R + 1,) of whole numbers with R >= 1, "

@@ -10,7 +10,7 @@ import warnings
 
 from lianpu._util.files import excerpt
 from lianpu._version import __version__
-from lianpu.errors import LianpuError, LianpuWarning
+from lianpu.errors import InputError, LianpuError, LianpuWarning
 
 __all__ = ["build_parser", "main"]
 
@@ -54,6 +54,10 @@ def _cmd_render(args) -> int:
 
     bank = _bank(args.bank)
     makeup = bank.makeup(args.makeup)
+    svg = args.out.lower().endswith(".svg")
+    if args.curves is not None and not svg:
+        raise InputError(f"--curves: applies to .svg output only, got {args.out}")
+    curves = args.curves or "cubic"
     if args.out.lower().endswith(".png"):
         from lianpu.render.raster import check_raster_budget
 
@@ -70,9 +74,14 @@ def _cmd_render(args) -> int:
         spec = "neutral" if args.expression is None else args.expression
         expression = parse_expression(spec, au_bank,
                                       1.0 if args.intensity is None else args.intensity)
-        makeup = express(makeup, expression, au_bank=au_bank)
+        if svg:  # within the default tolerance of the exactly deformed curves
+            from lianpu.render.curves import express_curves
+
+            makeup = express_curves(makeup, expression, curves=curves, au_bank=au_bank)
+        else:
+            makeup = express(makeup, expression, au_bank=au_bank)
     path = write_render(makeup, args.out, size=args.size, overwrite=args.force,
-                        max_pixels=args.max_pixels, max_layers=args.max_layers)
+                        max_pixels=args.max_pixels, max_layers=args.max_layers, curves=curves)
     print(f"wrote {path}")
     return 0
 
@@ -371,6 +380,10 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--intensity", type=float, metavar="G",
                         help="global intensity 0..1 (default 1)")
     render.add_argument("--au-bank", metavar="DIR", help="an AU bank folder (default: bundled)")
+    render.add_argument("--curves", choices=("cubic", "polyline"),
+                        help="what an .svg's outlines are written as: cubic Béziers within "
+                             "0.1 units of the exactly deformed curves (default), or the "
+                             "rig's polylines")
     _budgets(render, "max_pixels", "max_layers")
     render.set_defaults(run=_cmd_render)
 

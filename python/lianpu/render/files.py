@@ -24,6 +24,7 @@ from lianpu.bank.makeup import Makeup
 from lianpu.bank.pattern import Pattern
 from lianpu.bank.svgwrite import pattern_svg
 from lianpu.errors import InputError
+from lianpu.render.curves import check_curves
 from lianpu.render.labels import draw_label, draw_lines, label_height, text_width
 from lianpu.render.plot import plot
 from lianpu.render.raster import (
@@ -36,6 +37,7 @@ from lianpu.render.raster import (
     shape_coverage,
 )
 from lianpu.render.svg import makeup_svg
+from lianpu.rig.express import DEFAULT_TOL
 
 __all__ = [
     "composite",
@@ -179,7 +181,8 @@ def contact_sheet(
 
 def write_render(makeup: Makeup | Drawing, path: str | os.PathLike, *, size: int = 512,
                  overwrite: bool = True, max_pixels: int = MAX_PIXELS,
-                 max_layers: int = MAX_LAYERS) -> Path:
+                 max_layers: int = MAX_LAYERS, curves: str = "cubic",
+                 tol: float = DEFAULT_TOL) -> Path:
     """Write a makeup as ``.svg`` (layered vector) or ``.png`` (reference raster).
 
     Parameters
@@ -196,6 +199,11 @@ def write_render(makeup: Makeup | Drawing, path: str | os.PathLike, *, size: int
         never a torn one); False refuses an existing file.
     max_pixels, max_layers : int
         Budgets of a PNG (:func:`lianpu.render.raster.rasterize_makeup`), checked before any work.
+    curves : {"cubic", "polyline"}, default "cubic"
+        What an SVG's paths are written as (:func:`lianpu.render.svg.makeup_svg`): a
+        deformed makeup's polylines re-fitted as cubics within ``tol``, or polylines.
+    tol : float, default 0.1
+        Canvas units, for the re-fit (or the flattening of cubic art into polylines).
 
     Returns
     -------
@@ -205,16 +213,17 @@ def write_render(makeup: Makeup | Drawing, path: str | os.PathLike, *, size: int
     Raises
     ------
     InputError
-        A suffix other than ``.svg``/``.png``, a bad size, an existing file without
-        ``overwrite``, or a PNG over the budgets.
+        A suffix other than ``.svg``/``.png``, a bad size or ``curves``, an existing file
+        without ``overwrite``, or a PNG over the budgets.
     WriteError
         The file cannot be written.
     """
     path = Path(path)
     suffix = path.suffix.lower()
     image_shape(size)  # a positive integer up to raster.MAX_SIZE, for the SVG too
+    check_curves(curves)
     if suffix == ".svg":
-        data: bytes | str = makeup_svg(makeup, width=size)
+        data: bytes | str = makeup_svg(makeup, width=size, curves=curves, tol=tol)
     elif suffix == ".png":
         data = encode_png(rasterize_makeup(makeup, size, max_pixels=max_pixels,
                                            max_layers=max_layers))

@@ -49,6 +49,11 @@ raster
 clip
     A 100-frame OpenFace clip of guan_yu to MP4 at 512 px end to end (target <= 4 s), the
     encoder's share, and frames rendered on 2 threads against 1 (target >= 1.7x).
+cubic_fit
+    Cubic output of guan_yu under "angry" at tol 0.25, 0.1, 0.05: the polyline SVG's size
+    over the cubic SVG's (target >= 3), the largest deviation from the exactly deformed
+    curves over tol (target <= 1), one refit of the whole makeup (target <= 5 ms) against
+    ``flatten_cubics`` of its art, and the NumPy twin (``bench_cubic_fit.py``).
 compare
     One ``lianpu compare`` job (guan_yu angry, 256 px, every method, the default zooms): the
     time of each stage from the job's own timing columns, and the render stage's share
@@ -88,6 +93,7 @@ for _variable in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 # Imported after the thread counts are pinned: these modules import NumPy.
 import bench_bound  # noqa: E402
+import bench_cubic_fit  # noqa: E402
 import bench_deform  # noqa: E402
 import bench_flatten  # noqa: E402
 import bench_inverse  # noqa: E402
@@ -116,6 +122,7 @@ BENCHMARKS = {
     "render": bench_views.render,
     "warp": bench_views.warp,
     "raster": bench_raster.raster,
+    "cubic_fit": bench_cubic_fit.cubic_fit,
     "clip": bench_raster.clip,
     "compare": bench_raster.compare_stages,
     "pygem": bench_scaling.pygem,

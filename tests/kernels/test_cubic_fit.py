@@ -237,11 +237,20 @@ def au_bank():
     return AUBank.bundled()
 
 
-def exact_rings(makeup, expression, bank, spacing=0.1):
+def exact_rings(makeup, expression, bank, spacing=0.1, margin=2.0):
     """Dense samples of every ring's exactly deformed curve F(B(t)), in drawing order.
 
     Every art segment sampled by length, then moved by its lattice (the displacements of
     the expression), as the rig's binding rule says; rings no lattice moves stay.
+
+    Returns
+    -------
+    list of (ndarray, ndarray of bool)
+        Per ring its samples and which of them lie within ``margin`` units (before the
+        deformation) of a place where the ring crosses its lattice's box. A lattice moves
+        the points inside its box only, so where its box edge moves the deformed curve
+        jumps there: the rig's polyline and the exact samples bridge the jump with
+        different straight edges, and no re-fit can be judged near it.
     """
     displacements = MakeupRig(makeup, bank).displacements(expression)
     out = []
@@ -251,22 +260,37 @@ def exact_rings(makeup, expression, bank, spacing=0.1):
         for shape in part.shapes:
             for sub in shape.subpaths:
                 points = sample_cubics(sub, spacing)
+                near = np.zeros(len(points), bool)
                 if lattice is not None:
+                    x0, y0, x1, y1 = lattice.box
+                    inside = ((points[:, 0] >= x0) & (points[:, 0] <= x1)
+                              & (points[:, 1] >= y0) & (points[:, 1] <= y1))
+                    crossings = points[np.flatnonzero(inside != np.roll(inside, -1))]
+                    if len(crossings):
+                        near = cKDTree(crossings).query(points)[0] <= margin
                     points = lattice.deform(points, displacements[key])
-                out.append(points)
+                out.append((points, near))
     return out
 
 
 def check_makeup(makeup, expression, bank, tol):
-    """Largest Hausdorff distance of the cubic output's rings from the exact curves."""
+    """Largest Hausdorff distance of the cubic output's rings from the exact curves.
+
+    Both ways, away from the jumps at lattice box edges (see :func:`exact_rings`): exact
+    samples there are not looked at, nor fitted samples nearest to them.
+    """
     drawing = express_curves(makeup, expression, au_bank=bank, tol=tol)
     lay = drawing.layout
     exact = exact_rings(makeup, expression, bank)
     assert len(exact) == len(lay.ring_starts) - 1
     worst = 0.0
-    for r, truth in enumerate(exact):
+    for r, (truth, near) in enumerate(exact):
         ctrl = drawing.points[lay.ring_starts[r]:lay.ring_starts[r + 1]].reshape(-1, 4, 2)
-        worst = max(worst, hausdorff(truth, sample_cubics(ctrl, 0.1)))
+        fitted = sample_cubics(ctrl, 0.1)
+        if near.any():  # fitted samples whose nearest exact sample is near a jump
+            fitted = fitted[~near[cKDTree(truth).query(fitted)[1]]]
+        worst = max(worst, distance_to_closed_polyline(truth[~near], fitted).max(),
+                    distance_to_closed_polyline(fitted, truth).max())
     return worst, drawing
 
 

@@ -347,7 +347,7 @@ def fit_cubics(points, ring_offsets, tol, corner_angle=35.0):
         raise InputError(f"points: expected finite coordinates, got ({x!r}, {y!r}) in row "
                          f"{bad[0]}")
     corner_cos = math.cos(math.radians(corner_angle))
-    out: list[np.ndarray] = []
+    out = []
     starts = [0]
     for r in range(len(offsets) - 1):
         _fit_ring(points[offsets[r]:offsets[r + 1]], float(tol), corner_cos, out)

@@ -10,6 +10,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.spatial import cKDTree
 
 import lianpu
@@ -186,6 +188,29 @@ def test_smooth_ring_of_cubics_may_take_one_more_segment(impl):
         ctrl, _ = refit(impl, art, tol)
         assert len(ctrl) <= len(art) + 1
         assert hausdorff(sample_cubics(art), sample_cubics(ctrl)) <= tol
+
+
+def wobbly_ring(radius, bumps, depth, turn, count):
+    """A smooth closed curve r(a) = radius (1 + depth cos(bumps a)), rotated by ``turn``."""
+    a = 2 * np.pi * np.arange(count) / count
+    r = radius * (1 + depth * np.cos(bumps * a))
+    return np.column_stack([r * np.cos(a + turn), r * np.sin(a + turn)]) + 500.0
+
+
+@pytest.mark.slow
+@settings(max_examples=12, deadline=None)
+@given(radius=st.floats(5, 100), bumps=st.integers(0, 6), depth=st.floats(0, 0.3),
+       turn=st.floats(0, 2 * np.pi), tol=st.sampled_from([0.2, 0.05]))
+def test_smooth_rings_within_tolerance(radius, bumps, depth, turn, tol):
+    # Property: the cubics of a dense sampling of a smooth closed curve stay within tol of
+    # the curve itself (sampled ten times denser), for both implementations.
+    truth = wobbly_ring(radius, bumps, depth, turn, 10000)
+    ring = truth[::10]  # 1000 vertices: chords within tol / 4 of the curve
+    assert distance_to_closed_polyline(truth, ring).max() <= tol / 4
+    for impl in (lianpu._kernels, reference):
+        ctrl, _ = impl.fit_cubics(ring, [0, len(ring)], 0.75 * tol)
+        assert hausdorff(truth, sample_cubics(ctrl, min(0.05, radius / 100))) <= tol
+        assert joins(ctrl).min() > 1 - 1e-9  # no corner on a smooth curve
 
 
 def test_rings_tiny_repeated_and_many(impl):

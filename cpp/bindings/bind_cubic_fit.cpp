@@ -79,8 +79,10 @@ The distance is measured at every vertex (to the cubic at the vertex's fitted pa
 and at the middle of every edge (the cubic there, to the edge or a neighbouring one): for
 polylines as dense as deformed makeups it is their Hausdorff distance. Collinear runs
 become straight segments with handles at a third of the chord, which
-:func:`lianpu.bank.svgpath.path_data` writes as ``L``. Method: Schneider's least-squares
-fit with Newton reparametrisation and splitting at the worst vertex (Graphics Gems, 1990).
+:func:`lianpu.bank.svgpath.path_data` writes as ``L``. Method: one cubic per piece as in
+Schneider (Graphics Gems, 1990), its handles by least squares with Newton
+reparametrisation and refits along the normals (Wang, Pottmann & Liu 2006), free at
+corners; the pieces cut greedily, each the longest that fits.
 
 Examples
 --------

@@ -296,7 +296,7 @@ class RunFitter {
         }
         Vec2* c = out;
         Vec2 next[4];
-        std::size_t worst = 0;  // not needed here: a run is split where the fit stops
+        std::size_t worst = 0;  // unused: a run is cut where the longest fitting piece ends
         if (!fit_handles(q, u, n, ta, tb, free_a, free_b, nullptr, c))
             third_handles(q, n, ta, tb, length, c);
         double err = 0.0;

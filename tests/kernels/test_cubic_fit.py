@@ -18,6 +18,7 @@ import lianpu
 import lianpu._reference as reference
 from lianpu.au.aubank import AUBank
 from lianpu.au.expression import presets
+from lianpu.bank.face import FACE_GROUPS
 from lianpu.bank.svgpath import path_data
 from lianpu.errors import InputError
 from lianpu.render.curves import RIG_SHARE, express_curves
@@ -298,18 +299,25 @@ def exact_rings(makeup, expression, bank, spacing=0.1, margin=2.0):
     return out
 
 
-def check_makeup(makeup, expression, bank, tol):
+def check_makeup(makeup, expression, bank, tol, face=True):
     """Largest Hausdorff distance of the cubic output's rings from the exact curves.
 
     Both ways, away from the jumps at lattice box edges (see :func:`exact_rings`): exact
-    samples there are not looked at, nor fitted samples nearest to them.
+    samples there are not looked at, nor fitted samples nearest to them. Without ``face``,
+    the makeup's layers only (the face's skin, hair and contour are its longest rings).
     """
     drawing = express_curves(makeup, expression, au_bank=bank, tol=tol)
     lay = drawing.layout
     exact = exact_rings(makeup, expression, bank)
     assert len(exact) == len(lay.ring_starts) - 1
+    face_rings = set()
+    for k, g in enumerate(lay.shape_groups):
+        if lay.groups[g].id in FACE_GROUPS:
+            face_rings.update(range(lay.shape_rings[k], lay.shape_rings[k + 1]))
     worst = 0.0
     for r, (truth, near) in enumerate(exact):
+        if not face and r in face_rings:
+            continue
         ctrl = drawing.points[lay.ring_starts[r]:lay.ring_starts[r + 1]].reshape(-1, 4, 2)
         fitted = sample_cubics(ctrl, 0.1)
         if near.any():  # fitted samples whose nearest exact sample is near a jump
@@ -320,8 +328,9 @@ def check_makeup(makeup, expression, bank, tol):
 
 
 def test_guan_yu_angry_within_tol_of_the_exact_curves(patterns, au_bank):
+    # The fast subset: the layers of one makeup (the slow sweep has the face too).
     makeup = patterns.makeup("guan_yu")
-    worst, drawing = check_makeup(makeup, presets(au_bank)["angry"], au_bank, 0.1)
+    worst, drawing = check_makeup(makeup, presets(au_bank)["angry"], au_bank, 0.1, face=False)
     assert worst <= 0.1
     # Far fewer segments than the polylines have vertices at the same tolerance.
     polylines = MakeupRig(makeup, au_bank, tol=0.1).drawing(presets(au_bank)["angry"])

@@ -18,8 +18,7 @@ Offsets ring_offsets_array(py::handle obj) {
              "expected whole numbers, got an array of dtype " + std::string(py::str(arr.dtype())));
     Offsets a(arr);
     if (a.ndim() != 1 || a.shape(0) < 2)
-        fail("ring_offsets",
-             "expected shape (R + 1,) with R >= 1 rings, got " + shape_string(a));
+        fail("ring_offsets", "expected shape (R + 1,) with R >= 1 rings, got " + shape_string(a));
     return a;
 }
 

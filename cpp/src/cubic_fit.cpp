@@ -122,8 +122,8 @@ LIANPU_INLINE bool solve(double (&M)[4][4], double (&x)[4], int k) {
 // ignores the slip of the parameters along the curve and so converges in a step or two
 // where Schneider's alternation creeps. Returns false, leaving c alone, when the system is
 // singular or a handle is degenerate (a tangent's length turned backwards or zero).
-LIANPU_INLINE bool fit_handles(const Vec2* q, const double* u, std::size_t n, Vec2 ta, Vec2 tb, bool free_a,
-                 bool free_b, const Vec2* previous, Vec2* c) {
+LIANPU_INLINE bool fit_handles(const Vec2* q, const double* u, std::size_t n, Vec2 ta, Vec2 tb,
+                               bool free_a, bool free_b, const Vec2* previous, Vec2* c) {
     const Vec2 p0 = q[0], p3 = q[n - 1];
     const int k = (free_a ? 2 : 1) + (free_b ? 2 : 1);
     double M[4][4] = {}, x[4] = {};
@@ -178,7 +178,8 @@ LIANPU_INLINE bool fit_handles(const Vec2* q, const double* u, std::size_t n, Ve
 
 // Schneider's fallback when least squares fails: handles a third of the chord long (of the
 // length, for a run that closes on itself).
-LIANPU_INLINE void third_handles(const Vec2* q, std::size_t n, Vec2 ta, Vec2 tb, double length, Vec2* c) {
+LIANPU_INLINE void third_handles(const Vec2* q, std::size_t n, Vec2 ta, Vec2 tb, double length,
+                                 Vec2* c) {
     const double chord = glm::length(q[n - 1] - q[0]);
     const double h = (chord > 1e-6 * length ? chord : length) / 3.0;
     c[0] = q[0];
@@ -350,15 +351,16 @@ double fit_error(const Vec2* c, const Vec2* q, const double* u, std::size_t n, s
     return measure(c, q, u, n, worst, give_up);
 }
 
-LIANPU_HOT CubicFit fit_cubics(const Vec2* points, std::size_t count, const std::int64_t* ring_offsets,
-                    std::size_t rings, double tol, double corner_angle) {
+LIANPU_HOT CubicFit fit_cubics(const Vec2* points, std::size_t count,
+                               const std::int64_t* ring_offsets, std::size_t rings, double tol,
+                               double corner_angle) {
     if (!(std::isfinite(tol) && tol > 0.0))
         fail("tol", "expected a finite number > 0 (canvas units), got " + repr(tol));
     if (!(corner_angle > 0.0 && corner_angle <= 180.0))
         fail("corner_angle", "expected degrees in (0, 180], got " + repr(corner_angle));
     if (rings == 0 || ring_offsets[0] != 0 || ring_offsets[rings] != std::int64_t(count))
-        fail("ring_offsets", "expected offsets from 0 to the point count " +
-                                 std::to_string(count) + ", one more than the rings");
+        fail("ring_offsets", "expected offsets from 0 to the point count " + std::to_string(count) +
+                                 ", one more than the rings");
     for (std::size_t r = 0; r < rings; ++r)
         if (ring_offsets[r + 1] <= ring_offsets[r])
             fail("ring_offsets", "ring " + std::to_string(r) + " is empty or reversed (offsets " +

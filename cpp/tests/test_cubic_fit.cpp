@@ -34,8 +34,8 @@ double circle_error(const CubicFit& f, double r) {
     double worst = 0.0;
     for (std::size_t s = 0; s < f.ctrl.size() / 4; ++s)
         for (int k = 0; k <= 200; ++k)
-            worst = std::max(worst,
-                             std::fabs(glm::length(cubic_point(&f.ctrl[4 * s], k / 200.0)) - r));
+            worst =
+                std::max(worst, std::fabs(glm::length(cubic_point(&f.ctrl[4 * s], k / 200.0)) - r));
     return worst;
 }
 
@@ -94,7 +94,8 @@ TEST(CubicFit, CircleWithinToleranceFewSegmentsG1) {
         EXPECT_LE(S, tol >= 0.01 ? 8u : 16u) << "tol " << tol;
         for (std::size_t s = 0; s < S; ++s) {  // G1: the handles at every join are aligned
             const Vec2 in = glm::normalize(f.ctrl[4 * s + 3] - f.ctrl[4 * s + 2]);
-            const Vec2 out = glm::normalize(f.ctrl[4 * ((s + 1) % S) + 1] - f.ctrl[4 * ((s + 1) % S)]);
+            const Vec2 out =
+                glm::normalize(f.ctrl[4 * ((s + 1) % S) + 1] - f.ctrl[4 * ((s + 1) % S)]);
             EXPECT_GT(glm::dot(in, out), 1.0 - 1e-12) << "join " << s << ", tol " << tol;
         }
     }

@@ -25,8 +25,8 @@
 // the chord from each end, as an SVG `L` reads.
 #pragma once
 
-#include <cstddef>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -35,7 +35,7 @@
 namespace lianpu {
 
 struct CubicFit {
-    std::vector<Vec2> ctrl;                // 4 control points per segment, ring after ring
+    std::vector<Vec2> ctrl;                 // 4 control points per segment, ring after ring
     std::vector<std::int64_t> ring_starts;  // ring r has segments ring_starts[r]..[r + 1]
 };
 

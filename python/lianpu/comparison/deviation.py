@@ -166,9 +166,12 @@ def deviation(exact: Sequence[np.ndarray], output: Sequence[np.ndarray],
 
     Examples
     --------
+    A unit square against itself moved up by 0.25: the top and bottom edges lie 0.25 apart,
+    the sides mostly on each other.
+
     >>> square = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
-    >>> [float(v[0]) for v in deviation([square], [square + [0, 0.25]], 0.05)[:2]]
-    [0.25, 0.25]
+    >>> [round(float(v[0]), 3) for v in deviation([square], [square + [0, 0.25]], 0.05)[:2]]
+    [0.25, 0.125]
     """
     if len(exact) != len(output):
         raise InputError(f"output: expected {len(exact)} rings (as exact), got {len(output)}")

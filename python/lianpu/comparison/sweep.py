@@ -14,9 +14,12 @@ every method and measures it (:mod:`lianpu.comparison.metrics`):
 Vector methods (:mod:`lianpu.comparison.vector`: ``vector_points@TOL``, ``vector_controls``)
 are rows of the same table: their deformed drawing is rasterised like the truth, at zoom
 ``z`` re-rendered over the crop (a vector image is drawn again, not upscaled), and measured
-by the same metrics; ``deviation_max`` and ``deviation_mean`` give how far their curves lie
-from the exactly deformed ones, px at the job's resolution (the same on every zoom row of
-a method; NaN for bitmap methods).
+by the same metrics against the exactly deformed curves of the motion they approximate, the
+class lattices alone (:meth:`~lianpu.comparison.vector.VectorMakeup.exact_drawing`: their
+question is the flattening, so the coupled layers and rigid emblems of the rig, which no
+shortcut has, are left out of both sides); ``deviation_max`` and ``deviation_mean`` give
+how far their curves lie from the exactly deformed ones, px at the job's resolution (the
+same on every zoom row of a method; NaN for bitmap methods).
 
 Columns of the table (:data:`COLUMNS`): the case, the metrics, and the time of each stage,
 seconds: ``seconds`` (this row's warp: map building and resampling, the neutral raster
@@ -181,6 +184,22 @@ def run_job(makeup: str, expression: str, intensity: float, resolution: int,
     images: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     case: dict[str, object] = {"makeup": makeup, "expression": expression,
                                "intensity": float(intensity), "resolution": int(resolution)}
+    # The vector shortcuts deform by the class lattices alone (their question is the
+    # flattening, not the coupling of layers or the rigid emblems the rig adds): their
+    # rows are measured against the exactly deformed curves of that motion, drawn once.
+    vector_truth: dict[int, np.ndarray] = {}
+    vector_refs: dict[int, Reference] = {}
+    vector_share = 0.0
+    if any(is_vector_method(m) for m in methods):
+        t1 = time.perf_counter()
+        exact = _vector(makeup, bank, au_bank).exact_drawing(expr, resolution)
+        vector_truth[1] = rasterize_makeup(exact, resolution,
+                                           background=scene.background)[..., :3]
+        for z in zooms:
+            if z != 1:
+                vector_truth[z] = _render_view(exact, (c1 - c0) * z, view, scene.background)
+        vector_refs = {z: Reference(t, palette) for z, t in vector_truth.items()}
+        vector_share = (time.perf_counter() - t1) / len(zooms)
     for method in methods:
         vector = is_vector_method(method)
         extra: dict[str, float] = {"deviation_max": math.nan, "deviation_mean": math.nan,
@@ -211,15 +230,20 @@ def run_job(makeup: str, expression: str, intensity: float, resolution: int,
                 test = cv2.resize(image[r0:r1, c0:c1], truths[z].shape[1::-1],
                                   interpolation=cv2.INTER_CUBIC)
             t1 = time.perf_counter()
-            overall, per = measure(truths[z], test, palette, refs[z])
-            metrics_seconds = time.perf_counter() - t1 + ref_seconds[z] + share
+            if vector:
+                overall, per = measure(vector_truth[z], test, palette, vector_refs[z])
+                share_z = share + vector_share / sum(map(is_vector_method, methods))
+            else:
+                overall, per = measure(truths[z], test, palette, refs[z])
+                share_z = ref_seconds[z]
+            metrics_seconds = time.perf_counter() - t1 + share_z
             key = dict(case, method=method, zoom=int(z))
             rows.append({**key, **overall, **extra, "seconds": seconds,
                          "vector_seconds": vector_seconds, "render_seconds": render_seconds,
                          "metrics_seconds": metrics_seconds})
             regions.extend({**key, **r, "colour": _hex(palette[int(r["colour"])])} for r in per)
             if figure and z == fig_zoom:
-                images[method] = (truths[z], test)
+                images[method] = (vector_truth[z] if vector else truths[z], test)
     out: dict[str, object] = {"rows": rows, "regions": regions}
     if figure:
         out["images"] = images

@@ -457,6 +457,30 @@ class VectorMakeup:
             worst = max(worst, gap)
         return out, worst
 
+    def exact_drawing(self, expression: Expression, resolution: int) -> Drawing:
+        """The makeup's exactly deformed curves as a polyline drawing, the shortcuts' truth.
+
+        Every ring as :meth:`exact` samples it, within :data:`REFERENCE_TOL_PX` at
+        ``resolution``: the class lattices' motion, with neither the rig's coupled pieces nor
+        its rigid emblems (what the shortcuts approximate).
+
+        Parameters
+        ----------
+        expression : Expression
+            The expression.
+        resolution : int
+            Image width, px (``resolution / 1000`` px per canvas unit).
+
+        Returns
+        -------
+        Drawing
+            Polylines, canvas units, laid out as the makeup's drawing.
+        """
+        rings = iter(self.exact(expression, REFERENCE_TOL_PX * CANVAS[2] / resolution)[0])
+        rest = [[[next(rings) for _ in shape.subpaths] for shape in part.shapes]
+                for part in self.parts]
+        return drawing_of(self.makeup, self.parts, rest)
+
     def output_rings(self, method: str, drawing: Drawing, tol: float) -> list[np.ndarray]:
         """A method's deformed rings as polylines: its own, or its cubics sampled within tol."""
         kind, _ = parse_vector_method(method)

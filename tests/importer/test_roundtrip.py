@@ -20,6 +20,7 @@ def _same_makeup(original, imported):
         assert b.mirror == a.mirror, (i, pa.key)
         assert pb.side == pa.side, (i, pa.key)
         assert imported.layer_colour(i) == original.layer_colour(i), (i, pa.key)
+        assert pb.motion == pa.motion, (i, pa.key)
         assert len(pb.shapes) == len(pa.shapes)
         for sa, sb in zip(pa.shapes, pb.shapes, strict=True):
             assert sb.fill_rule == sa.fill_rule
@@ -29,9 +30,17 @@ def _same_makeup(original, imported):
     assert imported.skin == original.skin
 
 
+def _rigid_shapes(makeup) -> dict[str, str]:
+    """map.toml's [motion] for the makeup's rigid emblems: a drawing cannot say it itself."""
+    rigid = {part.group.id for part in makeup.parts()
+             if part.pattern is not None and part.pattern.motion == "rigid"}
+    return {s.id: "rigid" for s in makeup.drawing().shapes if s.group in rigid}
+
+
 def _roundtrip(tmp_path, name):
     original = BANK.makeup(name)
-    result = import_drawing(editor_drawing(original), tmp_path / "out", id=f"imp_{name}")
+    result = import_drawing(editor_drawing(original), tmp_path / "out", id=f"imp_{name}",
+                            mapping={"motion": _rigid_shapes(original)})
     folder = lianpu.PatternBank(tmp_path / "out")
     report = folder.check()
     assert report.ok, report.errors

@@ -14,10 +14,13 @@ BANK = lianpu.PatternBank()
 
 
 def test_pattern_files_read_back_exactly():
-    for p in BANK.patterns()[::5]:
+    patterns = BANK.patterns()
+    rigid = [p for p in patterns if p.motion == "rigid"]
+    assert rigid  # the emblems' data-motion is written too
+    for p in patterns[::5] + rigid:
         q = parse_pattern_svg(pattern_file_svg(p), stem=p.id)
-        assert (q.key, q.side, q.role, q.title, q.source) == (p.key, p.side, p.role, p.title,
-                                                                 p.source)
+        assert (q.key, q.side, q.role, q.title, q.source, q.motion) == (
+            p.key, p.side, p.role, p.title, p.source, p.motion)
         for a, b in zip(p.subpaths, q.subpaths, strict=True):
             np.testing.assert_array_equal(a, b)
 

@@ -1542,6 +1542,7 @@ MAP_CASES = [  # (id, mapping, fragment)
     ("one-landmark", {"landmarks": {"chin": [3, 4]}}, "expected at least two landmarks"),
     ("tolerance", {"pair_tolerance": -1}, "pair_tolerance: expected a number >= 0"),
     ("names", {"name_zh": ""}, "name_zh: expected a non-empty string"),
+    ("motion", {"motion": {"b": "stiff"}}, "motion.b: expected one of ['lattice', 'rigid']"),
 ]
 for id_, mapping, fragment in MAP_CASES:
     case(f"import-map-{id_}", "import_drawing", f"mapping {mapping}", InputError, fragment,

@@ -230,6 +230,8 @@ def pattern_file_svg(pattern: Pattern, precision: int | None = None) -> str:
             ("data-name-zh", pattern.name_zh), ("data-name-en", pattern.name_en)]
     if pattern.source:
         meta.append(("data-source", pattern.source))
+    if pattern.motion != "lattice":  # the default is left unsaid, as the bank's files do
+        meta.append(("data-motion", pattern.motion))
     attrs = "".join(f" {k}={quoteattr(v)}" for k, v in meta)
     out = [_root(CANVAS, None, attrs), f"  <title>{escape(pattern.title)}</title>"]
     out += ["  " + p for p in _paths(pattern.shapes, precision)]

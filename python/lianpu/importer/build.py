@@ -396,6 +396,7 @@ def build_import(drawing: Drawing, id: str, mapping: Any = None, *,
     palette = {**bank.palette, **{c.name: c for c in custom}}
     patterns = []
     count: dict[str, int] = {}
+    motions = m.get("motion", {})  # map.toml [motion]: shape id or label = motion
     for piece, role in zip(pieces, roles, strict=True):
         count[piece.class_] = n = count.get(piece.class_, 0) + 1
         spec = CLASSES[piece.class_]
@@ -405,9 +406,12 @@ def build_import(drawing: Drawing, id: str, mapping: Any = None, *,
                              "makeup id")
         zh, en = _names(drawing.shapes[piece.shapes[0]].label, piece.class_, n)
         ids = ", ".join(drawing.shapes[k].id for k in piece.shapes)
+        named = [motions.get(drawing.shapes[k].id) or motions.get(drawing.shapes[k].label)
+                 for k in piece.shapes]
         patterns.append(Pattern(pid, piece.class_, spec.region, spec.layer, piece.side, role,
                                 zh, en, piece.geometry,
-                                source=f"imported from {source or 'a drawing'} (shapes {ids})"))
+                                source=f"imported from {source or 'a drawing'} (shapes {ids})",
+                                motion=next((v for v in named if v), "lattice")))
     growth = grow_lattices(aub, patterns)
     name_zh, name_en = _makeup_names(drawing, id, m)
     layers = tuple(Layer(p, p.role, piece.mirror)

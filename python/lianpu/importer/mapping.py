@@ -17,6 +17,9 @@ Every field is optional::
     [classes]                         # shape id or label = class, "face" or "skip"
     path1234 = "brow"
     "Layer 2/blob" = "cheek"
+
+    [motion]                          # shape id or label = "rigid" or "lattice"
+    taiji = "rigid"                   # an emblem moved by a similarity, never squashed
 """
 
 from __future__ import annotations
@@ -29,13 +32,13 @@ from typing import Any
 
 from lianpu._util.toml import check_fields, read_toml
 from lianpu._util.validate import is_number
-from lianpu.bank.schema import CLASSES
+from lianpu.bank.schema import CLASSES, MOTIONS
 from lianpu.errors import InputError
 
 __all__ = ["ImportMap", "read_mapping"]
 
 _FIELDS = ("name_zh", "name_en", "face_type", "credits", "pair_tolerance",
-           "colour_distance", "landmarks", "classes")
+           "colour_distance", "landmarks", "classes", "motion")
 #: What ``[classes]`` may say besides a class name.
 SPECIAL = ("face", "skip")
 
@@ -61,7 +64,8 @@ def read_mapping(mapping: str | os.PathLike | Mapping[str, Any] | None) -> Impor
     ------
     InputError
         An unknown field, a wrong type, a landmark that is not ``[x, y]``, a class that is
-        not one of the bank's (or ``face``/``skip``); the message names the file and field.
+        not one of the bank's (or ``face``/``skip``), a motion not in
+        :data:`lianpu.bank.schema.MOTIONS`; the message names the file and field.
     """
     if mapping is None:
         return ImportMap()
@@ -103,4 +107,12 @@ def read_mapping(mapping: str | os.PathLike | Mapping[str, Any] | None) -> Impor
             raise InputError(f"{where}: classes.{key}: expected a class "
                              f"({', '.join(CLASSES)}) or one of {SPECIAL}, got {cls!r}")
     doc["classes"] = dict(classes)
+    motion = doc.get("motion", {})
+    if not isinstance(motion, dict):
+        raise InputError(f"{where}: motion: expected a table shape id or label = motion")
+    for key, how in motion.items():
+        if how not in MOTIONS:
+            raise InputError(f"{where}: motion.{key}: expected one of {list(MOTIONS)}, "
+                             f"got {how!r}")
+    doc["motion"] = dict(motion)
     return ImportMap(doc)

@@ -22,7 +22,6 @@ from lianpu.bank.face import FACE_GROUPS
 from lianpu.bank.svgpath import path_data
 from lianpu.errors import InputError
 from lianpu.render.curves import RIG_SHARE, express_curves
-from lianpu.rig.bind import bound_instance
 from lianpu.rig.express import MakeupRig
 
 
@@ -263,39 +262,73 @@ def au_bank():
     return AUBank.bundled()
 
 
-def exact_rings(makeup, expression, bank, spacing=0.1, margin=2.0):
-    """Dense samples of every ring's exactly deformed curve F(B(t)), in drawing order.
+def _bezier_at(ctrl, seg, t):
+    c = ctrl[seg]
+    u, t = (1.0 - t)[:, None], t[:, None]
+    return u**3 * c[:, 0] + 3 * u * u * t * c[:, 1] + 3 * u * t * t * c[:, 2] + t**3 * c[:, 3]
 
-    Every art segment sampled by length, then moved by its lattice (the displacements of
-    the expression), as the rig's binding rule says; rings no lattice moves stay.
+
+def exact_rings(makeup, expression, bank, tol, per_edge=12, margin=2.0):
+    """Dense samples of every ring's exactly deformed curve, in drawing order.
+
+    The rig's own motion (:class:`MakeupRig` at the rig's share of ``tol``, as
+    :func:`express_curves` binds it): every edge of a ring between two points of one Rig set
+    (a class lattice, a coupled piece, a rigid emblem) is sampled on its curve and moved by
+    that set's lattice; an edge between two sets has no one motion and is marked.
 
     Returns
     -------
     list of (ndarray, ndarray of bool)
-        Per ring its samples and which of them lie within ``margin`` units (before the
-        deformation) of a place where the ring crosses its lattice's box. A lattice moves
-        the points inside its box only, so where its box edge moves the deformed curve
-        jumps there: the rig's polyline and the exact samples bridge the jump with
-        different straight edges, and no re-fit can be judged near it.
+        Per ring its samples and which of them lie within ``margin`` units (after the
+        deformation) of an edge between two sets, or of a place where the ring crosses its
+        lattice's box. A lattice moves the points inside its box only, so where its box
+        edge moves the deformed curve jumps there: the rig's polyline and the exact samples
+        bridge the jump with different straight edges, and no re-fit can be judged near it.
     """
-    displacements = MakeupRig(makeup, bank).displacements(expression)
+    rig = MakeupRig(makeup, bank, tol=tol * RIG_SHARE)
+    alpha = rig.alpha(expression)
+    offsets = np.append(rig.rig.offsets, rig.rig.size)
+    set_of = np.repeat(np.arange(len(offsets) - 1), np.diff(offsets))
+    moves = []
+    for lattice, D in rig.set_lattices:
+        box = lattice.box
+        moves.append((lattice, np.tensordot(alpha, D, 1) * np.array([box[2] - box[0],
+                                                                     box[3] - box[1]])))
+    starts = rig.layout.ring_starts
+    rig_points = rig.points(expression)
+    u = np.arange(per_edge) / per_edge
     out = []
-    for part in makeup.parts(face=True):
-        key = bound_instance(part.pattern, bank.lattices)
-        lattice = bank.lattices[key[0]].lattice(key[1]) if key is not None else None
-        for shape in part.shapes:
-            for sub in shape.subpaths:
-                points = sample_cubics(sub, spacing)
-                near = np.zeros(len(points), bool)
-                if lattice is not None:
-                    x0, y0, x1, y1 = lattice.box
-                    inside = ((points[:, 0] >= x0) & (points[:, 0] <= x1)
-                              & (points[:, 1] >= y0) & (points[:, 1] <= y1))
-                    crossings = points[np.flatnonzero(inside != np.roll(inside, -1))]
-                    if len(crossings):
-                        near = cKDTree(crossings).query(points)[0] <= margin
-                    points = lattice.deform(points, displacements[key])
-                out.append((points, near))
+    for r, (ctrl, seg, t) in enumerate(rig.curves):
+        sets = set_of[starts[r]:starts[r + 1]]
+        nxt = np.roll(np.arange(len(seg)), -1)
+        t_end = np.where(seg[nxt] == seg, t[nxt], 1.0)
+        ts = (t[:, None] + u[None] * (t_end - t)[:, None]).ravel()
+        points = _bezier_at(ctrl, np.repeat(seg, per_edge), ts)
+        edge_set = np.repeat(sets, per_edge)
+        moved = points.copy()
+        for s_ in np.unique(sets):
+            sel = edge_set == s_
+            lattice, dP = moves[s_]
+            moved[sel] = lattice.deform(points[sel], dP)
+        # An edge between two sets has no one motion: the rig bridges it with its chord
+        # (as it bridges a jump at a box edge), and so does the truth here.
+        between = sets != sets[nxt]
+        odd = np.repeat(between, per_edge)
+        if between.any():
+            ends = rig_points[starts[r]:starts[r + 1]]
+            i = np.flatnonzero(between)
+            moved[odd] = (ends[i, None] * (1 - u[None, :, None])
+                          + ends[nxt[i], None] * u[None, :, None]).reshape(-1, 2)
+        for s_ in np.unique(sets):
+            x0, y0, x1, y1 = moves[s_][0].box
+            sel = edge_set == s_
+            inside = ((points[:, 0] >= x0) & (points[:, 0] <= x1) & (points[:, 1] >= y0)
+                      & (points[:, 1] <= y1))
+            odd |= sel & (inside != np.roll(inside, -1)) | sel & (inside != np.roll(inside, 1))
+        near = np.zeros(len(moved), bool)
+        if odd.any():
+            near = cKDTree(moved[odd]).query(moved)[0] <= margin
+        out.append((moved, near))
     return out
 
 
@@ -308,7 +341,7 @@ def check_makeup(makeup, expression, bank, tol, face=True):
     """
     drawing = express_curves(makeup, expression, au_bank=bank, tol=tol)
     lay = drawing.layout
-    exact = exact_rings(makeup, expression, bank)
+    exact = exact_rings(makeup, expression, bank, tol)
     assert len(exact) == len(lay.ring_starts) - 1
     face_rings = set()
     for k, g in enumerate(lay.shape_groups):

@@ -34,7 +34,7 @@ def test_an_existing_folder_is_kept_unless_overwrite(result, tmp_path):
     out = write_import(result, tmp_path / "bank")
     before = sorted(p.relative_to(out) for p in out.rglob("*"))
     with pytest.raises(InputError, match="exists"):
-        write_import(result, out)
+        write_import(result, out, overwrite=False)
     assert sorted(p.relative_to(out) for p in out.rglob("*")) == before
     (out / "notes.txt").write_text("mine", encoding="utf-8")
     with pytest.raises(InputError, match="notes.txt, which an import does not write"):

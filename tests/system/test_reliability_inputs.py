@@ -1516,8 +1516,9 @@ case("import-bad-id", "import_drawing", "id 'Guan Yu'", InputError,
 case("import-bank-id", "import_drawing", "id of a bundled makeup", InputError,
      "is a makeup of the bank already", lambda tmp: lianpu.import_drawing(
          INKSCAPE / "layers_css.svg", tmp / "out", id="guan_yu"))
-case("import-exists", "import_drawing", "an existing out_dir", InputError, "exists",
-     lambda tmp: lianpu.import_drawing(INKSCAPE / "layers_css.svg", folder_at(tmp / "out")))
+case("import-exists", "import_drawing", "an existing out_dir, overwrite=False", InputError,
+     "exists", lambda tmp: lianpu.import_drawing(INKSCAPE / "layers_css.svg",
+                                                 folder_at(tmp / "out"), overwrite=False))
 case("import-polylines", "import_drawing", "a polyline drawing", InputError,
      "expected cubic sub-paths", lambda tmp: lianpu.import_drawing(
          _drawing(("b", "brow", _BROW_ACROSS), polylines=True), tmp / "out", id="x"))

@@ -57,6 +57,7 @@ def crops_figure(images: Mapping[str, tuple[np.ndarray, np.ndarray]], *, title: 
         title = f"{makeup.name_zh} {makeup.name_en} ({makeup.id})" + (f", {title}" if title
                                                                        else "")
     from lianpu.comparison.metrics import flip_map
+    from lianpu.comparison.vector import is_vector_method
 
     n = len(images)
     fig = Figure(figsize=(10.0, 2.5 * n + 0.4), layout="constrained")
@@ -64,7 +65,10 @@ def crops_figure(images: Mapping[str, tuple[np.ndarray, np.ndarray]], *, title: 
     shown = None
     for row, (method, (truth, test)) in zip(axes, images.items(), strict=True):
         diff = np.abs(truth.astype(np.int16) - test.astype(np.int16)).max(axis=2)
-        for ax, img, name in ((row[0], truth, "vector (FFD)"), (row[1], test, method),
+        # a vector shortcut is held to the exact curves of the class lattices it deforms by
+        # (lianpu.comparison.sweep), the bitmap warps to the rig's vector result
+        reference = "exact curves" if is_vector_method(method) else "vector (FFD)"
+        for ax, img, name in ((row[0], truth, reference), (row[1], test, method),
                               (row[2], diff, "|difference|")):
             if img.ndim == 2:
                 ax.imshow(img, cmap="magma", vmin=0, vmax=255, interpolation="nearest")

@@ -11,8 +11,8 @@ bank)::
 
 It is written into a hidden folder beside ``DIR`` and renamed into place when complete
 (:func:`lianpu._util.files.staged_folder`): a failed import leaves nothing, and an
-existing ``DIR`` is replaced only with ``overwrite=True`` (and only when it holds nothing
-but bank files).
+existing ``DIR`` is replaced (the Python API's default, ``overwrite=True``; the command line
+needs ``--force``) only when it holds nothing but bank files.
 """
 
 from __future__ import annotations
@@ -138,7 +138,7 @@ def _replaceable(path: Path) -> None:
 
 
 def write_import(result: ImportResult, out_dir: str | os.PathLike, *,
-                 overwrite: bool = False, au_bank: AUBank | None = None) -> Path:
+                 overwrite: bool = True, au_bank: AUBank | None = None) -> Path:
     """Write an import as a bank folder, atomically.
 
     Parameters
@@ -147,8 +147,9 @@ def write_import(result: ImportResult, out_dir: str | os.PathLike, *,
         From :func:`~lianpu.importer.build.build_import`.
     out_dir : path-like
         The folder to create.
-    overwrite : bool, default False
-        Replace an existing folder (one holding only bank files).
+    overwrite : bool, default True
+        Replace an existing folder (only one holding nothing but bank files: anything
+        else in it is refused, never lost); False refuses any existing folder.
     au_bank : AUBank, optional
         The AU bank the import was built against (copied when lattices grew); the
         bundled one by default.
@@ -179,7 +180,7 @@ def _default_id(path: Path) -> str:
 
 
 def import_drawing(path: str | os.PathLike | Drawing, out_dir: str | os.PathLike,
-                   id: str | None = None, mapping: Any = None, *, overwrite: bool = False,
+                   id: str | None = None, mapping: Any = None, *, overwrite: bool = True,
                    au_bank: AUBank | None = None) -> ImportResult:
     """Import a makeup drawn in a vector editor as a bank folder with its makeup.
 
@@ -200,8 +201,9 @@ def import_drawing(path: str | os.PathLike | Drawing, out_dir: str | os.PathLike
     mapping : path-like or dict, optional
         ``map.toml`` (:mod:`lianpu.importer.mapping`): landmarks, class overrides, names,
         tolerances.
-    overwrite : bool, default False
-        Replace an existing ``out_dir``.
+    overwrite : bool, default True
+        Replace an existing ``out_dir``, atomically, as the Python API replaces what it is
+        given (only a folder holding nothing but bank files); False refuses it.
     au_bank : AUBank, optional
         The AU bank to fit; the bundled one by default.
 
@@ -214,7 +216,7 @@ def import_drawing(path: str | os.PathLike | Drawing, out_dir: str | os.PathLike
     ------
     InputError
         Bad arguments or mapping, shapes the importer cannot place (the message names
-        them), an existing ``out_dir`` without ``overwrite``.
+        them), an existing ``out_dir`` with ``overwrite=False`` or holding other files.
     SvgError
         The file is not an SVG document it can read.
     """

@@ -480,3 +480,12 @@ def test_dashed_curves_agree_with_cairosvg(tmp_path):
                         'height="200"'), encoding="utf-8")
     _, share = _agreement(path)
     assert share >= 0.99
+
+
+def test_a_circle_lost_beside_a_huge_centre_is_no_shape():
+    # Found by the fuzz test: r = 1 at cx = 1e308 leaves no segment (1e308 + 1 == 1e308);
+    # it has no area to fill, as a zero radius has none, and the rest is read.
+    d = parse_svg('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 100 100">'
+                  '<rect width="10" height="10" fill="red"/>'
+                  '<circle cx="1e308" cy="0" r="1" fill="blue"/></svg>')
+    assert [s.fill for s in d.shapes] == ["#ff0000"]

@@ -547,6 +547,8 @@ class _Reader:
 def _flat(sub: np.ndarray) -> bool:
     """All control points of a sub-path on one straight line (it encloses no area)."""
     p = sub.reshape(-1, 2)
+    if not len(p):  # a shape that vanished (a radius lost beside a 1e308 centre, say)
+        return True
     d = p - p[0]
     far = d[np.argmax(np.abs(d).sum(axis=1))]
     scale = float(np.abs(d).max(initial=0.0))

@@ -52,7 +52,8 @@ nitpick_ignore_regex = [
      r"RuntimeError|Warning|UserWarning|Exception|int|float|str|bool|bytes|dict|list|tuple|"
      r"set|None|object|callable|iterable)"),
     (r"py:.*", r"(numpy|np|os|pathlib|typing|collections|cv2|skimage|matplotlib|pandas|"
-               r"ipywidgets|dask|distributed|PIL|argparse|concurrent|tqdm|IPython)(\..*)?"),
+               r"ipywidgets|dask|distributed|PIL|argparse|concurrent|tqdm|IPython|scipy|"
+               r"xml|tinycss2|cssselect2|flip_evaluator)(\..*)?"),
 ]
 nitpick_ignore = [
     # Private names that docstrings point readers at (no page of their own).

@@ -1,16 +1,16 @@
 """Small files that ship with lianpu, so that every example runs from an empty folder.
 
-=======================  ==================================================================
-``sample_track_file()``  ``openface_sample.csv``: the action units OpenFace 1.x measured on
-                         100 frames of a real face (from Py-Feat's test data, MIT; see
-                         ``README.md`` beside this file). Its timestamps step by 1 ms, not
-                         a capture rate: animate it with ``video_fps=`` / ``--video-fps``.
-``keyframes_file()``     ``keyframes.toml``: 关羽 smiles, holds it, turns angry and calms
-                         down over 4 s (the format is in :mod:`lianpu.animate.keyframe_file`).
-``inkscape_face_file()`` ``inkscape_face.svg``: a makeup drawn as Inkscape 1.2 saves it
-                         (layers, a ``<style>`` sheet, ellipses, a hidden layer), for
-                         :func:`lianpu.read_svg` and :func:`lianpu.import_drawing`.
-=======================  ==================================================================
+========================  ==================================================================
+``sample_track_file()``   ``openface_sample.csv``: the action units OpenFace 1.x measured on
+                          100 frames of a real face (from Py-Feat's test data, MIT; see
+                          ``README.md`` beside this file). Its timestamps step by 1 ms, not
+                          a capture rate: animate it with ``video_fps=`` / ``--video-fps``.
+``keyframes_file()``      ``keyframes.toml``: 关羽 smiles, holds it, turns angry and calms
+                          down over 4 s (the format is in :mod:`lianpu.animate.keyframe_file`).
+``inkscape_face_file()``  ``inkscape_face.svg``: a makeup drawn as Inkscape 1.2 saves it
+                          (layers, a ``<style>`` sheet, ellipses, a hidden layer), for
+                          :func:`lianpu.read_svg` and :func:`lianpu.import_drawing`.
+========================  ==================================================================
 
 The functions return paths inside the installed package; read them with
 :func:`lianpu.read_au_file` and :func:`lianpu.read_keyframes`, or copy them out with

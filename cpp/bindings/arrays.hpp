@@ -61,6 +61,20 @@ inline std::string shape_string(const py::array& a) {
 
 inline std::string type_name(py::handle obj) { return py::str(py::type::of(obj).attr("__name__")); }
 
+using Offsets = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
+
+// Any array-like of whole numbers as a C-contiguous int64 array (offsets into points, rings
+// or fills); real, complex and other data are refused rather than truncated. An empty real
+// array passes: numpy.asarray([]) is float64. The callers check the shape they need.
+inline Offsets whole_numbers(py::handle obj, const char* name) {
+    py::array arr = py::module_::import("numpy").attr("asarray")(obj);
+    const char kind = arr.dtype().kind();
+    if (kind != 'i' && kind != 'u' && !(kind == 'f' && arr.size() == 0))
+        fail(name,
+             "expected whole numbers, got an array of dtype " + std::string(py::str(arr.dtype())));
+    return Offsets(arr);
+}
+
 // Any array-like of real numbers as a C-contiguous float64 array (no copy when it already
 // is one). Complex, boolean, string and object data are refused rather than cast.
 inline Doubles as_doubles(py::handle obj, const char* name) {

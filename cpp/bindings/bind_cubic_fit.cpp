@@ -7,16 +7,9 @@ namespace lianpu::bindings {
 
 namespace {
 
-using Offsets = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
-
-// A 1-D array of whole numbers with at least one entry (the core checks order and ends).
+// A 1-D array of whole numbers with at least two entries (the core checks order and ends).
 Offsets ring_offsets_array(py::handle obj) {
-    py::array arr = py::module_::import("numpy").attr("asarray")(obj);
-    const char kind = arr.dtype().kind();
-    if (kind != 'i' && kind != 'u')
-        fail("ring_offsets",
-             "expected whole numbers, got an array of dtype " + std::string(py::str(arr.dtype())));
-    Offsets a(arr);
+    const Offsets a = whole_numbers(obj, "ring_offsets");
     if (a.ndim() != 1 || a.shape(0) < 2)
         fail("ring_offsets", "expected shape (R + 1,) with R >= 1 rings, got " + shape_string(a));
     return a;

@@ -7,8 +7,6 @@ namespace lianpu::bindings {
 
 namespace {
 
-using Offsets = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
-
 struct RulesHint {
     static constexpr auto name = py::detail::const_name("collections.abc.Sequence[str]");
 };
@@ -16,12 +14,7 @@ using Rules = Argument<RulesHint>;
 
 // A 1-D array of count + 1 whole numbers (the core checks their order and ends).
 Offsets offsets(py::handle obj, const char* name, std::size_t count, const char* what) {
-    py::array arr = py::module_::import("numpy").attr("asarray")(obj);
-    const char kind = arr.dtype().kind();
-    if (kind != 'i' && kind != 'u' && !(kind == 'f' && arr.size() == 0))
-        fail(name,
-             "expected whole numbers, got an array of dtype " + std::string(py::str(arr.dtype())));
-    Offsets a(arr);
+    const Offsets a = whole_numbers(obj, name);
     if (a.ndim() != 1 || a.shape(0) != static_cast<py::ssize_t>(count + 1))
         fail(name, "expected shape (" + std::to_string(count + 1) + ",): one more than the " +
                        what + ", got " + shape_string(a));

@@ -190,7 +190,8 @@ def run_job(makeup: str, expression: str, intensity: float, resolution: int,
     vector_truth: dict[int, np.ndarray] = {}
     vector_refs: dict[int, Reference] = {}
     vector_share = 0.0
-    if any(is_vector_method(m) for m in methods):
+    vector_methods = sum(map(is_vector_method, methods))
+    if vector_methods:
         t1 = time.perf_counter()
         exact = _vector(makeup, bank, au_bank).exact_drawing(expr, resolution)
         vector_truth[1] = rasterize_makeup(exact, resolution,
@@ -199,7 +200,7 @@ def run_job(makeup: str, expression: str, intensity: float, resolution: int,
             if z != 1:
                 vector_truth[z] = _render_view(exact, (c1 - c0) * z, view, scene.background)
         vector_refs = {z: Reference(t, palette) for z, t in vector_truth.items()}
-        vector_share = (time.perf_counter() - t1) / len(zooms)
+        vector_share = (time.perf_counter() - t1) / len(zooms) / vector_methods
     for method in methods:
         vector = is_vector_method(method)
         extra: dict[str, float] = {"deviation_max": math.nan, "deviation_mean": math.nan,
@@ -232,7 +233,7 @@ def run_job(makeup: str, expression: str, intensity: float, resolution: int,
             t1 = time.perf_counter()
             if vector:
                 overall, per = measure(vector_truth[z], test, palette, vector_refs[z])
-                share_z = share + vector_share / sum(map(is_vector_method, methods))
+                share_z = share + vector_share
             else:
                 overall, per = measure(truths[z], test, palette, refs[z])
                 share_z = ref_seconds[z]

@@ -12,8 +12,9 @@ from lianpu._util.optional import require
 
 __all__ = ["crops_figure", "intensity_figure"]
 
-_METRICS = (("psnr", "PSNR, dB"), ("ssim", "SSIM"), ("contour_mean", "contour deviation, px"),
-            ("edge_width", "edge width, px"), ("off_palette", "off-palette share"))
+_METRICS = (("psnr", "PSNR, dB"), ("ssim", "SSIM"), ("flip", "FLIP (0..1)"),
+            ("contour_mean", "contour deviation, px"), ("edge_width", "edge width, px"),
+            ("off_palette", "off-palette share"))
 
 
 def _png(fig) -> bytes:
@@ -102,6 +103,8 @@ def intensity_figure(rows: list[dict]) -> bytes:
         PNG.
     """
     Figure = require("matplotlib.figure", "comparison figures").Figure
+    # 20 distinct colours: the default cycle's 10 repeat within the 15 default methods
+    colours = require("matplotlib", "comparison figures").colormaps["tab20"]
 
     rows = [r for r in rows if r["zoom"] == 1]
     methods = list(dict.fromkeys(r["method"] for r in rows))
@@ -118,9 +121,10 @@ def intensity_figure(rows: list[dict]) -> bytes:
                 for x in xs:
                     v = [r[key] for r in sel if r["intensity"] == x and math.isfinite(r[key])]
                     ys.append(float(np.mean(v)) if v else math.nan)
-                ax.plot(xs, ys, styles[ri % len(styles)], marker="o", color=f"C{mi}",
+                ax.plot(xs, ys, styles[ri % len(styles)], marker="o", color=colours(mi % 20),
                         label=f"{method} {res}px" if len(resolutions) > 1 else method)
         ax.set_xlabel("intensity")
         ax.set_title(label, fontsize=10)
-    axes[0].legend(fontsize=7)
+    # beside the panels, not over the PSNR lines
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside right upper", fontsize=7)
     return _png(fig)

@@ -6,7 +6,14 @@ import pytest
 import lianpu
 from editor_drawing import SCALE, SHIFT, editor_drawing
 from lianpu.errors import InputError
-from lianpu.importer.place import face_placement, face_shape, landmark_placement
+from lianpu.importer.place import (
+    GRID,
+    GRID_DECIMALS,
+    Placement,
+    face_placement,
+    face_shape,
+    landmark_placement,
+)
 
 BANK = lianpu.PatternBank()
 CANVAS = BANK.canvas
@@ -56,10 +63,26 @@ def test_landmark_residual_is_the_rms_misfit():
     src = {n: CANVAS.landmarks[n] for n in names}
     src["chin"] = (src["chin"][0] + 30.0, src["chin"][1])  # one point off by 30 units
     p = landmark_placement(src, CANVAS)
-    fitted = p.apply(np.array(list(src.values())))
+    fitted = np.array(list(src.values())) @ p.matrix.T + p.offset  # off the grid
     dst = np.array([CANVAS.landmarks[n] for n in names])
     rms = np.sqrt(np.mean(np.sum((fitted - dst) ** 2, axis=1)))
     assert abs(p.residual - rms) < 1e-12 and 0 < p.residual < 30
+
+
+def test_placed_points_lie_on_the_grid_and_bank_decimals_come_back_exactly():
+    # A bank coordinate (one decimal) sent to page units and placed back is the same float.
+    bank = np.array([[503.3, 196.0], [507.7, 215.9], [0.1, 1249.9]])
+    scale, shift = 0.37, np.array([120.0, -40.0])
+    page = bank * scale + shift
+    p = Placement(np.eye(2) / scale, -shift / scale, "test")
+    exact = page @ p.matrix.T + p.offset
+    assert np.abs(exact - bank).max() > 0  # the transform alone leaves ulps behind
+    np.testing.assert_array_equal(p.apply(page), bank)
+    rng = np.random.default_rng(3)
+    x = rng.uniform(-2000, 2000, (1000, 2))
+    placed = p.apply(x)
+    assert np.abs(placed - (x @ p.matrix.T + p.offset)).max() <= GRID / 2 * (1 + 1e-6)
+    np.testing.assert_array_equal(np.round(placed, GRID_DECIMALS), placed)
 
 
 def test_bad_landmarks_are_refused():

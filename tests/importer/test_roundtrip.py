@@ -25,8 +25,8 @@ def _same_makeup(original, imported):
         for sa, sb in zip(pa.shapes, pb.shapes, strict=True):
             assert sb.fill_rule == sa.fill_rule
             for ca, cb in zip(sa.subpaths, sb.subpaths, strict=True):
-                # Page units back to canvas units: a scale and shift, a few ulps of 1000.
-                np.testing.assert_allclose(cb, ca, rtol=0, atol=1e-9)
+                # Page units back to canvas units, on the placement's grid: exactly.
+                np.testing.assert_array_equal(cb, ca)
     assert imported.skin == original.skin
 
 

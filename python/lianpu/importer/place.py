@@ -25,8 +25,8 @@ from lianpu.bank.pattern import cubic_bounds
 from lianpu.bank.schema import MIDLINE
 from lianpu.errors import InputError
 
-__all__ = ["FACE_LABELS", "Placement", "face_placement", "face_shape", "is_face",
-           "landmark_placement", "names_only"]
+__all__ = ["FACE_LABELS", "GRID", "GRID_DECIMALS", "Placement", "face_placement", "face_shape",
+           "is_face", "landmark_placement", "names_only"]
 
 #: Words that name the face outline: a shape whose id, or a component of whose label, is
 #: made of these words only (``face``, ``脸``, ``脸 Face``) is the face.
@@ -61,9 +61,24 @@ class Placement:
         return float(np.sqrt(abs(np.linalg.det(self.matrix))))
 
     def apply(self, points) -> np.ndarray:
-        """Drawing points of any shape ``(..., 2)`` in canvas units."""
+        """Drawing points of any shape ``(..., 2)`` in canvas units, on a grid of GRID.
+
+        The round-off of the page transform (a few ulps of 1000) would make a drawing
+        exported from the bank and imported back differ from the bank's own coordinates in
+        the last bits; binding flattens adaptively, and an edge on the tolerance's boundary
+        flips with such bits, so the rebuilt makeup would be sampled (and its coupled
+        pieces fitted) otherwise. On the grid, coordinates the bank wrote with up to six
+        decimals come back exactly.
+        """
         p = np.asarray(points, dtype=np.float64)
-        return p @ self.matrix.T + self.offset
+        return np.round(p @ self.matrix.T + self.offset, GRID_DECIMALS)
+
+
+#: Placed coordinates are rounded to this many decimals of a canvas unit (the canvas is
+#: 1250 units high, so 1e-6 units is below a millionth of a pixel at any practical size).
+GRID_DECIMALS = 6
+#: The grid step, canvas units.
+GRID = 10.0 ** -GRID_DECIMALS
 
 
 def names_only(text: str, words) -> bool:

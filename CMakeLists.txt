@@ -39,6 +39,7 @@ add_library(lianpu_core STATIC
   cpp/src/flatten.cpp
   cpp/src/inverse_map.cpp
   cpp/src/lattice.cpp
+  cpp/src/nearest.cpp
   cpp/src/rasterize.cpp
 )
 target_include_directories(lianpu_core PUBLIC cpp/include)
@@ -57,6 +58,7 @@ if(LIANPU_BUILD_PYTHON)
     cpp/bindings/bind_cubic_fit.cpp
     cpp/bindings/bind_flatten.cpp
     cpp/bindings/bind_lattice.cpp
+    cpp/bindings/bind_nearest.cpp
     cpp/bindings/bind_rasterize.cpp
   )
   target_link_libraries(_core PRIVATE lianpu_core)
@@ -85,6 +87,7 @@ if(LIANPU_BUILD_TESTS)
     cpp/tests/test_errors.cpp
     cpp/tests/test_flatten.cpp
     cpp/tests/test_lattice.cpp
+    cpp/tests/test_nearest.cpp
     cpp/tests/test_rasterize.cpp
   )
   find_package(Threads REQUIRED)

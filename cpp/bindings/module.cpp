@@ -12,12 +12,13 @@ void bind_cubic_fit(py::module_& m);
 void bind_lattice(py::module_& m);
 void bind_accumulate(py::module_& m);
 void bind_rasterize(py::module_& m);
+void bind_nearest(py::module_& m);
 }  // namespace lianpu::bindings
 
 PYBIND11_MODULE(_core, m) {
     m.doc() =
         "Compiled kernels of lianpu: flattening, cubic fitting, FFD lattices, AU accumulation, "
-        "rasterisation.";
+        "rasterisation, nearest distances.";
     // lianpu.errors.InputError is a ValueError; kept alive for the life of the process.
     static py::object* input_error =
         new py::object(py::module_::import("lianpu.errors").attr("InputError"));
@@ -33,4 +34,5 @@ PYBIND11_MODULE(_core, m) {
     lianpu::bindings::bind_lattice(m);
     lianpu::bindings::bind_accumulate(m);
     lianpu::bindings::bind_rasterize(m);
+    lianpu::bindings::bind_nearest(m);
 }

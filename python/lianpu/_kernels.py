@@ -9,11 +9,12 @@ from lianpu._core import (
     InverseStatus,
     Lattice,
     Rig,
+    SegmentGrid,
     accumulate,
     fit_cubics,
     flatten_cubics,
     rasterize,
 )
 
-__all__ = ["BoundPoints", "InverseStatus", "Lattice", "Rig", "accumulate", "fit_cubics",
-           "flatten_cubics", "rasterize"]
+__all__ = ["BoundPoints", "InverseStatus", "Lattice", "Rig", "SegmentGrid", "accumulate",
+           "fit_cubics", "flatten_cubics", "rasterize"]

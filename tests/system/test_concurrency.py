@@ -115,7 +115,7 @@ def test_out_arrays_of_threads_stay_their_own(shared):
 
 
 @pytest.mark.parametrize("kernel", ["deform", "flatten_cubics", "Rig.evaluate",
-                                    "inverse_map"])
+                                    "inverse_map", "SegmentGrid.distances"])
 def test_the_gil_is_released(kernel):
     # While a long kernel call runs, another Python thread keeps ticking; a held GIL would
     # stop it for the whole call.
@@ -136,6 +136,11 @@ def test_the_gil_is_released(kernel):
         rig.add(lat.bind(rng.uniform(0, 100, (400_000, 2))), rng.normal(0, 0.01, (8, 6, 6, 2)))
         alpha = rng.uniform(0, 1, (12, 8))
         call = lambda: rig.evaluate(alpha)  # noqa: E731
+    elif kernel == "SegmentGrid.distances":
+        starts = rng.uniform(0, 1000, (100_000, 2))
+        grid = lianpu._core.SegmentGrid(starts, starts + rng.normal(0, 1, (100_000, 2)))
+        queries = rng.uniform(0, 1000, (300_000, 2))
+        call = lambda: grid.distances(queries)  # noqa: E731
     else:
         call = lambda: lat.inverse_map((3072, 3072), dP, rect=(0, 0, 100, 100))  # noqa: E731
     ticks: list[float] = []
@@ -177,8 +182,9 @@ READERS = {
                 "jacobian_det", "invert", "inverse_map", "bind"},
     "BoundPoints": {"lattice", "points", "apply"},
     "Rig": {"aus", "size", "classes", "offsets", "frozen", "evaluate"},
+    "SegmentGrid": {"segments", "distances"},
 }
-MUTATORS = {"Lattice": set(), "BoundPoints": set(), "Rig": {"add"}}
+MUTATORS = {"Lattice": set(), "BoundPoints": set(), "Rig": {"add"}, "SegmentGrid": set()}
 
 
 def test_every_compiled_attribute_is_a_reader_or_a_mutator():

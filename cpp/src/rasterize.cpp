@@ -9,6 +9,7 @@
 
 #include "lianpu/errors.hpp"
 #include "lianpu/finite.hpp"
+#include "lianpu/simd.hpp"
 
 namespace lianpu {
 
@@ -59,7 +60,12 @@ class PieceCutter {
         // x as a function of y along the edge, one formula for every cut, so that the end
         // of one piece is bit for bit the start of the next; through the fraction of the
         // way, which stays in [0, 1] however steep or long the edge.
-        const auto x_at = [&](double y) { return a.x + (b.x - a.x) * ((y - a.y) / (b.y - a.y)); };
+        // At the edge's own ends the fraction is exactly 0 or 1, so the division (the
+        // cutter's dearest operation) is skipped there without changing a bit.
+        const auto x_at = [&](double y) {
+            const double t = y == a.y ? 0.0 : y == b.y ? 1.0 : (y - a.y) / (b.y - a.y);
+            return a.x + (b.x - a.x) * t;
+        };
         const double ya = std::clamp(a.y, 0.0, H);
         const double yb = std::clamp(b.y, 0.0, H);
         // The heights where the edge crosses x = 0 and x = width, in travel order.
@@ -75,10 +81,16 @@ class PieceCutter {
         if (n == 3 && (cuts[2] - cuts[1]) * (yb - ya) < 0) std::swap(cuts[1], cuts[2]);
         cuts[n++] = yb;
         const double W = width_;
+        // An edge whose ends are both well inside the image's columns is inside them all
+        // along: its mid-point need not be computed to place it. The margin (a billionth of
+        // the width) dwarfs the rounding of that mid-point (a few ulps of the width), so
+        // the shortcut decides as the mid-point would.
+        const double margin = 1e-9 * W;
+        const bool within = std::min(a.x, b.x) > margin && std::max(a.x, b.x) < W - margin;
         for (int k = 0; k + 1 < n; ++k) {
             const double y0 = cuts[k], y1 = cuts[k + 1];
             if (y0 == y1) continue;
-            const double xm = x_at(0.5 * (y0 + y1));
+            const double xm = within ? 0.5 * W : x_at(0.5 * (y0 + y1));
             if (xm >= W) continue;  // right of the image
             if (xm <= 0) {
                 walk(0.0, y0, 0.0, y1);  // left of it: onto the left border
@@ -140,24 +152,34 @@ class PieceCutter {
         }
     }
 
-    void emit(int column, int row, double x0, double y0, double x1, double y1) {
+    // Inlined: see rasterize_checked.
+    LIANPU_INLINE void emit(int column, int row, double x0, double y0, double x1, double y1) {
         const auto local = [](double v, int base) {
             return static_cast<float>(std::clamp(v - base, 0.0, 1.0));
         };
-        Piece p{column,        row, fill_, 0, local(x0, column), local(y0, row), local(x1, column),
-                local(y1, row)};
-        if (p.y0 == p.y1 && p.x0 == p.x1) return;  // a point: nothing
+        const float lx0 = local(x0, column), ly0 = local(y0, row);
+        const float lx1 = local(x1, column), ly1 = local(y1, row);
+        if (ly0 == ly1 && lx0 == lx1) return;  // a point: nothing
         if (column != last_column_ || row != last_row_) {
             ++runs_;
             run_start_ = out_.size();
             last_column_ = column;
             last_row_ = row;
         }
-        p.run = runs_;
         if (out_.size() >= kMaxLayerPieces)
             fail("points", "one layer's edges cross more than " + std::to_string(kMaxLayerPieces) +
                                " pixel cells; expected a drawing of at most that many");
-        out_.push_back(p);
+        // Written field by field into the vector, not built aside and copied: the copy's wide
+        // loads of the narrow stores just made would stall on store forwarding.
+        Piece& p = out_.emplace_back();
+        p.column = column;
+        p.row = row;
+        p.fill = fill_;
+        p.run = runs_;
+        p.x0 = lx0;
+        p.y0 = ly0;
+        p.x1 = lx1;
+        p.y1 = ly1;
     }
 
     int width_, height_;
@@ -300,7 +322,11 @@ class SpanWriter {
                 return;
             }
         }
-        out_.push_back({row, x0, x1, c});
+        Span& span = out_.emplace_back();  // field by field, as PieceCutter::emit
+        span.row = row;
+        span.x0 = x0;
+        span.x1 = x1;
+        span.coverage = c;
     }
 
   private:
@@ -311,10 +337,22 @@ class SpanWriter {
 // then one sweep per row.
 class LayerRasterizer {
   public:
-    LayerRasterizer(int width, int height) : width_(width), height_(height) {}
+    // The image's size, before the first layer.
+    void set_size(int width, int height) {
+        width_ = width;
+        height_ = height;
+    }
 
-    void run(const RasterDrawing& d, const RasterTarget& t, std::size_t layer,
-             std::vector<Span>& spans) {
+    // Bytes held by the buffers, and their release (see Scratch).
+    std::size_t held_bytes() const {
+        return (pieces_.capacity() + sorted_.capacity()) * sizeof(Piece) +
+               (row_starts_.capacity() + next_.capacity()) * sizeof(std::size_t);
+    }
+    void release() { *this = LayerRasterizer(); }
+
+    // Inlined: see rasterize_checked.
+    LIANPU_INLINE void run(const RasterDrawing& d, const RasterTarget& t, std::size_t layer,
+                           std::vector<Span>& spans) {
         SpanWriter painter(spans);
         const std::size_t f0 = d.layer_offsets[layer], f1 = d.layer_offsets[layer + 1];
         const std::size_t fills = f1 - f0;
@@ -447,7 +485,8 @@ class LayerRasterizer {
         slot_rules_.resize(slots);
         base_.assign(slots, 0);
         int others = inside_count_;
-        std::vector<double> left_sum(slots, 0.0);
+        std::vector<double>& left_sum = left_sum_;  // a member: no allocation per cell
+        left_sum.assign(slots, 0.0);
         left_.clear();
         for (std::size_t q = run_begin; q < k; ++q) {
             const Piece& p = sorted_[q];
@@ -468,7 +507,7 @@ class LayerRasterizer {
         return exact_.area(&sorted_[k], j - k, slot_of_, slot_rules_, base_, left_, others > 0);
     }
 
-    int width_, height_;
+    int width_ = 0, height_ = 0;
     std::vector<FillRule> rules_;
     std::vector<Piece> pieces_, sorted_;
     std::vector<std::size_t> row_starts_, next_;
@@ -479,6 +518,7 @@ class LayerRasterizer {
     std::vector<int> slot_fill_, slot_of_;
     std::vector<FillRule> slot_rules_;
     std::vector<long long> base_;
+    std::vector<double> left_sum_;
     std::vector<LeftSpan> left_;
     ExactCell exact_;
 };
@@ -546,22 +586,13 @@ std::uint8_t to_byte(float v) {
         static_cast<int>(std::min(std::max(v * 255.0f + 0.5f, 0.0f), 255.0f)));
 }
 
-// n copies of one 4-byte pixel: a long run by doubling what is already written (memcpy
-// at full speed), a short one pixel by pixel.
+// n copies of one 4-byte pixel. A plain loop of word stores, which the compiler turns into
+// 16-byte vector stores: it beats doubling with memcpy, whose calls cost more than the
+// copying for the runs of tens of pixels that most rows are made of.
 void fill_pixels(std::uint8_t* out, int n, const std::uint8_t* px) {
-    if (n <= 0) return;
-    std::memcpy(out, px, 4);
-    if (n <= 8) {
-        for (int x = 1; x < n; ++x) std::memcpy(out + 4 * x, px, 4);
-        return;
-    }
-    std::size_t done = 4;
-    const std::size_t total = 4 * std::size_t(n);
-    while (done < total) {
-        const std::size_t step = std::min(done, total - done);
-        std::memcpy(out + done, out, step);
-        done += step;
-    }
+    std::uint32_t word;
+    std::memcpy(&word, px, 4);
+    for (int x = 0; x < n; ++x) std::memcpy(out + 4 * std::size_t(x), &word, 4);
 }
 
 }  // namespace
@@ -573,17 +604,46 @@ double coverage_from_area(double area, FillRule rule) {
     return t > 1.0 ? 2.0 - t : t;
 }
 
-void rasterize(const RasterDrawing& d, const RasterTarget& t) {
-    check(d, t);
+namespace {
+
+// The buffers of one call, kept for the next on the same thread: allocated afresh, their
+// pages were faulted in and zeroed by the kernel on every call, about 7 % of the time
+// at 1024 px. Past kScratchKeep bytes (a drawing far larger than a makeup) they are freed.
+struct Scratch {
+    LayerRasterizer layer;
+    std::vector<std::vector<Span>> spans;  // per layer
+
+    void release_if_large() {
+        constexpr std::size_t kScratchKeep = std::size_t{16} << 20;
+        std::size_t bytes = layer.held_bytes();
+        for (const auto& s : spans) bytes += s.capacity() * sizeof(Span);
+        if (bytes <= kScratchKeep) return;
+        layer.release();
+        spans = {};
+    }
+};
+thread_local Scratch thread_scratch;
+
+// The work of rasterize, compiled twice: for the baseline x86-64 and for CPUs with AVX2,
+// chosen at load time. What is inlined into it is compiled for both; the layer's run (the
+// cutting and sweeping) and the cutter's emit are forced in, the rest left to the compiler
+// (forcing every helper in measured slower). The gain, about 3 %, is mostly SSE4.1's
+// single-instruction floor and ceil in the cutter. AVX2 without FMA, not lianpu's usual
+// x86-64-v3 clone (simd.hpp): fused multiply-adds would round differently, and the two
+// clones must give the same bytes.
+#if defined(__x86_64__) && defined(__GNUC__) && defined(__ELF__) && !defined(LIANPU_NO_DISPATCH)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void rasterize_checked(const RasterDrawing& d, const RasterTarget& t, Scratch& scratch) {
     // Every layer as spans first (memory grows with the edges, not the image), then the
     // image composited a row at a time in premultiplied float32, so that the layers do
     // not each round to 8 bits and no float image of the whole size is ever held.
-    std::vector<std::vector<Span>> spans(d.layer_count);
-    {
-        LayerRasterizer layer(t.width, t.height);
-        for (std::size_t l = 0; l < d.layer_count; ++l) {
-            layer.run(d, t, l, spans[l]);
-        }
+    std::vector<std::vector<Span>>& spans = scratch.spans;
+    if (spans.size() < d.layer_count) spans.resize(d.layer_count);
+    scratch.layer.set_size(t.width, t.height);
+    for (std::size_t l = 0; l < d.layer_count; ++l) {
+        spans[l].clear();
+        scratch.layer.run(d, t, l, spans[l]);
     }
     std::vector<std::array<float, 4>> colours(d.layer_count);
     for (std::size_t l = 0; l < d.layer_count; ++l) {
@@ -605,11 +665,19 @@ void rasterize(const RasterDrawing& d, const RasterTarget& t) {
     };
     std::vector<Run> runs, next;
     const auto push = [&next](int x0, int x1, const std::array<float, 4>& c) {
-        if (!next.empty() && next.back().x1 == x0 && next.back().c == c) {
+        // Bitwise equal colours: one 16-byte compare, not four float compares with their
+        // NaN branches. Merging is only a saving (merged or not, the bytes are the same).
+        if (!next.empty() && next.back().x1 == x0 &&
+            std::memcmp(next.back().c.data(), c.data(), sizeof(c)) == 0) {
             next.back().x1 = x1;
-        } else {
-            next.push_back({x0, x1, c});
+            return;
         }
+        // Field by field: a whole Run built on the stack from 4-byte stores and copied in
+        // 16-byte loads stalls on store forwarding, a fifth of the compositing's time.
+        Run& run = next.emplace_back();
+        run.x0 = x0;
+        run.x1 = x1;
+        run.c = c;
     };
     const std::size_t W = std::size_t(t.width);
     std::vector<std::size_t> cursor(d.layer_count, 0);
@@ -668,6 +736,16 @@ void rasterize(const RasterDrawing& d, const RasterTarget& t) {
             fill_pixels(o + 4 * std::size_t(run.x0), run.x1 - run.x0, px);
         }
     }
+    scratch.release_if_large();
+}
+
+}  // namespace
+
+void rasterize(const RasterDrawing& d, const RasterTarget& t) {
+    check(d, t);
+    // The thread's buffers looked up once, here, and passed down: inside the loops the
+    // compiler recomputed the address of the thread_local, a call (__tls_get_addr) each time.
+    rasterize_checked(d, t, thread_scratch);
 }
 
 }  // namespace lianpu

@@ -5,6 +5,7 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "lianpu/errors.hpp"
@@ -306,4 +307,24 @@ TEST(Rasterize, VertexInTheCellLeftAtASlabsMidHeight) {
         for (int c = 0; c < 4; ++c)
             EXPECT_NEAR(cov[r * 4 + c], std::abs(clipped_area(ring, c, r, c + 1, r + 1)), 1e-6)
                 << "pixel " << r << ", " << c;
+}
+
+TEST(Rasterize, BuffersKeptBetweenCallsChangeNothing) {
+    // rasterize keeps its working buffers per thread for the next call: a drawing must come
+    // out the same after a larger one (more layers' worth of spans, a taller image, pieces
+    // left over) as on a thread that never rasterised anything.
+    const std::vector<Fill> small = {{{star({6, 6}, 5.3, 5, 2)}, FillRule::evenodd}};
+    const std::vector<Fill> large = {{{star({150, 90}, 80, 7, 3)}, FillRule::nonzero},
+                                     {{star({120, 110}, 60, 11, 4)}, FillRule::evenodd}};
+    std::vector<float> small_fresh, large_fresh;
+    std::thread([&] { small_fresh = coverage(small, 12, 12); }).join();
+    std::thread([&] { large_fresh = coverage(large, 300, 200); }).join();
+    std::vector<float> small_after, large_after;
+    std::thread([&] {
+        coverage(large, 300, 200);
+        small_after = coverage(small, 12, 12);
+        large_after = coverage(large, 300, 200, 1.0, {0, 0});
+    }).join();
+    EXPECT_EQ(small_after, small_fresh);
+    EXPECT_EQ(large_after, large_fresh);
 }

@@ -66,7 +66,8 @@ constexpr double kMaxPixelOffset = 1e15;
 constexpr std::size_t kMaxLayerPieces = std::size_t{1} << 25;
 
 // Checks every input (throws InputError naming the argument), then rasterises. Single
-// threaded; touches nothing but the target's buffers.
+// threaded; writes nothing but the target's buffers. Its working buffers are kept per
+// thread for the next call (up to 16 MB, about four times a makeup's at 2048 px).
 void rasterize(const RasterDrawing& drawing, const RasterTarget& target);
 
 // The coverage of a pixel from the signed area A of the winding number over it, exact when

@@ -117,3 +117,52 @@ def sliver_fraction(rig, expression, *, neutral=None, size: int = SIZE) -> float
     field_points = field | {g.id for g in still.layout.groups if not g.id.startswith("layer-")}
     carried = _carried_outline(still, moved, field_points, grounds, size)
     return float((shown & outline0 & carried).sum() / face.sum())
+
+
+#: The eye's own classes: the white, and the lids and sockets whose edge it shares.
+EYE_WHITE, EYE_EDGES = ("eyeball",), ("lid", "socket")
+LID_SIZE = 1024
+
+
+def _eye_masks(rig, expression, size):
+    makeup = rig.makeup
+    ids = {c: {makeup.layer_id(i) for i, layer in enumerate(makeup.layers)
+               if layer.pattern.class_ in c} for c in (EYE_WHITE, EYE_EDGES)}
+    white = edge = None
+    clear = None  # the share of each pixel the eye's layers (and the pupil) leave uncovered
+    eye = set(ids[EYE_WHITE]) | set(ids[EYE_EDGES]) | {
+        makeup.layer_id(i) for i, layer in enumerate(makeup.layers)
+        if layer.pattern.class_ == "pupil"}
+    for gid, _, cov in layer_coverages(rig.drawing(expression), size):
+        cov = cov.astype(np.float64)
+        if gid in ids[EYE_WHITE]:
+            white = cov if white is None else np.maximum(white, cov)
+        if gid in ids[EYE_EDGES]:
+            edge = cov if edge is None else np.maximum(edge, cov)
+        if gid in eye:
+            clear = 1.0 - cov if clear is None else clear * (1.0 - cov)
+    return white, edge, clear
+
+
+def lid_gap(rig, expression, *, size: int = LID_SIZE) -> float:
+    """What shows between the eye white and its lids and sockets, beyond neutral, in px.
+
+    The band is the pixels within 2 px of both the eye white and a lid or socket (coverage
+    above 1/2); what shows there is the share of each pixel that none of the eye's layers
+    (white, lids, sockets, pupil) covers, summed, px at ``size`` px wide. Where the white
+    and its lid share their edge that is antialiasing alone at neutral (the two edges' half
+    covered pixels let a little of the ground through); the result is the sum under the
+    expression minus the sum at neutral, so a gap that opens between them counts by its
+    area and an unchanged shared edge counts 0. 0.0 for a makeup without both.
+    """
+    white, edge, _ = _eye_masks(rig, rig.au_bank.preset("neutral"), size)
+    if white is None or edge is None:
+        return 0.0
+    disk = np.hypot(*np.mgrid[-2:3, -2:3]) <= 2
+
+    def shown(e) -> float:
+        w, lid, clear = _eye_masks(rig, e, size)
+        band = ndimage.binary_dilation(w > 0.5, disk) & ndimage.binary_dilation(lid > 0.5, disk)
+        return float(clear[band].sum())
+
+    return shown(expression) - shown(rig.au_bank.preset("neutral"))

@@ -45,6 +45,7 @@ The ICT FaceKit (USC Institute for Creative Technologies, MIT licence, see
 from __future__ import annotations
 
 import argparse
+import tomllib
 import os
 import sys
 from pathlib import Path
@@ -437,8 +438,11 @@ def fit_lattice(spec, instance, points, target, margin=MARGIN):
     L = second_differences(spec.shape)
     T = L.T @ L if len(L) else np.zeros_like(A)
     rhs = R.T @ target
+    free = spec.free.ravel()  # the pinned edges' control points stay at rest
     for smooth in (SMOOTH * SMOOTH_SCALE, 0.3, 1.0, 3.0, 10.0, 30.0):
-        X = np.linalg.solve(A + base * (RIDGE * np.eye(len(A)) + smooth * T), rhs)
+        M = A + base * (RIDGE * np.eye(len(A)) + smooth * T)
+        X = np.zeros_like(rhs)
+        X[free] = np.linalg.solve(M[np.ix_(free, free)], rhs[free])
         D = X.reshape(spec.shape + (2,)) / np.array(spec.size)
         if min_jacobian(spec, instance, D) >= margin:
             return D, smooth, 1.0
@@ -446,6 +450,67 @@ def fit_lattice(spec, instance, points, target, margin=MARGIN):
     while min_jacobian(spec, instance, D * scale) < margin:
         scale *= 0.9
     return D * scale, smooth, scale
+
+
+def pin_field(folder: Path = ROOT / "au_bank") -> list[str]:
+    """Refit the stored actions of the classes with pinned edges, those edges at rest.
+
+    For each action of such a class, the target of :func:`fit_lattice` on the pinned
+    lattice is what ``fit`` fitted: the registered measured field stored in
+    ``fit/measured.npz`` times the opera gain, at the class's pattern points (without the
+    FaceKit itself, and without refitting the other classes); an action with no stored
+    field is refitted to its own motion there. Only those tables are rewritten. Returns
+    the files changed.
+    """
+    import re
+
+    from author import fmt_matrix
+
+    import lianpu
+    from lianpu.au.aubank import mirror_displacement
+    from lianpu.au.lattices import load_lattices
+
+    specs = load_lattices(folder / "lattices.toml")
+    pinned = {c for c, s in specs.items() if s.pinned}
+    points = class_points(lianpu.PatternBank(), {c: specs[c] for c in pinned})
+    stored = np.load(folder / "fit" / "measured.npz")
+    changed = []
+    for path in sorted((folder / "actions").glob("*.toml")):
+        text = path.read_text(encoding="utf-8")
+        doc = tomllib.loads(text)
+        blocks = text.split("[[action]]")
+        for k, a in enumerate(doc.get("action", [])):
+            spec = specs.get(a["class"])
+            if a["class"] not in pinned:
+                continue
+            inst = a.get("instance", spec.instances[0])
+            D = np.stack([np.array(a["dx"]), np.array(a["dy"])], axis=-1)
+            free = spec.free if inst != "left" else spec.free[::-1]
+            if not np.any(D[~free]):
+                continue
+            q = points[(a["class"], inst)]
+            key = f"field/{path.stem}/{a['class']}/{inst}"
+            if key in stored and path.stem in RECIPES:  # the points the field was sampled at
+                q = stored[f"points/{a['class']}/{inst}"].astype(np.float64)
+                target = GAINS[RECIPES[path.stem][0]] * stored[key].astype(np.float64)
+            else:
+                target = fitted_motion(spec, inst, D, q)
+            new, _, scale = fit_lattice(spec, inst, q, target)
+            if "centre" == spec.side and np.allclose(D, mirror_displacement(D), atol=1e-5):
+                new = 0.5 * (new + mirror_displacement(new))
+            block = blocks[k + 1]
+            for c, axis in ((0, "dx"), (1, "dy")):
+                text_c = f"{axis} = " + fmt_matrix(new[..., c])
+                block = re.sub(rf"{axis} = \[.*?\n\]", lambda _, t=text_c: t, block, count=1,
+                               flags=re.S)
+            if scale < 1:
+                raise SystemExit(f"{path}: {a['class']}: the pinned fit folds")
+            blocks[k + 1] = block
+        out = "[[action]]".join(blocks)
+        if out != text:
+            path.write_text(out, encoding="utf-8")
+            changed.append(path.name)
+    return changed
 
 
 def fitted_motion(spec, instance, D, points) -> np.ndarray:
@@ -645,7 +710,7 @@ def quiver(aus: list[str], out: Path, every: int = 2) -> Path:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("step", choices=("extract", "register", "fit", "quiver"))
+    ap.add_argument("step", choices=("extract", "register", "fit", "pin", "quiver"))
     ap.add_argument("--au", default="AU1R,AU5R,AU9R,AU12R",
                     help="quiver: the AUs, comma list")
     ap.add_argument("-o", "--out", type=Path, default=Path("fit-quiver.png"),
@@ -668,6 +733,8 @@ def main(argv=None) -> int:
               f"{reg['min_det']:.2f}")
     elif a.step == "quiver":
         print(quiver(a.au.split(","), a.out))
+    elif a.step == "pin":
+        print("\n".join(pin_field()))
     else:
         run_fit(write=not a.dry_run)
     return 0

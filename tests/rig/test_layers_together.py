@@ -215,8 +215,9 @@ def test_no_slivers_at_the_temples(bank, patterns, makeup_id, preset):
 # fold-free (beta 0.4). Measured with the compiled rasteriser: before the coupling 0.111,
 # 0.148, 0.121 %; with it 0.108, 0.074, 0.087 % (0.094, 0.061, 0.076 % while the pieces'
 # chords were still certified for the class lattice only: the coarser polyline hid part of
-# the gap). The test fails when another case joins them, when one is fixed, or when one
-# grows past what it is now.
+# the gap); 0.101, 0.069, 0.083 % since the field's side edges are pinned (au_bank/
+# lattices.toml). The test fails when another case joins them, when one is fixed, or when
+# one grows past what it is now.
 KNOWN_SLIVERS = {("cheng_yaojin", "sad"): 0.0011, ("cheng_yaojin", "angry"): 0.00075,
                  ("cheng_yaojin", "fear"): 0.0009}
 

@@ -11,6 +11,14 @@ left copies. A ``centre`` class has one lattice whose box is symmetric about the
 (``x0 + x1 == 1000``), so that a left action is the mirror of a right one within it.
 The boxes are computed by :func:`compute_lattices` (``lianpu au-bank lattices``), stored,
 and checked against the pattern bank by :func:`check_lattices`.
+
+Pinned edges. Points outside a box do not move, and a Bernstein lattice moves the points on
+its edge ``x = x0`` by its control column 0 alone (likewise the other edges), so a ring that
+crosses the box edge jumps there unless that edge's control points stay still. ``pinned``
+names the edges ``"x0"``, ``"y0"``, ``"x1"``, ``"y1"`` whose control points every action
+leaves at rest (the AU bank refuses an action that moves them): the face's skin, hair and
+contour cross the colour field's box at the ears, so its side edges are pinned and the
+motion is continuous there (:attr:`LatticeSpec.free`).
 """
 
 from __future__ import annotations
@@ -69,7 +77,9 @@ DEFAULT_DEGREES: dict[str, tuple[int, int]] = {
 #: Padding of the boxes around the patterns, canvas units.
 DEFAULT_PAD = 8.0
 
-_FIELDS = {"side", "degree", "pad", "box", "weights"}
+_FIELDS = {"side", "degree", "pad", "box", "weights", "pinned"}
+#: The edges of a box that can be pinned, in (x0, y0, x1, y1) order.
+EDGES = ("x0", "y0", "x1", "y1")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -90,6 +100,9 @@ class LatticeSpec:
         Units of padding around the union of the class's patterns when it was computed.
     weights : ndarray of shape (l+1, m+1) or None
         Positive weights; all ones when None.
+    pinned : tuple of str
+        Box edges (of :data:`EDGES`) whose control points no action moves (see the module
+        notes); a centre class pins ``x0`` and ``x1`` together.
     """
 
     class_: str
@@ -98,6 +111,30 @@ class LatticeSpec:
     box: tuple[float, float, float, float]
     pad: float = DEFAULT_PAD
     weights: np.ndarray | None = None
+    pinned: tuple[str, ...] = ()
+
+    @property
+    def free(self) -> np.ndarray:
+        """Which control points actions may move ``(l+1, m+1)`` bool: all but the pinned edges'.
+
+        Examples
+        --------
+        >>> spec = LatticeSpec("field", "centre", (2, 1), (0.0, 0.0, 1000.0, 10.0),
+        ...                    pinned=("x0", "x1"))
+        >>> spec.free.astype(int).tolist()
+        [[0, 0], [1, 1], [0, 0]]
+        """
+        free = np.ones(self.shape, bool)
+        for edge in self.pinned:
+            if edge == "x0":
+                free[0] = False
+            elif edge == "x1":
+                free[-1] = False
+            elif edge == "y0":
+                free[:, 0] = False
+            else:
+                free[:, -1] = False
+        return free
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -199,8 +236,9 @@ def compute_lattices(pattern_bank, previous: Mapping[str, LatticeSpec] | None = 
             x0, x1 = MIDLINE - half, MIDLINE + half
         degree = old.degree if old is not None else DEFAULT_DEGREES.get(cls, (3, 3))
         weights = old.weights if old is not None else None
+        pinned = old.pinned if old is not None else ()
         out[cls] = LatticeSpec(cls, side, degree, (float(x0), float(y0), float(x1),
-                                                   float(y1)), p, weights)
+                                                   float(y1)), p, weights, pinned)
     return out
 
 
@@ -224,7 +262,16 @@ def format_lattices(specs: Mapping[str, LatticeSpec]) -> str:
         "# bounding box of every bank pattern of the class, padded by `pad` (centre classes:",
         "# widened to be symmetric about X = 500). side = right: the left instance is the mirror",
         "# image X -> 1000 - X. degree = [l, m]: (l+1) x (m+1) control points. weights: optional",
-        "# (l+1) rows of (m+1) positive numbers.",
+        "# (l+1) rows of (m+1) positive numbers. pinned: optional box edges (\"x0\", \"y0\",",
+        "# \"x1\", \"y1\") whose control points no action moves, for the rings that cross them.",
+        "#",
+        "# The field's side edges are pinned: the face's skin, hair and contour (bound to the",
+        "# field lattice) cross its box at the ears, and points outside a box do not move, so an",
+        "# edge whose control points moved would cut those rings with a jump (up to 12 units",
+        "# under the presets). Pinning the outer control columns makes the motion continuous",
+        "# across x0 and x1; the box keeps the patterns' extent (grown to the canvas, the same",
+        "# control net would be spread over the ears and the face would move more coarsely).",
+        "# The authoring tools fit pinned edges (au_bank/authoring); the AU bank checks them.",
         "",
     ]
     for cls, s in specs.items():
@@ -233,6 +280,8 @@ def format_lattices(specs: Mapping[str, LatticeSpec]) -> str:
         if s.weights is not None:
             rows = ", ".join("[" + ", ".join(f"{w:g}" for w in row) + "]" for row in s.weights)
             lines.append(f"weights = [{rows}]")
+        if s.pinned:
+            lines.append("pinned = [" + ", ".join(f'"{e}"' for e in s.pinned) + "]")
         lines.append("")
     return "\n".join(lines)
 
@@ -260,7 +309,8 @@ def load_lattices(path: str | os.PathLike) -> dict[str, LatticeSpec]:
     ------
     AUBankError
         Unknown class or field, a missing field, a degree outside 1..12, a box that is not
-        finite or has no area, a centre box that is not symmetric, non-positive weights. The
+        finite or has no area, a centre box that is not symmetric, non-positive weights, an
+        unknown or one-sided (centre class) pinned edge. The
         message names the file and the field.
     """
     path = Path(path)
@@ -306,7 +356,16 @@ def load_lattices(path: str | os.PathLike) -> dict[str, LatticeSpec]:
             if side == "centre" and not np.array_equal(weights, weights[::-1]):
                 raise AUBankError(f"{where}.weights: a centre class needs weights symmetric "
                                   "about the midline (row i equal to row l - i)")
-        out[cls] = LatticeSpec(cls, side, (deg[0], deg[1]), box, pad, weights)
+        pinned = table.get("pinned", [])
+        if (not isinstance(pinned, list) or any(e not in EDGES for e in pinned)
+                or len(set(pinned)) != len(pinned)):
+            raise AUBankError(f"{where}.pinned: expected a list of distinct edges among "
+                              f"{list(EDGES)}, got {pinned!r}")
+        if side == "centre" and ("x0" in pinned) != ("x1" in pinned):
+            raise AUBankError(f"{where}.pinned: a centre class pins x0 and x1 together (its "
+                              f"actions are mirror symmetric), got {pinned!r}")
+        pinned = tuple(e for e in EDGES if e in pinned)
+        out[cls] = LatticeSpec(cls, side, (deg[0], deg[1]), box, pad, weights, pinned)
     return out
 
 

@@ -108,3 +108,17 @@ def test_bad_method_is_named(scene):
 def test_bad_size_is_named():
     with pytest.raises(lianpu.InputError, match="size"):
         Scene(lianpu.PatternBank().makeup("guan_yu"), 0)
+
+
+def test_backward_map_is_kept_for_the_same_displacements(scene, au_bank):
+    angry, happy = presets(au_bank)["angry"], presets(au_bank)["happy"]
+    mx, my = scene.backward_map(angry)
+    fresh = Scene(lianpu.PatternBank().makeup("guan_yu"), SIZE, au_bank=au_bank)
+    fx, fy = fresh._build_backward_map(fresh.rig.displacements(angry))
+    assert np.array_equal(mx, fx) and np.array_equal(my, fy)
+    mx[:] = -1.0  # the caller's arrays are its own
+    again = scene.backward_map(presets(au_bank)["angry"])
+    assert np.array_equal(again[0], fx) and np.array_equal(again[1], fy)
+    other = scene.backward_map(happy)
+    assert not np.array_equal(other[0], fx)
+    assert np.array_equal(scene.backward_map(angry)[1], fy)

@@ -8,13 +8,15 @@ Two families, both aiming at exactly the expression lianpu deforms in vector spa
 2. **Landmark-driven whole-image warps** (``tps``, ``piecewise_affine``, ``field_remap``,
    ``mls_affine``, ``mls_similarity``, ``mls_rigid``, ``arap``), as morphing and puppet tools
    do: facial feature points (the canvas landmarks, both sides, and points along the face
-   outline) are moved by the same vector deformation, then a thin-plate spline
-   (scikit-image), a piecewise-affine mesh (scikit-image), OpenCV's remap of a dense field
-   (the spline evaluated every 8 px and upsampled bicubically), moving least squares
-   (:mod:`lianpu.comparison.mls`, exact per pixel) or an as-rigid-as-possible mesh
-   (:mod:`lianpu.comparison.arap`) warps the image. All of them but ``arap`` hold the image
-   frame fixed by the same 16 anchor points just outside it; ``arap`` fixes the frame's
-   four corners and lets the mesh's frame edges follow the landmarks.
+   outline) are moved by the same vector deformation, then a thin-plate spline or a
+   piecewise-affine mesh (:mod:`lianpu.comparison.landmark_maps`, both exact per pixel),
+   OpenCV's remap of a dense field (the spline evaluated every 8 px and upsampled
+   bicubically), moving least squares (:mod:`lianpu.comparison.mls`, exact per pixel) or an
+   as-rigid-as-possible mesh (:mod:`lianpu.comparison.arap`) warps the image, every one by
+   a backward map and bilinear ``cv2.remap`` with the edge pixels repeated outside the
+   image. All of them but ``arap`` hold the image frame fixed by the same 16 anchor points
+   just outside it; ``arap`` fixes the frame's four corners and lets the mesh's frame edges
+   follow the landmarks.
 
 One backward map for several lattices. An expression moves every class instance's lattice
 on its own (a brow, each eye socket, the face field, ...), and the lattices overlap. The
@@ -55,6 +57,7 @@ from lianpu.au.expression import Expression
 from lianpu.bank.makeup import Makeup
 from lianpu.bank.schema import CANVAS
 from lianpu.comparison.arap import ArapMesh
+from lianpu.comparison.landmark_maps import ThinPlateSpline, piecewise_affine_map
 from lianpu.comparison.mls import mls_backward_map
 from lianpu.errors import InputError
 from lianpu.render.raster import image_shape, rasterize_makeup, shape_coverage
@@ -134,6 +137,9 @@ class Scene:
                                 shape_coverage(fills, size)))
         rows, cols = self.shape
         self._arap: ArapMesh | None = None  # the rest mesh of ``arap``, built on first use
+        # The last backward map and the displacements it was built for: a sweep resamples
+        # one expression by four methods, and the map is most of each one's time.
+        self._last_map: tuple[dict, tuple[np.ndarray, np.ndarray]] | None = None
         self._gx, self._gy = np.meshgrid(np.arange(cols, dtype=np.float32),
                                          np.arange(rows, dtype=np.float32))
 
@@ -152,9 +158,20 @@ class Scene:
         Returns
         -------
         map_x, map_y : ndarray of shape (rows, size), float32
-            Source pixel coordinates for ``cv2.remap``.
+            Source pixel coordinates for ``cv2.remap``, new arrays on every call. The map
+            of the last expression is kept: an expression with the same lattice
+            displacements (equal arrays) reuses it.
         """
         dPs: dict = self.rig.displacements(expression)
+        if self._last_map is not None and _same_displacements(self._last_map[0], dPs):
+            return self._last_map[1][0].copy(), self._last_map[1][1].copy()
+        map_x, map_y = self._build_backward_map(dPs)
+        self._last_map = ({k: np.array(v, copy=True) for k, v in dPs.items()},
+                          (map_x.copy(), map_y.copy()))
+        return map_x, map_y
+
+    def _build_backward_map(self, dPs: dict) -> tuple[np.ndarray, np.ndarray]:
+        dPs = dict(dPs)
         maps: dict = {}
 
         def inverse(key):
@@ -245,6 +262,11 @@ class Scene:
         return np.asarray(points, dtype=np.float64) * (self.size / CANVAS[2]) - 0.5
 
 
+def _same_displacements(a: dict, b: dict) -> bool:
+    """Whether two expressions' lattice displacements are the same (keys and values)."""
+    return a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
+
+
 def _anchors(shape) -> np.ndarray:
     rows, cols = shape
     xs = np.linspace(-1.0, cols, 5)
@@ -282,16 +304,10 @@ def _arap_mesh(scene: Scene, neutral_px: np.ndarray) -> ArapMesh:
     return scene._arap
 
 
-def _landmark_transform(scene: Scene, expression: Expression, kind: str):
-    from skimage.transform import PiecewiseAffineTransform, ThinPlateSplineTransform
-
+def _spline(scene: Scene, expression: Expression) -> ThinPlateSpline:
+    """The thin-plate spline from the moved landmarks (and anchors) back to the neutral."""
     src_px, dst_px = _landmark_pixels(scene, expression)
-    cls = ThinPlateSplineTransform if kind == "tps" else PiecewiseAffineTransform
-    # Backward: from deformed (output) pixels to neutral (input) pixels.
-    tform = cls.from_estimate(dst_px, src_px)
-    if not tform:  # pragma: no cover - the anchors make the problem well posed
-        raise InputError(f"method {kind!r}: the landmark transform could not be estimated")
-    return tform
+    return ThinPlateSpline(dst_px, src_px)
 
 
 def warp(scene: Scene, expression: Expression, method: str) -> np.ndarray:
@@ -322,11 +338,11 @@ def warp(scene: Scene, expression: Expression, method: str) -> np.ndarray:
         return cv2.remap(scene.image, mx, my, RESAMPLE_METHODS[method],
                          borderMode=cv2.BORDER_REPLICATE)
     if method == "field_remap":
-        tform = _landmark_transform(scene, expression, "tps")
+        spline = _spline(scene, expression)
         rows, cols = scene.shape
         nr, nc = math.ceil(rows / _FIELD_STEP) + 1, math.ceil(cols / _FIELD_STEP) + 1
         gx, gy = np.meshgrid(np.arange(nc) * _FIELD_STEP, np.arange(nr) * _FIELD_STEP)
-        coarse = tform(np.column_stack([gx.ravel(), gy.ravel()])).reshape(nr, nc, 2)
+        coarse = spline(np.column_stack([gx.ravel(), gy.ravel()])).reshape(nr, nc, 2)
         # Bicubic spline upsampling of the coarse field, in float64 (OpenCV's own remap of
         # the coarse grid would quantise it to 1/32 of a node cell).
         from scipy.interpolate import RectBivariateSpline
@@ -336,22 +352,22 @@ def warp(scene: Scene, expression: Expression, method: str) -> np.ndarray:
                 .astype(np.float32) for k in (0, 1)]
         return cv2.remap(scene.image, fine[0], fine[1], cv2.INTER_LINEAR,
                          borderMode=cv2.BORDER_REPLICATE)
-    if method in ("mls_affine", "mls_similarity", "mls_rigid", "arap"):
+    if method in LANDMARK_METHODS:
         if method == "arap":
             # Only the frame's corners are fixed; the free frame edges let a landmark near
             # the border (the chin) move out without folding the mesh against an anchor.
             src_px, dst_px = _landmark_pixels(scene, expression, _frame_corners(scene.shape))
             mx, my = _arap_mesh(scene, src_px).backward_map(scene.shape, dst_px)
+        elif method == "tps":
+            mx, my = _spline(scene, expression).backward_map(scene.shape)
         else:
             src_px, dst_px = _landmark_pixels(scene, expression)
-            mx, my = mls_backward_map(scene.shape, dst_px, src_px, method[4:])
-        # Bilinear sampling, as the other landmark warps.
+            if method == "piecewise_affine":
+                mx, my = piecewise_affine_map(scene.shape, dst_px, src_px)
+            else:
+                mx, my = mls_backward_map(scene.shape, dst_px, src_px, method[4:])
+        # Bilinear sampling, the edge pixels repeated outside the image (scikit-image's
+        # order=1, mode="edge").
         return cv2.remap(scene.image, mx.astype(np.float32), my.astype(np.float32),
                          cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-    if method in ("tps", "piecewise_affine"):
-        from skimage.transform import warp as sk_warp
-
-        tform = _landmark_transform(scene, expression, method)
-        out = sk_warp(scene.image, tform, order=1, mode="edge", preserve_range=True)
-        return np.clip(np.rint(out), 0, 255).astype(np.uint8)
     raise InputError(f"method: expected one of {list(METHODS)}, got {method!r}")

@@ -19,7 +19,7 @@ from paths import ROOT
 
 LOCK = ROOT / "constraints.txt"
 CORE = ["numpy", "opencv-python-headless", "scikit-image", "scipy", "defusedxml",
-        "flip-evaluator", "tinycss2", "cssselect2"]
+        "tinycss2", "cssselect2"]
 MAX_EXTRA_BYTES = 10 * 2**20
 
 pytestmark = pytest.mark.slow

@@ -15,6 +15,7 @@ from lianpu.comparison.metrics import (
     measure,
     memberships,
     off_palette,
+    palette_members,
     palette_rgb,
     psnr,
     ssim,
@@ -79,7 +80,8 @@ def test_contour_deviation_one_pixel_shift():
     mean, haus = contour_deviation(a, b)
     assert haus == pytest.approx(1.0, abs=0.05)
     assert 0.5 < mean < 1.0  # a shifted circle: |cos| on average (2/pi)
-    assert contour_deviation(a, a) == (0.0, 0.0)
+    # The same line: every point lies on it (to rounding of the resampling).
+    assert contour_deviation(a, a)[1] < 1e-12
     assert contour_deviation(np.zeros((8, 8)), np.zeros((8, 8))) == (0.0, 0.0)
     m, h = contour_deviation(a, np.zeros_like(a))
     assert math.isnan(m) and h == math.inf
@@ -97,6 +99,37 @@ def test_palette_merges_near_colours():
     assert len(palette_rgb(["#000000", "#0a0a0a", "#ffffff"])) == 2
     with pytest.raises(InputError, match="colours"):
         palette_rgb(["#000000"])
+
+
+def test_a_merged_colour_belongs_wholly_to_its_region():
+    # An off-white face (#f3eee4, 34 units from white) on a white ground merges with it;
+    # a red disc sits on the face; an eye white (#eee6d2, 54 from white) is a region of its
+    # own. The face's pixels are the white region's, wholly, and palette colours: only the
+    # disc's rim is a transition.
+    colours = [WHITE, "#f3eee4", "#eee6d2", RED]
+    pal, members = palette_rgb(colours), palette_members(colours)
+    assert len(pal) == 3 and [len(m) for m in members] == [2, 1, 1]
+    face = np.zeros((96, 96))
+    face[8:88, 8:88] = 1.0
+    img = paint(face, fg=(243, 238, 228))
+    red = disc()
+    img = np.rint(red[..., None] * np.array([192, 0, 0])
+                  + (1 - red[..., None]) * img).astype(np.uint8)
+    m = memberships(img, pal, members)
+    assert m[0][20, 20] == 1.0 and m[0][2, 2] == 1.0  # face and ground alike
+    ref = Reference(img, pal, members)
+    assert ref.off_palette == 0.0
+    # the disc's rim alone: the edge width of an area-sampled step (below 1 px)
+    assert edge_width(m[2]) < 1.0
+    # each colour alone, the face's pixels (34 units from white, 20 from the eye white)
+    # would be a transition of both regions: 1 - 34/54 and 1 - 20/54
+    alone = memberships(img, pal)
+    assert alone[0][20, 20] == pytest.approx(0.371, abs=1e-3)
+    assert alone[1][20, 20] == pytest.approx(0.625, abs=1e-3)
+    with pytest.raises(InputError, match="members: expected one array per palette colour"):
+        memberships(img, pal, members[:1])
+    with pytest.raises(InputError, match=r"members\[0\]: expected its first colour"):
+        memberships(img, pal, [members[1], members[0], members[2]])
 
 
 def test_off_palette():
@@ -120,7 +153,7 @@ def test_measure_identical_and_blurred():
     ref = Reference(truth, pal)
     same, regions = measure(truth, truth, pal, ref)
     assert same["psnr"] == math.inf and same["ssim"] == 1.0
-    assert same["contour_mean"] == 0.0 and same["contour_hausdorff"] == 0.0
+    assert same["contour_hausdorff"] < 1e-12  # every point on the same line, to rounding
     assert same["edge_width"] == same["edge_width_truth"]
     assert {r["colour"] for r in regions} == {0, 1}
     blurred = paint(gaussian_filter(disc(), 2.0))
@@ -163,3 +196,97 @@ def test_flip_names_bad_images():
         flip(np.zeros((8, 8, 3), np.uint8), np.zeros((8, 9, 3), np.uint8))
     with pytest.raises(InputError, match="uint8"):
         flip_map(np.zeros((8, 8, 3)), np.zeros((8, 8, 3)))
+
+
+def random_pairs():
+    rng = np.random.default_rng(18)
+    for shape in ((7, 7), (9, 12, 3), (64, 47, 3), (33, 40)):
+        a = rng.integers(0, 256, shape, dtype=np.uint8)
+        noise = rng.integers(-60, 61, shape)
+        yield a, np.clip(a + noise, 0, 255).astype(np.uint8)
+
+
+@pytest.fixture(scope="module")
+def makeup_pair():
+    """guan_yu neutral and angry at 128 px: real images with flat regions and rims."""
+    import lianpu
+    from lianpu.au.expression import Expression, presets
+    from lianpu.render.raster import rasterize_makeup
+
+    ab = lianpu.AUBank()
+    rig = lianpu.MakeupRig(lianpu.PatternBank().makeup("guan_yu"), ab)
+    images = [rasterize_makeup(rig.drawing(e), 128, background=WHITE)[..., :3]
+              for e in (Expression(), presets(ab)["angry"])]
+    palette = palette_rgb(list(dict.fromkeys([WHITE, *rig.layout.fills])))
+    return images[0], images[1], palette
+
+
+def test_psnr_ssim_equal_scikit_image(makeup_pair):
+    from skimage.metrics import peak_signal_noise_ratio, structural_similarity
+
+    for a, b in [*random_pairs(), makeup_pair[:2]]:
+        axis = 2 if a.ndim == 3 else None
+        assert psnr(a, b) == pytest.approx(peak_signal_noise_ratio(a, b, data_range=255),
+                                           rel=0, abs=1e-12)
+        assert ssim(a, b) == pytest.approx(
+            structural_similarity(a, b, data_range=255, channel_axis=axis), rel=0, abs=1e-9)
+        assert psnr(a, a) == math.inf and ssim(b, b) == 1.0
+
+
+def test_measure_without_flip(makeup_pair):
+    truth, image, pal = makeup_pair
+    ref = Reference(truth, pal)
+    full, regions = measure(truth, image, pal, ref)
+    quick, regions_quick = measure(truth, image, pal, ref, flip=False)
+    assert math.isnan(quick["flip"]) and 0 < full["flip"] < 1
+    assert {k: v for k, v in full.items() if k != "flip"} == \
+        {k: v for k, v in quick.items() if k != "flip"}
+    assert regions == regions_quick
+
+
+def test_outline_metrics_match_find_contours(makeup_pair):
+    """The level line's points, lengths and distances against find_contours' contours.
+
+    The points are find_contours' joined contours resampled every 0.25 px (without the
+    repeated first vertex of a closed contour), and each is measured against the other
+    image's contours themselves, by brute force (the NumPy twin of SegmentGrid). Measured
+    against the other's points instead (the former metric, a k-d tree of samples), every
+    distance is the same or longer, by at most half the 0.25 px spacing.
+    """
+    from scipy.spatial import cKDTree
+    from skimage.measure import find_contours
+
+    from lianpu._reference import SegmentGrid
+
+    def contours(m):
+        pts, starts, ends, total = [], [], [], 0.0
+        for c in find_contours(m, 0.5):
+            seg = np.diff(c, axis=0)
+            length = np.hypot(seg[:, 0], seg[:, 1])
+            total += float(length.sum())
+            n = np.maximum(1, np.ceil(length / 0.25).astype(np.int64))
+            k = np.repeat(np.arange(len(seg)), n)
+            t = (np.arange(k.size) - np.repeat(np.cumsum(n) - n, n)) / n[k]
+            pts.append(c[k] + t[:, None] * seg[k])
+            if not np.array_equal(c[0], c[-1]):
+                pts.append(c[-1:])
+            starts.append(c[:-1])
+            ends.append(c[1:])
+        return np.concatenate(pts), SegmentGrid(np.concatenate(starts), np.concatenate(ends)), total
+
+    truth, image, pal = makeup_pair
+    ref = Reference(truth, pal)
+    _, regions = measure(truth, image, pal, ref)
+    mt, mi = memberships(truth, pal), memberships(image, pal)
+    for r in regions:
+        k = r["colour"]
+        pa, ga, la = contours(mt[k])
+        pb, gb, lb = contours(mi[k])
+        assert r["length"] == pytest.approx(la, rel=1e-12)
+        band = np.count_nonzero((mi[k] > 0.1) & (mi[k] < 0.9))
+        assert r["edge_width"] == pytest.approx(band / lb, rel=1e-12)
+        d = np.concatenate([ga.distances(pb), gb.distances(pa)])
+        assert r["contour_mean"] == pytest.approx(d.mean(), rel=1e-9)
+        assert r["contour_hausdorff"] == pytest.approx(d.max(), abs=1e-9)
+        samples = np.concatenate([cKDTree(pa).query(pb)[0], cKDTree(pb).query(pa)[0]])
+        assert np.all(samples >= d - 1e-9) and np.all(samples <= d + 0.125 + 1e-9)

@@ -13,10 +13,8 @@ with ring ``r`` of the other only). The measure of a ring pair:
    ``spacing / 2``, and by far less near a smooth maximum); ``mean`` is their mean, which
    weights every unit of length of both curves alike.
 
-Nearest edges are found with one k-d tree over every ring: edge pieces (edges cut to at most
-:data:`PIECE` spacings) are filed by their midpoints, lifted to 3-D with the ring index as a
-third coordinate far apart, so that a query only ever meets its own ring and the in-plane
-distances are computed exactly as in 2-D.
+Nearest edges are found with one grid of each ring's edges
+(:class:`lianpu._kernels.SegmentGrid`), which gives the exact distance to the nearest.
 """
 
 from __future__ import annotations
@@ -26,14 +24,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from lianpu._kernels import SegmentGrid
 from lianpu.errors import InputError
 
-__all__ = ["PIECE", "deviation", "point_polyline_distance", "resample"]
-
-#: Edge pieces filed in the tree are at most this many query spacings long.
-PIECE = 1.0
-_LIFT = 1.0e6  # ring index -> third coordinate: rings this far apart never meet
-_K = 4  # nearest midpoints asked first; more for the few points that need them
+__all__ = ["deviation", "point_polyline_distance", "resample"]
 
 
 def _closed_edges(ring: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -66,33 +60,7 @@ def resample(ring, spacing: float) -> np.ndarray:
     return a[k] + t[:, None] * (b[k] - a[k])
 
 
-def _pieces(rings: Sequence[np.ndarray], length: float):
-    """Edges of every ring cut to at most ``length``: starts, ends and ring index."""
-    starts, ends, owner = [], [], []
-    for r, ring in enumerate(rings):
-        a, b = _closed_edges(ring)
-        n = np.maximum(1, np.ceil(np.hypot(*(b - a).T) / length).astype(np.int64))
-        k = np.repeat(np.arange(len(a)), n)
-        j = np.arange(k.size) - np.repeat(np.cumsum(n) - n, n)
-        d = (b - a)[k]
-        starts.append(a[k] + (j / n[k])[:, None] * d)
-        ends.append(a[k] + ((j + 1) / n[k])[:, None] * d)
-        owner.append(np.full(k.size, r))
-    return np.concatenate(starts), np.concatenate(ends), np.concatenate(owner)
-
-
-def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distance from points ``p`` to segments ``[a, b]`` (broadcasting over leading axes)."""
-    ab = b - a
-    den = np.einsum("...i,...i->...", ab, ab)
-    t = np.einsum("...i,...i->...", p - a, ab) / np.where(den > 0, den, 1.0)
-    t = np.clip(np.where(den > 0, t, 0.0), 0.0, 1.0)
-    q = a + t[..., None] * ab
-    return np.hypot(*np.moveaxis(p - q, -1, 0))
-
-
-def point_polyline_distance(points, owners, rings: Sequence[np.ndarray],
-                            spacing: float) -> np.ndarray:
+def point_polyline_distance(points, owners, rings: Sequence[np.ndarray]) -> np.ndarray:
     """Exact distance from each point to the closed polyline of its ring.
 
     Parameters
@@ -103,45 +71,22 @@ def point_polyline_distance(points, owners, rings: Sequence[np.ndarray],
         The ring of each point (an index into ``rings``).
     rings : sequence of ndarray of shape (P, 2)
         Closed polylines.
-    spacing : float
-        Scale of the search (the query spacing); edges are filed in pieces of at most
-        :data:`PIECE` times it. Any positive value gives the same distances.
 
     Returns
     -------
     ndarray of shape (N,)
         Distances, the rings' units.
     """
-    from scipy.spatial import cKDTree
-
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     owners = np.asarray(owners, dtype=np.int64)
-    if len(pts) == 0:
-        return np.zeros(0)
-    piece = PIECE * spacing
-    a, b, seg_owner = _pieces(rings, piece)
-    mid = 0.5 * (a + b)
-    half = 0.5 * float(np.hypot(*(b - a).T).max())
-    tree = cKDTree(np.column_stack([mid, seg_owner * _LIFT]))
-    q = np.column_stack([pts, owners * _LIFT])
-    # The distance to any piece already measured is >= the true distance d, and the nearest
-    # piece has its midpoint within d + half of the point: so every piece whose midpoint is
-    # within (the best distance so far) + half is a candidate, and no other is.
     out = np.empty(len(pts))
-    todo = np.arange(len(pts))
-    k = _K
-    while todo.size:
-        k = min(k, len(mid))
-        dist, idx = tree.query(q[todo], k=k)
-        dist, idx = dist.reshape(len(todo), k), idx.reshape(len(todo), k)
-        d = _segment_distance(pts[todo, None, :], a[idx], b[idx])
-        best = d.min(axis=1)
-        near = dist <= (best + half)[:, None]
-        out[todo] = np.where(near, d, np.inf).min(axis=1)
-        # Points whose k nearest all lie inside the radius may have more candidates.
-        more = near[:, -1] & (k < len(mid))
-        todo = todo[more]
-        k *= 4
+    order = np.argsort(owners, kind="stable")
+    bounds = np.searchsorted(owners[order], np.arange(len(rings) + 1))
+    for r, ring in enumerate(rings):
+        at = order[bounds[r]:bounds[r + 1]]
+        if at.size:
+            a, b = _closed_edges(np.asarray(ring, dtype=np.float64))
+            out[at] = SegmentGrid(a, b).distances(pts[at])
     return out
 
 
@@ -186,7 +131,7 @@ def deviation(exact: Sequence[np.ndarray], output: Sequence[np.ndarray],
     for source, target in ((exact, output), (output, exact)):
         samples = [resample(r, spacing) for r in source]
         own = np.repeat(np.arange(R), [len(s) for s in samples])
-        dist.append(point_polyline_distance(np.concatenate(samples), own, target, spacing))
+        dist.append(point_polyline_distance(np.concatenate(samples), own, target))
         owner.append(own)
     d, own = np.concatenate(dist), np.concatenate(owner)
     largest = np.full(R, -np.inf)

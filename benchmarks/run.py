@@ -66,6 +66,13 @@ compare
     One ``lianpu compare`` job (guan_yu angry, 256 px, every method, the default zooms): the
     time of each stage from the job's own timing columns, and the render stage's share
     (target <= 10 %).
+compare_job
+    One ``lianpu compare --report`` job (guan_yu angry, 512 px, every bitmap and vector
+    method, zooms 1 and 4) stage by stage against the former code paths (scikit-image's
+    metrics, contours and landmark warps, the backward map rebuilt per resampling method;
+    ``bench_compare.py``, ``compare_baseline.py``): one measured row (target <= 0.25 s, and
+    <= 0.12 s without FLIP), the 15 warps (target <= 2.5 s), the job's seconds per core
+    (target <= 11.25 s).
 pygem
     ``deform`` at 1e6 points against a re-implementation of PyGeM's FFD algorithm
     (``pygem_like.py``: Python loop over control points, NumPy over points).
@@ -101,6 +108,7 @@ for _variable in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 # Imported after the thread counts are pinned: these modules import NumPy.
 import bench_bound  # noqa: E402
+import bench_compare  # noqa: E402
 import bench_cubic_fit  # noqa: E402
 import bench_deform  # noqa: E402
 import bench_flatten  # noqa: E402
@@ -136,6 +144,7 @@ BENCHMARKS = {
     "clip": bench_raster.clip,
     "landmarks": bench_landmarks.landmark_warps,
     "compare": bench_raster.compare_stages,
+    "compare_job": bench_compare.compare,
     "vector": bench_vector.vector,
     "pygem": bench_scaling.pygem,
     "threads": bench_scaling.threads,

@@ -2,6 +2,8 @@
 
 import csv
 import math
+import os
+from pathlib import Path
 
 import pytest
 
@@ -106,6 +108,29 @@ def test_dask_local_cluster_equals_serial(serial):
         compare(*CASE, dask=3, **SMALL)
 
 
+@pytest.mark.skipif(not Path("/proc/self/environ").exists(), reason="reads /proc")
+def test_local_cluster_workers_start_with_the_malloc_thresholds():
+    # glibc reads MALLOC_* when a process starts: the workers' initial environment (what
+    # /proc/PID/environ keeps) must have them, and this process's must be left as it was.
+    distributed = pytest.importorskip("distributed")
+    from lianpu.comparison.sweep import WORKER_ENV, local_cluster
+
+    before = dict(os.environ)
+
+    def initial_environment():
+        return dict(line.split("=", 1) for line in
+                    Path("/proc/self/environ").read_text().split("\0") if "=" in line)
+
+    with local_cluster(2) as cluster, distributed.Client(cluster) as client:
+        seen = client.run(initial_environment)
+    assert len(seen) == 2
+    for env in seen.values():
+        assert {k: env.get(k) for k in WORKER_ENV} == WORKER_ENV
+    # (Dask's own marker for its child processes' titles aside.)
+    after = {k: v for k, v in os.environ.items() if k != "__DASK_PARENT_PID"}
+    assert after == {k: v for k, v in before.items() if k != "__DASK_PARENT_PID"}
+
+
 @pytest.mark.parametrize("kwargs, message", [
     (dict(makeups="nobody"), "makeups: expected one of"),
     (dict(methods="bilateral"), "methods: expected one of"),
@@ -187,7 +212,7 @@ def test_vector_methods_are_rows_of_the_sweep(tmp_path):
                     and r["expression"] == "angry"}) == 1
 
 
-def test_crops_show_the_flip_map_with_a_colour_bar(monkeypatch):
+def test_crops_show_the_difference_and_flip_maps_with_colour_bars(monkeypatch):
     import matplotlib.figure
     import numpy as np
 
@@ -205,6 +230,10 @@ def test_crops_show_the_flip_map_with_a_colour_bar(monkeypatch):
     test = truth.copy()
     test[4:8, 4:8] = 200
     crops_figure({"nearest": (truth, test), "bilinear": (truth, truth)})
-    assert bars == ["FLIP error (0..1)"]
+    assert bars == ["|difference|, grey levels (largest channel)", "FLIP error (0..1)"]
+    np.testing.assert_array_equal(maps[2], np.abs(truth.astype(int) - test).max(axis=2))
     np.testing.assert_array_equal(maps[3], flip_map(truth, test))
-    assert not maps[7].any()  # the same image: no difference anywhere
+    # the truth once, then per method its image, difference and FLIP map
+    np.testing.assert_array_equal(maps[0], truth)
+    assert len(maps) == 7
+    assert not maps[5].any() and not maps[6].any()  # the same image: no difference anywhere

@@ -72,7 +72,7 @@ def test_point_polyline_distance_equals_brute_force():
     rings = [rng.uniform(0, 10, (n, 2)) for n in (3, 7, 40)]
     pts = rng.uniform(-2, 12, (300, 2))
     owners = rng.integers(0, 3, 300)
-    got = point_polyline_distance(pts, owners, rings, 0.05)
+    got = point_polyline_distance(pts, owners, rings)
     for p, r, d in zip(pts, owners, got, strict=True):
         a, b = rings[r], np.roll(rings[r], -1, axis=0)
         t = np.clip(np.einsum("ij,ij->i", p - a, b - a) / np.einsum("ij,ij->i", b - a, b - a),
@@ -92,7 +92,7 @@ def test_deviation_of_a_shifted_square():
 # -- the exact reference --------------------------------------------------------------------
 def curve_error(fine, poly):
     """The largest distance of the curve (its fine sampling's vertices) from a polyline."""
-    return point_polyline_distance(fine, np.zeros(len(fine), int), [poly], 0.05).max()
+    return point_polyline_distance(fine, np.zeros(len(fine), int), [poly]).max()
 
 
 def test_reference_error_quarters_as_the_sampling_doubles():

@@ -383,10 +383,10 @@ def test_every_makeup_within_tol_of_the_exact_curves(patterns, au_bank, tol):
     assert all(v <= KNOWN_MISSES[tol][k] for k, v in bad.items()), bad
 
 
-# A known miss, measured against the rig's own coupled motion: 杨戬's face contour under
-# surprise, where the field's coupled pieces meet its class lattice, 0.123 units at tol 0.1
-# (not at 0.25). The test fails when another case joins it or when it grows.
-KNOWN_MISSES = {0.1: {("yang_jian", "surprise"): 0.13}}
+# Known misses by tolerance, (makeup, preset) -> bound: none since the field lattice's side
+# edges are pinned (杨戬's contour under surprise was 0.123 units at tol 0.1, now 0.076).
+# The test fails when a case joins them or grows past its bound.
+KNOWN_MISSES: dict[float, dict[tuple[str, str], float]] = {}
 
 
 def test_core_matches_twin_on_a_makeup(patterns, au_bank):

@@ -247,14 +247,37 @@ def _cmd_compare(args) -> int:
     dask = None
     if args.dask is not None:
         dask = True if args.dask == "local" else args.dask
+    common = dict(out=args.out, overwrite=args.force, jobs=args.jobs, bank=args.bank,
+                  au_bank=args.au_bank, progress=args.progress,
+                  flip=args.flip or ("whole" if args.report else "all"),
+                  announce=lambda line: print(line, flush=True))
+    if args.report:
+        from lianpu.comparison.report import report
+
+        if args.no_figures:
+            raise InputError("--no-figures: the report is its figures; drop one of "
+                              "--report and --no-figures")
+        resolutions = _listed(args.resolution, int)
+        if resolutions and len(resolutions) > 1:
+            raise InputError(f"--resolution: the report is made at one size, got "
+                              f"{len(resolutions)} ({', '.join(map(str, resolutions))})")
+        rows = report(quick=args.quick, makeups=_listed(args.makeup),
+                      expressions=args.expression or None,
+                      intensities=_listed(args.intensity, float), methods=_listed(args.method),
+                      resolution=resolutions[0] if resolutions else None,
+                      zooms=_listed(args.zoom, int), dask=True if dask is None else dask,
+                      **common)
+        print(f"{len(rows)} rows; wrote {args.out}/report.html, compare.csv, regions.csv "
+              "and figures/")
+        return 0
+    if args.quick:
+        raise InputError("--quick: a small report sweep; it needs --report")
     rows = compare(_listed(args.makeup), args.expression or None,
                    _listed(args.intensity, float), _listed(args.method),
                    _listed(args.resolution, int),
-                   zooms=_listed(args.zoom, int) or (1, 4, 8), out=args.out,
-                   overwrite=args.force, jobs=args.jobs, dask=dask, bank=args.bank,
-                   au_bank=args.au_bank, figures=False if args.no_figures else None,
-                   max_pixels=args.max_pixels, max_cases=args.max_cases,
-                   progress=args.progress)
+                   zooms=_listed(args.zoom, int) or (1, 4, 8), dask=dask,
+                   figures=False if args.no_figures else None,
+                   max_pixels=args.max_pixels, max_cases=args.max_cases, **common)
     extra = " and figures/" if os.path.isdir(os.path.join(args.out, "figures")) else ""
     print(f"{len(rows)} rows; wrote {args.out}/compare.csv, regions.csv{extra}")
     return 0
@@ -461,11 +484,23 @@ def build_parser() -> argparse.ArgumentParser:
                           "then deform the points), vector_controls (deform the Bezier "
                           "control points) (default: all, vector_points at 1, 0.3, 0.1)")
     cmp.add_argument("--resolution", action="append", metavar="PX",
-                     help="image width(s), px (default 256)")
+                     help="image width(s), px (default 256; 512 with --report)")
     cmp.add_argument("--zoom", action="append", metavar="Z",
-                     help="zoom factors; 1 is the whole image (default 1,4,8)")
+                     help="zoom factors; 1 is the whole image (default 1,4,8; 1,4 with "
+                          "--report)")
     cmp.add_argument("--out", required=True, metavar="DIR",
-                     help="folder for compare.csv, regions.csv and figures/")
+                     help="folder for compare.csv, regions.csv, figures/ (and report.html)")
+    cmp.add_argument("--report", action="store_true",
+                     help="also write report.html: the full sweep (every makeup, preset, "
+                          "intensity 0.5 and 1, method, at 512 px, zoom 1 and 4) on a Dask "
+                          "LocalCluster, with distributions over makeups, bootstrap "
+                          "intervals and the Fig. 2 panels; the options above narrow it")
+    cmp.add_argument("--quick", action="store_true",
+                     help="with --report: a small sweep (4 makeups x angry, happy, surprise "
+                          "x intensity 1 at 256 px), a few minutes")
+    cmp.add_argument("--flip", choices=("all", "whole", "none"),
+                     help="rows that measure FLIP, the costliest metric: all, whole images "
+                          "(zoom 1) only, or none (default all; whole with --report)")
     cmp.add_argument("--force", action="store_true", help="replace existing files")
     _progress_option(cmp)
     cmp.add_argument("--jobs", type=int, default=os.cpu_count() or 1,

@@ -10,46 +10,56 @@ import numpy as np
 
 from lianpu._util.optional import require
 
-__all__ = ["crops_figure", "intensity_figure"]
+__all__ = ["box_figure", "crops_figure", "intensity_figure", "panels_figure"]
 
+#: The outline of the crop's place on the neutral face: a green no makeup paints.
+_CROP_EDGE = "#39ff14"
 _METRICS = (("psnr", "PSNR, dB"), ("ssim", "SSIM"), ("flip", "FLIP (0..1)"),
             ("contour_mean", "contour deviation, px"), ("edge_width", "edge width, px"),
-            ("off_palette", "off-palette share"))
+            ("off_palette", "off-palette share (0..1)"))
 
 
-def _png(fig) -> bytes:
-    plt = require("matplotlib.pyplot", "comparison figures")
-
+def _png(fig, dpi: int = 100) -> bytes:
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100, metadata={"Software": None})
-    plt.close(fig)
+    fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
     return buf.getvalue()
 
 
 def crops_figure(images: Mapping[str, tuple[np.ndarray, np.ndarray]], *, title: str = "",
-                 makeup=None) -> bytes:
-    """Side-by-side crops: per method the truth, the warp, their difference and ꟻLIP map.
+                 makeup=None, neutral: np.ndarray | None = None, crop=None) -> bytes:
+    """Side-by-side crops: the truths once, then per method its image, difference and ꟻLIP.
 
-    The ꟻLIP map (:func:`lianpu.comparison.metrics.flip_map`: 0 none, 1 the largest
-    perceived difference) shares one colour bar across the rows.
+    The first row shows the neutral image (with the crop's place outlined, when given) and
+    each reference once: the vector FFD for the bitmap warps, the exact curves for the vector
+    shortcuts. Then, two methods to a row, each method's image, its largest per-channel
+    difference from its reference (grey levels) and its ꟻLIP map
+    (:func:`lianpu.comparison.metrics.flip_map`: 0 none, 1 the largest perceived
+    difference); each map kind shares one colour bar. A caption says what ghosting is.
 
     Parameters
     ----------
     images : mapping of str to (ndarray, ndarray)
-        Method -> (truth, bitmap), uint8 RGB of one shape.
+        Method -> (truth, image), uint8 RGB of one shape.
     title : str, optional
         Figure title (after the makeup's names, when ``makeup`` is given).
     makeup : Makeup, optional
         The makeup shown: the title begins with its Chinese and English names and its id,
         ``"关羽 Guan Yu (guan_yu)"``, drawn in the CJK font of the contact sheets
         (:func:`lianpu.render.plot.use_cjk_font`).
+    neutral : ndarray, optional
+        The whole neutral image, uint8 RGB, shown first.
+    crop : (r0, r1, c0, c1), optional
+        Where the crops come from in ``neutral``, px (outlined on it).
 
     Returns
     -------
     bytes
         PNG.
     """
+    import textwrap
+
     Figure = require("matplotlib.figure", "comparison figures").Figure
+    Rectangle = require("matplotlib.patches", "comparison figures").Rectangle
 
     if makeup is not None:
         from lianpu.render.plot import use_cjk_font
@@ -60,31 +70,53 @@ def crops_figure(images: Mapping[str, tuple[np.ndarray, np.ndarray]], *, title: 
     from lianpu.comparison.metrics import flip_map
     from lianpu.comparison.vector import is_vector_method
 
-    n = len(images)
-    fig = Figure(figsize=(10.0, 2.5 * n + 0.4), layout="constrained")
-    axes = fig.subplots(n, 4, squeeze=False)
-    shown = None
-    for row, (method, (truth, test)) in zip(axes, images.items(), strict=True):
+    # a vector shortcut is held to the exact curves of the class lattices it deforms by
+    # (lianpu.comparison.sweep), the bitmap warps to the rig's vector result
+    references: dict[str, np.ndarray] = {}
+    for method, (truth, _) in images.items():
+        references.setdefault("exact curves" if is_vector_method(method) else "vector (FFD)",
+                              truth)
+    per_row = 2 if len(images) > 1 else 1
+    rows = 1 + -(-len(images) // per_row)
+    fig = Figure(figsize=(3.3 * per_row * 1.5, 2.3 * rows + 0.9), layout="constrained")
+    axes = fig.subplots(rows, 3 * per_row, squeeze=False)
+    for ax in axes.ravel():
+        ax.set_axis_off()
+    head = ([("neutral", neutral)] if neutral is not None else []) + list(references.items())
+    for ax, (name, img) in zip(axes[0], head, strict=False):
+        ax.imshow(img, interpolation="nearest")
+        ax.set_title(name, fontsize=9)
+    if neutral is not None and crop is not None:
+        r0, r1, c0, c1 = crop
+        axes[0, 0].add_patch(Rectangle((c0 - 0.5, r0 - 0.5), c1 - c0, r1 - r0, fill=False,
+                                       edgecolor=_CROP_EDGE, linewidth=1.5))
+    differences = flips = None
+    for k, (method, (truth, test)) in enumerate(images.items()):
+        row = axes[1 + k // per_row, 3 * (k % per_row):3 * (k % per_row) + 3]
+        row[0].imshow(test, interpolation="nearest")
+        row[0].set_title(method, fontsize=9)
         diff = np.abs(truth.astype(np.int16) - test.astype(np.int16)).max(axis=2)
-        # a vector shortcut is held to the exact curves of the class lattices it deforms by
-        # (lianpu.comparison.sweep), the bitmap warps to the rig's vector result
-        reference = "exact curves" if is_vector_method(method) else "vector (FFD)"
-        for ax, img, name in ((row[0], truth, reference), (row[1], test, method),
-                              (row[2], diff, "|difference|")):
-            if img.ndim == 2:
-                ax.imshow(img, cmap="magma", vmin=0, vmax=255, interpolation="nearest")
-            else:
-                ax.imshow(img, interpolation="nearest")
-            ax.set_title(name, fontsize=9)
-            ax.set_axis_off()
-        shown = row[3].imshow(flip_map(truth, test), cmap="magma", vmin=0, vmax=1,
+        differences = row[1].imshow(diff, cmap="magma", vmin=0, vmax=255,
+                                    interpolation="nearest")
+        row[1].set_title("|difference|", fontsize=9)
+        flips = row[2].imshow(flip_map(truth, test), cmap="magma", vmin=0, vmax=1,
                               interpolation="nearest")
-        row[3].set_title("FLIP", fontsize=9)
-        row[3].set_axis_off()
-    if shown is not None:
-        fig.colorbar(shown, ax=axes[:, 3].tolist(), shrink=0.8, label="FLIP error (0..1)")
+        row[2].set_title("FLIP", fontsize=9)
+    # both bars beside the whole grid: a bar between columns would split the method pairs
+    if differences is not None:
+        fig.colorbar(differences, ax=axes.ravel().tolist(), shrink=0.35, aspect=25,
+                     label="|difference|, grey levels (largest channel)")
+    if flips is not None:
+        fig.colorbar(flips, ax=axes.ravel().tolist(), shrink=0.35, aspect=25,
+                     label="FLIP error (0..1)")
     if title:
         fig.suptitle(title, fontsize=10)
+    fig.supxlabel(textwrap.fill(
+        "Ghosting: where a pattern moves off another (the pupil inside the eye white, the "
+        "lids, an opening mouth) a bitmap warp has only the neutral raster's pixels, so it "
+        "paints a faded second copy of the upper pattern; what the expression reveals (the "
+        "mouth interior) is only stretched from the sliver the neutral raster showed. The "
+        "vector makeup is drawn again and has neither.", 130), fontsize=8)
     return _png(fig)
 
 
@@ -128,3 +160,137 @@ def intensity_figure(rows: list[dict]) -> bytes:
     # beside the panels, not over the PSNR lines
     fig.legend(*axes[0].get_legend_handles_labels(), loc="outside right upper", fontsize=7)
     return _png(fig)
+
+
+#: Colours of the method families in the report's figures.
+_FAMILIES = (("resampling through the exact inverse", "#4c72b0"),
+             ("landmark warps", "#dd8452"), ("vector shortcuts", "#55a868"))
+
+
+def _family(method: str) -> int:
+    from lianpu.comparison.bitmap import RESAMPLE_METHODS
+    from lianpu.comparison.vector import is_vector_method
+
+    return 0 if method in RESAMPLE_METHODS else 2 if is_vector_method(method) else 1
+
+
+def box_figure(rows: list[dict], key: str, label: str, *, higher: bool = True,
+               percent: bool = False) -> bytes:
+    """Box plots of one metric over makeups, per method and zoom, at column width.
+
+    Each makeup contributes one value per (method, zoom): its mean over the sweep's
+    expressions and intensities (:func:`lianpu.comparison.report.per_makeup`).
+
+    Parameters
+    ----------
+    rows : list of dict
+        The sweep table.
+    key : str
+        The metric column.
+    label : str
+        Axis label with its unit.
+    higher : bool, default True
+        Whether higher is better (said on the axis).
+    percent : bool, default False
+        Show a 0..1 share in %.
+
+    Returns
+    -------
+    bytes
+        PNG, 3.4 in wide at 200 dpi.
+    """
+    Figure = require("matplotlib.figure", "comparison figures").Figure
+    Patch = require("matplotlib.patches", "comparison figures").Patch
+    from lianpu.comparison.report import per_makeup
+
+    means = per_makeup(rows, key)
+    methods = list(dict.fromkeys(m for m, _ in means))
+    # A zoom the metric was not measured at (ꟻLIP on the crops, flip="whole") gets no panel.
+    zooms = sorted({z for (_, z), vals in means.items()
+                    if any(math.isfinite(v) for v in vals.values())})
+    scale = 100.0 if percent else 1.0
+    # One panel per zoom, methods shared down the side: a 4x crop's blur is several times
+    # the whole image's, and one axis would flatten the whole image's boxes to lines.
+    fig = Figure(figsize=(3.4, 1.0 + 0.2 * len(methods)), layout="constrained")
+    axes = fig.subplots(1, len(zooms), sharey=True, squeeze=False)[0]
+    thin = {"linewidth": 0.6}
+    for ax, z in zip(axes, zooms, strict=True):
+        data = [[v * scale for v in means.get((m, z), {}).values()] or [math.nan]
+                for m in methods]
+        boxes = ax.boxplot(data, positions=range(len(methods) - 1, -1, -1), widths=0.6,
+                           orientation="horizontal", patch_artist=True, manage_ticks=False,
+                           flierprops={"markersize": 2}, whiskerprops=thin, capprops=thin,
+                           medianprops={"color": "#000000", "linewidth": 0.9})
+        for patch, m in zip(boxes["boxes"], methods, strict=True):
+            patch.set_facecolor(_FAMILIES[_family(m)][1])
+            patch.set_linewidth(0.5)
+        ax.set_title("whole image" if z == 1 else f"{z}x eye crop", fontsize=7)
+        ax.tick_params(axis="x", labelsize=6)
+        ax.grid(axis="x", linewidth=0.3)
+    axes[0].set_yticks(range(len(methods)), methods[::-1], fontsize=6)
+    better = "higher is better" if higher else "lower is better"
+    fig.suptitle(f"{label} ({better})", fontsize=7)
+    handles = [Patch(facecolor=_FAMILIES[i][1], label=_FAMILIES[i][0])
+               for i in sorted({_family(m) for m in methods})]
+    fig.legend(handles=handles, loc="outside lower center", ncol=3, fontsize=5,
+               frameon=False)
+    return _png(fig, dpi=200)
+
+
+def panels_figure(cases: list[dict], crop, zoom: int, title: str) -> bytes:
+    """The Fig. 2 panels: per makeup the neutral face, the vector FFD and bitmap warps.
+
+    Parameters
+    ----------
+    cases : list of dict
+        Per makeup: ``makeup`` (for its names), ``neutral`` (the whole neutral image),
+        ``truth`` (the vector FFD at the panel's zoom) and ``tests`` (method -> image of
+        the truth's shape), uint8 RGB.
+    crop : (r0, r1, c0, c1) or None
+        The crop's rows and columns in the neutral image, outlined on it (None: the
+        panels are whole images).
+    zoom : int
+        The crop's enlargement.
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    bytes
+        PNG, 7 in wide (a two-column figure) at 150 dpi.
+    """
+    Figure = require("matplotlib.figure", "comparison figures").Figure
+    Rectangle = require("matplotlib.patches", "comparison figures").Rectangle
+    from lianpu.render.plot import use_cjk_font
+
+    use_cjk_font()
+    methods = list(cases[0]["tests"])
+    columns = 2 + 2 * len(methods)
+    fig = Figure(figsize=(7.0, 7.0 / columns * len(cases) * 1.12 + 0.5), layout="constrained")
+    axes = fig.subplots(len(cases), columns, squeeze=False)
+    shown = None
+    for row, case in zip(axes, cases, strict=True):
+        truth = case["truth"]
+        panels = [(case["neutral"], f"{case['makeup'].name_zh} neutral"),
+                  (truth, "vector FFD")]
+        panels += [(case["tests"][m], m) for m in methods]
+        panels += [(np.abs(truth.astype(np.int16) - case["tests"][m].astype(np.int16))
+                    .max(axis=2), f"|{m} − FFD|") for m in methods]
+        for ax, (img, name) in zip(row, panels, strict=True):
+            if img.ndim == 2:
+                shown = ax.imshow(img, cmap="magma", vmin=0, vmax=255, interpolation="nearest")
+            else:
+                ax.imshow(img, interpolation="nearest")
+            ax.set_title(name, fontsize=6)
+            ax.set_axis_off()
+        if crop is not None:
+            r0, r1, c0, c1 = crop
+            row[0].add_patch(Rectangle((c0 - 0.5, r0 - 0.5), c1 - c0, r1 - r0, fill=False,
+                                       edgecolor=_CROP_EDGE, linewidth=1.2))
+    if shown is not None:
+        bar = fig.colorbar(shown, ax=axes[:, -len(methods):].ravel().tolist(), shrink=0.7,
+                           aspect=30)
+        bar.set_label("|difference|, grey levels", fontsize=7)
+        bar.ax.tick_params(labelsize=6)
+    fig.suptitle(title, fontsize=8)
+    return _png(fig, dpi=150)

@@ -36,6 +36,7 @@ but the timings is deterministic, whatever the backend.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import functools
 import io
@@ -55,12 +56,15 @@ from lianpu._util.progress import bar
 from lianpu._util.validate import is_int, is_number
 from lianpu.errors import InputError
 
-__all__ = ["COLUMNS", "CROP", "REGION_COLUMNS", "compare", "equal_tables", "read_csv", "run_job"]
+__all__ = ["COLUMNS", "CROP", "FLIP_ROWS", "REGION_COLUMNS", "WORKER_ENV", "compare",
+           "equal_tables", "local_cluster", "read_csv", "run_job"]
 
+#: The table's columns, in order (module notes).
 COLUMNS = ("makeup", "expression", "intensity", "method", "resolution", "zoom", "psnr",
            "ssim", "flip", "off_palette", "off_palette_truth", "edge_width", "edge_width_truth",
            "contour_mean", "contour_hausdorff", "deviation_max", "deviation_mean", "seconds",
            "deform_seconds", "vector_seconds", "render_seconds", "metrics_seconds")
+#: The per-region table's columns, in order (``colour`` is the region's ``"#rrggbb"``).
 REGION_COLUMNS = ("makeup", "expression", "intensity", "method", "resolution", "zoom",
                   "colour", "length", "edge_width", "edge_width_truth", "contour_mean",
                   "contour_hausdorff")
@@ -70,6 +74,17 @@ DEFAULT_INTENSITIES = (0.5, 1.0)
 DEFAULT_RESOLUTIONS = (256,)
 DEFAULT_ZOOMS = (1, 4, 8)
 _TIMING = ("seconds", "deform_seconds", "vector_seconds", "render_seconds", "metrics_seconds")
+#: The choices of which rows measure ꟻLIP: every row, the whole images (zoom 1), none.
+FLIP_ROWS = ("all", "whole", "none")
+#: The environment a LocalCluster's worker processes start with (:func:`local_cluster`).
+#: Dask sets ``MALLOC_TRIM_THRESHOLD_`` to 64 KiB, which also fixes glibc's mmap threshold at
+#: 128 KiB: every image-sized temporary of a job is then mapped and unmapped afresh, and page
+#: faults took 22 to 28 % of the CPU of the full report sweep (sys 982 s of 3555 s).
+#: Thresholds above the images' sizes let a worker reuse its memory: one 512-px job of ma_wu
+#: took 18.7 s user and 0.1 s sys with them, 22.5 and 6.3 s with Dask's. glibc reads them
+#: when a process starts, so the workers must be spawned with them (a Nanny's ``env`` is
+#: applied inside the running worker, too late).
+WORKER_ENV = {"MALLOC_TRIM_THRESHOLD_": str(2**30), "MALLOC_MMAP_THRESHOLD_": str(2**25)}
 #: Seconds to wait for a Dask scheduler to answer before the address is refused.
 DASK_CONNECT_TIMEOUT = 5.0
 
@@ -117,7 +132,7 @@ def _crop_box(resolution: int) -> tuple[int, int, int, int]:
 
 def run_job(makeup: str, expression: str, intensity: float, resolution: int,
             methods: Sequence[str], zooms: Sequence[int], bank: str | None = None,
-            au_bank: str | None = None, figure: bool = False) -> dict:
+            au_bank: str | None = None, figure: bool = False, flip: str = "all") -> dict:
     """One job of a sweep: every method and zoom of one makeup, expression, intensity, size.
 
     Parameters
@@ -139,6 +154,9 @@ def run_job(makeup: str, expression: str, intensity: float, resolution: int,
         Folders; the bundled banks by default.
     figure : bool, default False
         Also return the images of the side-by-side figure.
+    flip : {"all", "whole", "none"}, default "all"
+        Rows that measure ꟻLIP: every row, the whole-image rows (zoom 1) only, or none
+        (NaN). It is the costliest metric (:data:`FLIP_ROWS`).
 
     Returns
     -------
@@ -146,16 +164,20 @@ def run_job(makeup: str, expression: str, intensity: float, resolution: int,
         ``rows`` and ``regions`` (lists of dicts, :data:`COLUMNS`, :data:`REGION_COLUMNS`;
         a region is named by its palette colour, ``"#rrggbb"``)
         and, with ``figure``, ``images``: method -> (truth crop, bitmap crop) at the first
-        zoom above 1 (or the whole image).
+        zoom above 1 (or the whole image), ``neutral`` (the whole neutral image) and
+        ``crop`` (the crop's rows and columns ``(r0, r1, c0, c1)`` in it, None without a
+        zoom).
     """
     import cv2
 
     from lianpu.au.expression import parse_expression
     from lianpu.comparison.bitmap import warp
-    from lianpu.comparison.metrics import Reference, measure, palette_rgb
+    from lianpu.comparison.metrics import Reference, measure, palette_members, palette_rgb
     from lianpu.comparison.vector import is_vector_method
     from lianpu.render.raster import rasterize_makeup
 
+    if flip not in FLIP_ROWS:
+        raise InputError(f"flip: expected one of {list(FLIP_ROWS)}, got {excerpt(flip)}")
     _, ab = _banks(bank, au_bank)
     scene = _scene(makeup, resolution, bank, au_bank)
     expr = parse_expression(expression, ab, intensity)
@@ -165,6 +187,7 @@ def run_job(makeup: str, expression: str, intensity: float, resolution: int,
     vector_seconds = time.perf_counter() - t0
     colours = [scene.background, *scene.rig.layout.fills]
     palette = palette_rgb(list(dict.fromkeys(colours)))
+    members = palette_members(list(dict.fromkeys(colours)))
     r0, r1, c0, c1 = _crop_box(resolution)
     s = resolution / 1000.0
     view = (c0 / s, r0 / s, (c1 - c0) / s, (r1 - r0) / s)
@@ -176,7 +199,7 @@ def run_job(makeup: str, expression: str, intensity: float, resolution: int,
     refs, ref_seconds = {}, {}
     for z, t in truths.items():
         t1 = time.perf_counter()
-        refs[z] = Reference(t, palette)
+        refs[z] = Reference(t, palette, members)
         ref_seconds[z] = (time.perf_counter() - t1) / max(1, len(methods))
     fig_zoom = next((z for z in zooms if z != 1), 1)
     rows: list[dict] = []
@@ -199,7 +222,7 @@ def run_job(makeup: str, expression: str, intensity: float, resolution: int,
         for z in zooms:
             if z != 1:
                 vector_truth[z] = _render_view(exact, (c1 - c0) * z, view, scene.background)
-        vector_refs = {z: Reference(t, palette) for z, t in vector_truth.items()}
+        vector_refs = {z: Reference(t, palette, members) for z, t in vector_truth.items()}
         vector_share = (time.perf_counter() - t1) / len(zooms) / vector_methods
     for method in methods:
         vector = is_vector_method(method)
@@ -232,10 +255,12 @@ def run_job(makeup: str, expression: str, intensity: float, resolution: int,
                                   interpolation=cv2.INTER_CUBIC)
             t1 = time.perf_counter()
             if vector:
-                overall, per = measure(vector_truth[z], test, palette, vector_refs[z])
+                overall, per = measure(vector_truth[z], test, palette, vector_refs[z],
+                                       flip=_flips(flip, z))
                 share_z = share + vector_share
             else:
-                overall, per = measure(truths[z], test, palette, refs[z])
+                overall, per = measure(truths[z], test, palette, refs[z],
+                                       flip=_flips(flip, z))
                 share_z = ref_seconds[z]
             metrics_seconds = time.perf_counter() - t1 + share_z
             key = dict(case, method=method, zoom=int(z))
@@ -248,7 +273,14 @@ def run_job(makeup: str, expression: str, intensity: float, resolution: int,
     out: dict[str, object] = {"rows": rows, "regions": regions}
     if figure:
         out["images"] = images
+        out["neutral"] = scene.image
+        out["crop"] = (r0, r1, c0, c1) if fig_zoom != 1 else None
     return out
+
+
+def _flips(flip: str, zoom: int) -> bool:
+    """Whether a row at ``zoom`` measures ꟻLIP under the sweep's ``flip`` choice."""
+    return flip == "all" or (flip == "whole" and zoom == 1)
 
 
 def _hex(rgb) -> str:
@@ -336,8 +368,8 @@ def read_csv(path) -> list[dict]:
 def compare(makeups=None, expressions=None, intensities=None, methods=None,
             resolutions=None, *, zooms=DEFAULT_ZOOMS, out=None, overwrite: bool = True,
             jobs: int = 1, dask=None, bank=None, au_bank=None, figures: bool | None = None,
-            max_pixels: int = MAX_PIXELS, max_cases: int = MAX_CASES, progress=None
-            ) -> list[dict]:
+            max_pixels: int = MAX_PIXELS, max_cases: int = MAX_CASES, progress=None,
+            flip: str = "all", report: bool = False, announce=None) -> list[dict]:
     """Run a sweep of bitmap warps against the vector deformation and tabulate it.
 
     Parameters
@@ -364,8 +396,8 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
         none).
     overwrite : bool, default True
         Replace an existing report in ``out`` (a folder holding only ``compare.csv``,
-        ``regions.csv`` and ``figures/*.png``) as a whole; False refuses a non-empty
-        ``out``, before anything is computed.
+        ``regions.csv``, ``report.html`` and ``figures/*.png``) as a whole; False refuses a
+        non-empty ``out``, before anything is computed.
     jobs : int, default 1
         Local worker processes (``concurrent.futures``); ignored with ``dask``.
     dask : bool, str or distributed.Client, optional
@@ -386,6 +418,18 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
     progress : bool, optional
         A progress bar of the jobs with a count and an ETA: by default on a terminal or in
         Jupyter when tqdm (``lianpu[progress]``) is installed, never into a file or pipe.
+    flip : {"all", "whole", "none"}, default "all"
+        Rows that measure ꟻLIP (:data:`FLIP_ROWS`): every row, only the whole images
+        (zoom 1), or none; the others hold NaN. ꟻLIP costs more than every other metric
+        together.
+    report : bool, default False
+        Also write ``report.html`` into ``out`` with its figures
+        (:mod:`lianpu.comparison.report`: distributions over makeups, bootstrap intervals,
+        the Fig. 2 panels, the machine, versions and wall time); needs ``out`` and
+        matplotlib. The per-job crops figures are left out (the report has its panels).
+    announce : callable, optional
+        Called once with a line saying what will run (jobs, rows, sizes, backend) before
+        the first job starts.
 
     Returns
     -------
@@ -421,9 +465,16 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
     zooms = _numbers("zooms", zooms, DEFAULT_ZOOMS, int)
     if not is_int(jobs) or jobs < 1:
         raise InputError(f"jobs: expected a positive integer, got {jobs!r}")
+    if flip not in FLIP_ROWS:
+        raise InputError(f"flip: expected one of {list(FLIP_ROWS)}, got {excerpt(flip)}")
+    if report and out is None:
+        raise InputError("report: needs out, the folder to write report.html into")
     _check_budget(len(makeups) * len(expressions) * len(intensities) * len(resolutions),
                   resolutions, zooms, max_pixels, max_cases)
-    if figures is None:
+    if report:
+        require("matplotlib", "the comparison report")
+        figures = True
+    elif figures is None:
         figures = available("matplotlib")
     elif figures:
         require("matplotlib", "comparison figures")
@@ -431,8 +482,8 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
     cases = [(m, e, i, r) for m in makeups for e in expressions for i in intensities
              for r in resolutions]
     kwargs = [dict(makeup=m, expression=e, intensity=i, resolution=r, methods=tuple(methods),
-                   zooms=tuple(zooms), bank=bank, au_bank=au_bank,
-                   figure=bool(out is not None and figures and i == top
+                   zooms=tuple(zooms), bank=bank, au_bank=au_bank, flip=flip,
+                   figure=bool(out is not None and figures and not report and i == top
                                and r == resolutions[0]))
               for m, e, i, r in cases]
     for kind, values in (("makeups", makeups), ("expressions", expressions),
@@ -444,11 +495,36 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
     if out is not None:
         out = Path(out)
         _check_out(out, overwrite)  # before any work: a sweep is refused whole or written whole
+    backend = _backend(jobs if len(kwargs) > 1 else 1, dask)
+    if announce is not None:
+        announce(f"compare: {len(kwargs)} jobs x {len(methods)} methods x {len(zooms)} zooms "
+                 f"= {len(kwargs) * len(methods) * len(zooms)} rows at "
+                 f"{', '.join(f'{r} px' for r in resolutions)}, on {backend}")
+    started = time.time()
+    t0 = time.perf_counter()
     results = _run(kwargs, jobs, dask, progress)
+    wall = time.perf_counter() - t0
     rows = [row for res in results for row in res["rows"]]
     if out is not None:
-        _publish(out, kwargs, results, rows, figures)
+        sweep = None
+        if report:
+            from lianpu.comparison.report import Sweep
+
+            sweep = Sweep(makeups=makeups, expressions=expressions, intensities=intensities,
+                          methods=methods, resolutions=resolutions, zooms=zooms, flip=flip,
+                          backend=backend, started=started, wall_seconds=wall, bank=bank,
+                          au_bank=au_bank)
+        _publish(out, kwargs, results, rows, figures, sweep)
     return rows
+
+
+def _backend(jobs: int, dask) -> str:
+    """What runs the jobs, in words (for the announcement and the report)."""
+    if dask is None or dask is False:
+        return "1 process" if jobs == 1 else f"{jobs} local processes"
+    if dask is True:
+        return f"a Dask LocalCluster of {jobs} workers x 1 thread"
+    return f"the Dask scheduler at {dask}" if isinstance(dask, str) else "a Dask client"
 
 
 def _check_budget(cases: int, resolutions, zooms, max_pixels: int, max_cases: int) -> None:
@@ -480,7 +556,7 @@ def _refuse_repeats(kind: str, values: Sequence) -> None:
 
 
 #: What a comparison folder holds: the tables and the figures folder.
-_OURS = ("compare.csv", "regions.csv", "figures")
+_OURS = ("compare.csv", "regions.csv", "report.html", "figures")
 
 
 def _check_out(out: Path, overwrite: bool) -> None:
@@ -489,13 +565,13 @@ def _check_out(out: Path, overwrite: bool) -> None:
         return
     if not out.is_dir():
         raise InputError(f"{out}: exists and is not a folder: expected a folder for "
-                         "compare.csv, regions.csv and figures/")
+                         "compare.csv, regions.csv, report.html and figures/")
     held = sorted(e.name for e in out.iterdir())
     if not held:
         return  # an empty folder: nothing to replace
     if not overwrite:
         figures = out / "figures"
-        ours = [out / n for n in _OURS[:2] if n in held]
+        ours = [out / n for n in _OURS[:3] if n in held]
         ours += sorted(figures.iterdir()) if figures.is_dir() else []
         shown = ours[0] if ours else out  # the file that would be replaced, if any
         raise InputError(f"{shown}: exists; pass overwrite=True (or --force) to replace it")
@@ -506,11 +582,12 @@ def _check_out(out: Path, overwrite: bool) -> None:
     if other:
         # The folder is replaced as a whole: never one holding what a sweep did not make.
         raise InputError(f"{out}: not replacing a folder that holds more than compare.csv, "
-                         f"regions.csv and figures/*.png (it has {other[0]!r})")
+                         f"regions.csv, report.html and figures/*.png (it has "
+                         f"{other[0]!r})")
 
 
 def _publish(out: Path, kwargs: list[dict], results: list[dict], rows: list[dict],
-             figures: bool) -> None:
+             figures: bool, sweep=None) -> None:
     """Write the tables and figures into a hidden folder, then give it ``out``'s name.
 
     A failure or a kill leaves the previous folder (or none) and a hidden temporary that
@@ -532,10 +609,15 @@ def _publish(out: Path, kwargs: list[dict], results: list[dict], rows: list[dict
                               ).makeup(kw["makeup"])  # for its names in the title
                     write_atomic(tmp / "figures" / _crops_name(kw),
                                  crops_figure(res["images"], makeup=makeup,
+                                              neutral=res["neutral"], crop=res["crop"],
                                               title=f"{kw['expression']} at "
                                                     f"{kw['intensity']:g}, "
                                                     f"{kw['resolution']} px"))
             write_atomic(tmp / "figures" / "metrics-vs-intensity.png", intensity_figure(rows))
+        if sweep is not None:
+            from lianpu.comparison.report import write_report
+
+            write_report(tmp, rows, sweep)
 
 
 def _slug(s: str) -> str:
@@ -574,7 +656,7 @@ def _counted(results: Iterable[dict], counter) -> Iterator[dict]:
 
 def _run_dask(kwargs: list[dict], jobs: int, dask, counter) -> list[dict]:
     distributed = require("distributed", "compare(dask=...)")
-    Client, LocalCluster = distributed.Client, distributed.LocalCluster
+    Client = distributed.Client
 
     def gather(client) -> list[dict]:
         futures = client.map(_call, kwargs, pure=False)
@@ -585,14 +667,46 @@ def _run_dask(kwargs: list[dict], jobs: int, dask, counter) -> list[dict]:
     if isinstance(dask, Client):
         return gather(dask)
     if dask is True:
-        with LocalCluster(n_workers=jobs if jobs > 1 else None, threads_per_worker=1,
-                          processes=True, dashboard_address=None) as cluster, \
-                Client(cluster) as client:
+        with local_cluster(jobs if jobs > 1 else None) as cluster, Client(cluster) as client:
             return gather(client)
     if isinstance(dask, str):
         with _connect(Client, dask) as client:
             return gather(client)
     raise InputError(f"dask: expected True, a scheduler address or a Client, got {dask!r}")
+
+
+@contextlib.contextmanager
+def local_cluster(workers: int | None) -> Iterator:
+    """A Dask ``LocalCluster`` of worker processes, one thread each, started with WORKER_ENV.
+
+    Parameters
+    ----------
+    workers : int or None
+        Worker processes; None lets Dask choose (one per CPU).
+
+    Yields
+    ------
+    distributed.LocalCluster
+        Running; closed on exit. This process's environment is as it was.
+    """
+    distributed = require("distributed", "compare(dask=True)")
+    # Worker processes inherit this process's environment when they are spawned, and Dask's
+    # pre-spawn settings take a variable from it where it is set: so it holds WORKER_ENV
+    # while the cluster starts (a Nanny also writes a PYTHONHASHSEED into it), and is then
+    # put back as it was.
+    saved = {k: os.environ.get(k) for k in [*WORKER_ENV, "PYTHONHASHSEED"]}
+    os.environ.update(WORKER_ENV)
+    try:
+        cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
+                                           processes=True, dashboard_address=None)
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+    with cluster:
+        yield cluster
 
 
 def _connect(client_class, address: str):

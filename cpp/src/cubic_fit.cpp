@@ -34,26 +34,34 @@ LIANPU_INLINE Vec2 unit(Vec2 v) {
     return len > 0.0 ? v / len : Vec2(0.0);
 }
 
-LIANPU_INLINE Vec2 bezier(const Vec2* c, double t) {
-    const double s = 1.0 - t;
-    return s * s * s * c[0] + 3.0 * s * s * t * c[1] + 3.0 * s * t * t * c[2] + t * t * t * c[3];
-}
+// A cubic in the power basis, a0 + a1 t + a2 t^2 + a3 t^3: the curve and its derivatives
+// by Horner's rule, a third of the Bernstein form's multiplications where the same cubic is
+// evaluated at every point of a piece.
+struct Poly {
+    Vec2 a0{0.0}, a1{0.0}, a2{0.0}, a3{0.0};
+    Poly() = default;
+    LIANPU_INLINE explicit Poly(const Vec2* c)
+        : a0(c[0]),
+          a1(3.0 * (c[1] - c[0])),
+          a2(3.0 * (c[2] - 2.0 * c[1] + c[0])),
+          a3(c[3] - c[0] + 3.0 * (c[1] - c[2])) {}
+    LIANPU_INLINE Vec2 at(double t) const { return ((a3 * t + a2) * t + a1) * t + a0; }
+    LIANPU_INLINE Vec2 d1(double t) const { return (3.0 * a3 * t + 2.0 * a2) * t + a1; }
+    LIANPU_INLINE Vec2 d2(double t) const { return 6.0 * a3 * t + 2.0 * a2; }
+};
 
-LIANPU_INLINE Vec2 bezier_d1(const Vec2* c, double t) {
-    const double s = 1.0 - t;
-    return 3.0 * (s * s * (c[1] - c[0]) + 2.0 * s * t * (c[2] - c[1]) + t * t * (c[3] - c[2]));
-}
-
-LIANPU_INLINE Vec2 bezier_d2(const Vec2* c, double t) {
-    return 6.0 * ((1.0 - t) * (c[2] - 2.0 * c[1] + c[0]) + t * (c[3] - 2.0 * c[2] + c[1]));
-}
-
-LIANPU_INLINE double segment_distance2(Vec2 p, Vec2 a, Vec2 b) {  // squared
-    const Vec2 ab = b - a;
-    const double len2 = glm::dot(ab, ab);
-    const double t = len2 > 0.0 ? std::clamp(glm::dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
-    const Vec2 d = p - (a + t * ab);
-    return glm::dot(d, d);
+// The squared distance from p to the segment a b where it is above floor2; floor2 itself
+// where it is not (the perpendicular case then needs no division).
+LIANPU_INLINE double segment_distance2_above(Vec2 p, Vec2 a, Vec2 b, double floor2) {
+    const Vec2 ab = b - a, ap = p - a;
+    const double len2 = glm::dot(ab, ab), along = glm::dot(ap, ab);
+    if (!(along > 0.0 && len2 > 0.0)) return std::max(floor2, glm::dot(ap, ap));
+    if (along >= len2) {
+        const Vec2 bp = p - b;
+        return std::max(floor2, glm::dot(bp, bp));
+    }
+    const double across = cross(ap, ab);
+    return across * across > floor2 * len2 ? across * across / len2 : floor2;
 }
 
 // Bessel's tangent at `here`: the derivative of the parabola through the three points with
@@ -122,58 +130,94 @@ LIANPU_INLINE bool solve(double (&M)[4][4], double (&x)[4], int k) {
 // ignores the slip of the parameters along the curve and so converges in a step or two
 // where Schneider's alternation creeps. Returns false, leaving c alone, when the system is
 // singular or a handle is degenerate (a tangent's length turned backwards or zero).
-LIANPU_INLINE bool fit_handles(const Vec2* q, const double* u, std::size_t n, Vec2 ta, Vec2 tb,
-                               bool free_a, bool free_b, const Vec2* previous, Vec2* c) {
+template <bool FreeA, bool FreeB, bool Normal>
+LIANPU_INLINE bool fit_handles_of(const Vec2* q, const double* u, std::size_t n, Vec2 ta, Vec2 tb,
+                                  const Vec2* previous, Vec2* c) {
+    constexpr int k = (FreeA ? 2 : 1) + (FreeB ? 2 : 1);
     const Vec2 p0 = q[0], p3 = q[n - 1];
-    const int k = (free_a ? 2 : 1) + (free_b ? 2 : 1);
+    // The previous cubic (when Normal), whose normals weigh the gaps.
+    Poly prev;
+    if constexpr (Normal) prev = Poly(previous);
     double M[4][4] = {}, x[4] = {};
     for (std::size_t i = 0; i < n; ++i) {
         const double t = u[i], s = 1.0 - t;
         const double b0 = s * s * s, b1 = 3 * s * s * t, b2 = 3 * s * t * t, b3 = t * t * t;
-        Vec2 cols[4];  // the curve point's derivative by each unknown
+        Vec2 cols[k];  // the curve point's derivative by each unknown
         int j = 0;
-        if (free_a) {
+        if constexpr (FreeA) {
             cols[j++] = Vec2(b1, 0.0), cols[j++] = Vec2(0.0, b1);
         } else {
             cols[j++] = b1 * ta;
         }
-        if (free_b) {
+        if constexpr (FreeB) {
             cols[j++] = Vec2(b2, 0.0), cols[j++] = Vec2(0.0, b2);
         } else {
             cols[j++] = b2 * tb;
         }
         const Vec2 rest = q[i] - ((b0 + b1) * p0 + (b2 + b3) * p3);
-        if (previous != nullptr) {
-            const Vec2 d = bezier_d1(previous, t);
-            const Vec2 normal = unit(Vec2(-d.y, d.x));
-            double row[4];
-            for (int a = 0; a < k; ++a) row[a] = glm::dot(cols[a], normal);
-            const double r = glm::dot(rest, normal);
+        if constexpr (Normal) {
+            // Distances along the unit normal n = m / |m|: each product of two of them
+            // carries 1 / |m|^2, so no square root is needed.
+            const Vec2 d = prev.d1(t);
+            const Vec2 m(-d.y, d.x);
+            const double mm = glm::dot(m, m);
+            if (!(mm > 0.0)) continue;  // a cusp: no normal, no weight
+            const double w = 1.0 / mm;
+            double row[k];
+            for (int a = 0; a < k; ++a) row[a] = glm::dot(cols[a], m);
+            const double r = w * glm::dot(rest, m);
             for (int a = 0; a < k; ++a) {
-                for (int b = 0; b < k; ++b) M[a][b] += row[a] * row[b];
+                for (int b = a; b < k; ++b) M[a][b] += w * row[a] * row[b];
                 x[a] += row[a] * r;
             }
         } else {
             for (int a = 0; a < k; ++a) {
-                for (int b = 0; b < k; ++b) M[a][b] += glm::dot(cols[a], cols[b]);
+                for (int b = a; b < k; ++b) M[a][b] += glm::dot(cols[a], cols[b]);
                 x[a] += glm::dot(cols[a], rest);
             }
         }
     }
+    for (int a = 0; a < k; ++a)
+        for (int b = 0; b < a; ++b) M[a][b] = M[b][a];
     if (!solve(M, x, k)) return false;
-    const Vec2 h1 = free_a ? Vec2(x[0], x[1]) : x[0] * ta;
-    const int second = free_a ? 2 : 1;
-    const Vec2 h2 = free_b ? Vec2(x[second], x[second + 1]) : x[second] * tb;
+    Vec2 h1, h2;
+    constexpr int second = FreeA ? 2 : 1;
+    if constexpr (FreeA)
+        h1 = Vec2(x[0], x[1]);
+    else
+        h1 = x[0] * ta;
+    if constexpr (FreeB)
+        h2 = Vec2(x[second], x[second + 1]);
+    else
+        h2 = x[second] * tb;
     const double eps = 1e-6 * glm::length(p3 - p0);
     const auto good = [eps](bool free, double along, Vec2 h) {
         return free ? glm::length(h) > eps : along > eps;
     };
-    if (!good(free_a, x[0], h1) || !good(free_b, x[second], h2)) return false;
+    if (!good(FreeA, x[0], h1) || !good(FreeB, x[second], h2)) return false;
     c[0] = p0;
     c[1] = p0 + h1;
     c[2] = p3 + h2;
     c[3] = p3;
     return true;
+}
+
+LIANPU_INLINE bool fit_handles(const Vec2* q, const double* u, std::size_t n, Vec2 ta, Vec2 tb,
+                               bool free_a, bool free_b, const Vec2* previous, Vec2* c) {
+    // fit_handles_of, one instance per case of free handles and weights, so that the k x k
+    // sums unroll.
+    const bool normal = previous != nullptr;
+    if (free_a && free_b)
+        return normal ? fit_handles_of<true, true, true>(q, u, n, ta, tb, previous, c)
+                      : fit_handles_of<true, true, false>(q, u, n, ta, tb, previous, c);
+    if (free_a)
+        return normal ? fit_handles_of<true, false, true>(q, u, n, ta, tb, previous, c)
+                      : fit_handles_of<true, false, false>(q, u, n, ta, tb, previous, c);
+    if (free_b)
+        return normal ? fit_handles_of<false, true, true>(q, u, n, ta, tb, previous, c)
+                      : fit_handles_of<false, true, false>(q, u, n, ta, tb, previous, c);
+    return normal ? fit_handles_of<false, false, true>(q, u, n, ta, tb, previous, c)
+                  : fit_handles_of<false, false, false>(q, u, n, ta, tb, previous, c);
 }
 
 // Schneider's fallback when least squares fails: handles a third of the chord long (of the
@@ -190,8 +234,9 @@ LIANPU_INLINE void third_handles(const Vec2* q, std::size_t n, Vec2 ta, Vec2 tb,
 
 // Newton's step towards the closest curve point, for the inner parameters.
 LIANPU_INLINE void reparametrise(const Vec2* c, const Vec2* q, double* u, std::size_t n) {
+    const Poly p(c);
     for (std::size_t i = 1; i + 1 < n; ++i) {
-        const Vec2 d = bezier(c, u[i]) - q[i], d1 = bezier_d1(c, u[i]), d2 = bezier_d2(c, u[i]);
+        const Vec2 d = p.at(u[i]) - q[i], d1 = p.d1(u[i]), d2 = p.d2(u[i]);
         const double den = glm::dot(d1, d1) + glm::dot(d, d2);
         if (den > 0.0) u[i] = std::clamp(u[i] - glm::dot(d, d1) / den, 0.0, 1.0);
     }
@@ -205,15 +250,18 @@ LIANPU_INLINE double measure(const Vec2* c, const Vec2* q, const double* u, std:
     const double limit2 = give_up * give_up;
     double err2 = 0.0, prev_gap2 = 0.0;
     *worst = 0;
+    const Poly p(c);
     for (std::size_t i = 0; i < n; ++i) {
-        const Vec2 g = bezier(c, u[i]) - q[i];
+        const Vec2 g = p.at(u[i]) - q[i];
         const double gap2 = glm::dot(g, g);
         if (gap2 > err2) err2 = gap2, *worst = i;
         if (i > 0) {  // edge i-1 .. i
-            const Vec2 mid = bezier(c, 0.5 * (u[i - 1] + u[i]));
-            double d2 = segment_distance2(mid, q[i - 1], q[i]);
-            if (d2 > err2 && i >= 2) d2 = std::min(d2, segment_distance2(mid, q[i - 2], q[i - 1]));
-            if (d2 > err2 && i + 1 < n) d2 = std::min(d2, segment_distance2(mid, q[i], q[i + 1]));
+            const Vec2 mid = p.at(0.5 * (u[i - 1] + u[i]));
+            double d2 = segment_distance2_above(mid, q[i - 1], q[i], err2);
+            if (d2 > err2 && i >= 2)
+                d2 = std::min(d2, segment_distance2_above(mid, q[i - 2], q[i - 1], err2));
+            if (d2 > err2 && i + 1 < n)
+                d2 = std::min(d2, segment_distance2_above(mid, q[i], q[i + 1], err2));
             if (d2 > err2) err2 = d2, *worst = prev_gap2 > gap2 ? i - 1 : i;
         }
         if (err2 > limit2) break;

@@ -230,7 +230,7 @@ def fit(spec, instance, field, pattern_points, lam=0.3, smooth=SMOOTH):
     T = L.T @ L
     nu = smooth * np.trace(A) / len(A) if len(L) else 0.0
     M = A + mu * np.eye(len(A)) + (nu * T if len(L) else 0.0)
-    free = spec.free.ravel()  # the pinned edges' control points stay at rest
+    free = spec.free(instance).ravel()  # the pinned edges' control points stay at rest
     X = np.zeros((len(A), 2))
     X[free] = np.linalg.solve(M[np.ix_(free, free)], (R.T @ F + mu * field(P))[free])
     return X.reshape(spec.shape + (2,)) / np.array(spec.size)

@@ -438,7 +438,7 @@ def fit_lattice(spec, instance, points, target, margin=MARGIN):
     L = second_differences(spec.shape)
     T = L.T @ L if len(L) else np.zeros_like(A)
     rhs = R.T @ target
-    free = spec.free.ravel()  # the pinned edges' control points stay at rest
+    free = spec.free(instance).ravel()  # the pinned edges' control points stay at rest
     for smooth in (SMOOTH * SMOOTH_SCALE, 0.3, 1.0, 3.0, 10.0, 30.0):
         M = A + base * (RIDGE * np.eye(len(A)) + smooth * T)
         X = np.zeros_like(rhs)
@@ -485,7 +485,7 @@ def pin_field(folder: Path = ROOT / "au_bank") -> list[str]:
                 continue
             inst = a.get("instance", spec.instances[0])
             D = np.stack([np.array(a["dx"]), np.array(a["dy"])], axis=-1)
-            free = spec.free if inst != "left" else spec.free[::-1]
+            free = spec.free(inst)
             if not np.any(D[~free]):
                 continue
             q = points[(a["class"], inst)]

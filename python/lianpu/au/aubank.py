@@ -392,7 +392,7 @@ class AUBank:
                           _matrix(a["dy"], spec.shape, f"{where}.dy")], axis=-1)
             if instance in out.get(cls, {}):
                 raise AUBankError(f"{where}: class {cls} ({instance}) given twice")
-            free = spec.free if instance != "left" else spec.free[::-1]
+            free = spec.free(instance)
             if np.any(D[~free] != 0.0):
                 raise AUBankError(f"{where}: moves control points of the pinned box edges "
                                   f"{list(spec.pinned)} of lattices.toml: expected 0 there")

@@ -18,7 +18,7 @@ crosses the box edge jumps there unless that edge's control points stay still. `
 names the edges ``"x0"``, ``"y0"``, ``"x1"``, ``"y1"`` whose control points every action
 leaves at rest (the AU bank refuses an action that moves them): the face's skin, hair and
 contour cross the colour field's box at the ears, so its side edges are pinned and the
-motion is continuous there (:attr:`LatticeSpec.free`).
+motion is continuous there (:meth:`LatticeSpec.free`).
 """
 
 from __future__ import annotations
@@ -113,15 +113,23 @@ class LatticeSpec:
     weights: np.ndarray | None = None
     pinned: tuple[str, ...] = ()
 
-    @property
-    def free(self) -> np.ndarray:
-        """Which control points actions may move ``(l+1, m+1)`` bool: all but the pinned edges'.
+    def free(self, instance: str | None = None) -> np.ndarray:
+        """Which control points of an instance's lattice actions may move, ``(l+1, m+1)`` bool.
+
+        All but the pinned edges' (module notes).
+
+        Parameters
+        ----------
+        instance : str, optional
+            ``"right"``, ``"left"`` or ``"centre"`` (the authored one by default); the left
+            instance's are the mirror image (rows reversed), as its box and weights are
+            (:meth:`lattice`).
 
         Examples
         --------
         >>> spec = LatticeSpec("field", "centre", (2, 1), (0.0, 0.0, 1000.0, 10.0),
         ...                    pinned=("x0", "x1"))
-        >>> spec.free.astype(int).tolist()
+        >>> spec.free().astype(int).tolist()
         [[0, 0], [1, 1], [0, 0]]
         """
         free = np.ones(self.shape, bool)
@@ -134,7 +142,7 @@ class LatticeSpec:
                 free[:, 0] = False
             else:
                 free[:, -1] = False
-        return free
+        return free[::-1].copy() if (instance or self.instances[0]) == "left" else free
 
     @property
     def shape(self) -> tuple[int, int]:

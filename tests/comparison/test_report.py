@@ -164,6 +164,9 @@ def test_cli_report(tmp_path, capsys):
     (["--quick"], "--quick: a small report sweep; it needs --report"),
     (["--report", "--no-figures"], "--no-figures: the report is its figures"),
     (["--report", "--resolution", "64,128"], "--resolution: the report is made at one size"),
+    # the sweep's budgets hold for the report too, before any job starts
+    (["--report", "--quick", "--max-cases", "2"], "12 jobs"),
+    (["--report", "--quick", "--max-pixels", "1000"], "max_pixels"),
 ])
 def test_cli_report_refusals(tmp_path, capsys, argv, message):
     assert main(["compare", *argv, "--out", str(tmp_path / "r")]) == 2

@@ -250,6 +250,7 @@ def _cmd_compare(args) -> int:
     common = dict(out=args.out, overwrite=args.force, jobs=args.jobs, bank=args.bank,
                   au_bank=args.au_bank, progress=args.progress,
                   flip=args.flip or ("whole" if args.report else "all"),
+                  max_pixels=args.max_pixels, max_cases=args.max_cases,
                   announce=lambda line: print(line, flush=True))
     if args.report:
         from lianpu.comparison.report import report
@@ -276,8 +277,7 @@ def _cmd_compare(args) -> int:
                    _listed(args.intensity, float), _listed(args.method),
                    _listed(args.resolution, int),
                    zooms=_listed(args.zoom, int) or (1, 4, 8), dask=dask,
-                   figures=False if args.no_figures else None,
-                   max_pixels=args.max_pixels, max_cases=args.max_cases, **common)
+                   figures=False if args.no_figures else None, **common)
     extra = " and figures/" if os.path.isdir(os.path.join(args.out, "figures")) else ""
     print(f"{len(rows)} rows; wrote {args.out}/compare.csv, regions.csv{extra}")
     return 0

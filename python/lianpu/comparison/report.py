@@ -66,7 +66,7 @@ QUICK = QuickSweep()
 PANEL_MAKEUPS = ("guan_yu", "bao_zheng", "sun_wukong", "dou_er_dun")
 _PANEL_EXPRESSIONS = ("angry", "surprise", "happy")
 _VERSIONS = ("numpy", "scipy", "scikit-image", "opencv-python-headless", "opencv-python",
-             "flip-evaluator", "matplotlib", "dask", "distributed")
+             "matplotlib", "dask", "distributed")
 
 
 @dataclass
@@ -205,7 +205,8 @@ def summarize(rows: list[dict]) -> list[dict]:
 def report(out, *, quick: bool = False, makeups=None, expressions=None, intensities=None,
            methods=None, resolution: int | None = None, zooms=None, dask=True,
            jobs: int | None = None, flip: str = "whole", overwrite: bool = True, bank=None,
-           au_bank=None, progress=None, announce=None) -> list[dict]:
+           au_bank=None, progress=None, announce=None, max_pixels: int | None = None,
+           max_cases: int | None = None) -> list[dict]:
     """Run the report sweep and write ``report.html`` with its tables and figures.
 
     Parameters
@@ -243,12 +244,16 @@ def report(out, *, quick: bool = False, makeups=None, expressions=None, intensit
         A progress bar of the jobs (see :func:`lianpu.comparison.sweep.compare`).
     announce : callable, optional
         Called with a line saying what will run, before it starts.
+    max_pixels, max_cases : int, optional
+        The sweep's budgets (:func:`lianpu.comparison.sweep.compare`); its defaults when
+        None.
 
     Returns
     -------
     list of dict
         The sweep table.
     """
+    from lianpu._util.budget import MAX_CASES, MAX_PIXELS
     from lianpu._util.optional import available
     from lianpu.comparison.sweep import compare
 
@@ -265,7 +270,9 @@ def report(out, *, quick: bool = False, makeups=None, expressions=None, intensit
                    zooms=ZOOMS if zooms is None else zooms, out=out, overwrite=overwrite,
                    jobs=jobs, dask=dask or None, bank=bank,
                    au_bank=au_bank, progress=progress, flip=flip, report=True,
-                   announce=announce)
+                   announce=announce,
+                   max_pixels=MAX_PIXELS if max_pixels is None else max_pixels,
+                   max_cases=MAX_CASES if max_cases is None else max_cases)
 
 
 # -- writing ---------------------------------------------------------------------------------
@@ -530,6 +537,8 @@ def _html(rows: list[dict], stats: list[dict], sweep: Sweep, figures: list[tuple
 
 
 def _fig2_caption(panels: dict, names: str) -> str:
+    from lianpu.comparison.figures import GHOSTING
+
     crop = ("The first column is the neutral makeup with the crop's place on the face "
             "outlined; the others are that crop enlarged "
             f"{panels['zoom']}x: the vector FFD redrawn at the zoom, and the bitmap warps "
@@ -537,13 +546,8 @@ def _fig2_caption(panels: dict, names: str) -> str:
     return (f"{panels['title']}. {crop}The bitmap methods shown are the best and the worst by "
             f"median PSNR over makeups at this zoom: {names}. The |difference| columns are the "
             "largest of the three channel differences from the vector FFD, in grey levels "
-            "(colour bar). Ghosting: where a pattern moves off another (the pupil inside the "
-            "eye white, the lids, an opening mouth) the warp has only the neutral raster's "
-            "pixels, so the lower pattern's source shows the upper pattern and the warp paints "
-            "a faded second copy of it. Revealed regions (the mouth interior) were never in "
-            "the neutral raster and are only stretched from the sliver it showed. The vector "
-            "FFD redraws every layer and has neither; its edges stay one antialiased pixel "
-            "wide at any zoom, where the upscaled bitmap's blur grows with the zoom.")
+            f"(colour bar). {GHOSTING} Its edges stay one antialiased pixel wide at any "
+            "zoom, where the upscaled bitmap's blur grows with the zoom.")
 
 
 def _reading() -> str:
@@ -554,8 +558,10 @@ def _reading() -> str:
         "warps, as morphing and puppet tools do, driven by the landmarks the FFD moves; "
         "vector_points@TOL (flatten within TOL canvas units, then deform the points) and "
         "vector_controls (deform the Bézier control points) are the vector shortcuts.",
-        "<b>PSNR, SSIM</b> (scikit-image, 7 x 7 window) of the RGB image against the truth.",
-        "<b>ꟻLIP</b> (NVIDIA's LDR-ꟻLIP at 67 pixels per degree): the mean perceived "
+        "<b>PSNR, SSIM</b> (scikit-image's definitions, 7 x 7 window) of the RGB image "
+        "against the truth.",
+        "<b>ꟻLIP</b> (NVIDIA's LDR-ꟻLIP at 67 pixels per degree, computed by "
+        "lianpu.comparison.ldr_flip): the mean perceived "
         "difference, 0 none, 1 the largest.",
         "<b>Contour deviation</b>: the mean distance between the 0.5 outlines of each colour "
         "region in the truth and in the image, both directions pooled, weighted by outline "

@@ -176,8 +176,7 @@ def run_job(makeup: str, expression: str, intensity: float, resolution: int,
     from lianpu.comparison.vector import is_vector_method
     from lianpu.render.raster import rasterize_makeup
 
-    if flip not in FLIP_ROWS:
-        raise InputError(f"flip: expected one of {list(FLIP_ROWS)}, got {excerpt(flip)}")
+    _check_flip(flip)
     _, ab = _banks(bank, au_bank)
     scene = _scene(makeup, resolution, bank, au_bank)
     expr = parse_expression(expression, ab, intensity)
@@ -276,6 +275,11 @@ def run_job(makeup: str, expression: str, intensity: float, resolution: int,
         out["neutral"] = scene.image
         out["crop"] = (r0, r1, c0, c1) if fig_zoom != 1 else None
     return out
+
+
+def _check_flip(flip) -> None:
+    if flip not in FLIP_ROWS:
+        raise InputError(f"flip: expected one of {list(FLIP_ROWS)}, got {excerpt(flip)}")
 
 
 def _flips(flip: str, zoom: int) -> bool:
@@ -401,7 +405,8 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
     jobs : int, default 1
         Local worker processes (``concurrent.futures``); ignored with ``dask``.
     dask : bool, str or distributed.Client, optional
-        Run the jobs on Dask: True for a ``LocalCluster``, a scheduler address
+        Run the jobs on Dask: True for a ``LocalCluster`` (of ``jobs`` workers, one per CPU
+        when ``jobs`` is 1), a scheduler address
         (``"tcp://host:8786"``) for a real cluster, or a ``Client``.
     bank, au_bank : str, optional
         Pattern and AU bank folders; the bundled ones by default (the AU bank: the pattern
@@ -465,8 +470,7 @@ def compare(makeups=None, expressions=None, intensities=None, methods=None,
     zooms = _numbers("zooms", zooms, DEFAULT_ZOOMS, int)
     if not is_int(jobs) or jobs < 1:
         raise InputError(f"jobs: expected a positive integer, got {jobs!r}")
-    if flip not in FLIP_ROWS:
-        raise InputError(f"flip: expected one of {list(FLIP_ROWS)}, got {excerpt(flip)}")
+    _check_flip(flip)
     if report and out is None:
         raise InputError("report: needs out, the folder to write report.html into")
     _check_budget(len(makeups) * len(expressions) * len(intensities) * len(resolutions),
@@ -523,7 +527,8 @@ def _backend(jobs: int, dask) -> str:
     if dask is None or dask is False:
         return "1 process" if jobs == 1 else f"{jobs} local processes"
     if dask is True:
-        return f"a Dask LocalCluster of {jobs} workers x 1 thread"
+        workers = _cluster_workers(jobs)
+        return f"a Dask LocalCluster of {workers} worker{'s' * (workers > 1)} x 1 thread"
     return f"the Dask scheduler at {dask}" if isinstance(dask, str) else "a Dask client"
 
 
@@ -667,12 +672,17 @@ def _run_dask(kwargs: list[dict], jobs: int, dask, counter) -> list[dict]:
     if isinstance(dask, Client):
         return gather(dask)
     if dask is True:
-        with local_cluster(jobs if jobs > 1 else None) as cluster, Client(cluster) as client:
+        with local_cluster(_cluster_workers(jobs)) as cluster, Client(cluster) as client:
             return gather(client)
     if isinstance(dask, str):
         with _connect(Client, dask) as client:
             return gather(client)
     raise InputError(f"dask: expected True, a scheduler address or a Client, got {dask!r}")
+
+
+def _cluster_workers(jobs: int) -> int:
+    """The workers of a LocalCluster for ``jobs``: that many, or one per CPU for 1."""
+    return jobs if jobs > 1 else os.cpu_count() or 1
 
 
 @contextlib.contextmanager

@@ -7,11 +7,8 @@ import pytest
 import lianpu
 from lianpu.au.expression import presets
 from lianpu.comparison.bitmap import Scene, _landmark_pixels, warp
-from lianpu.comparison.landmark_maps import (
-    ThinPlateSpline,
-    piecewise_affine_map,
-    pixel_centres,
-)
+from lianpu.comparison.landmark_maps import ThinPlateSpline, piecewise_affine_map
+from lianpu.comparison.mls import pixel_centres
 from lianpu.errors import InputError
 
 SIZE = 96

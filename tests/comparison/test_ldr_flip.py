@@ -5,6 +5,7 @@ import pytest
 from scipy.ndimage import gaussian_filter
 
 from lianpu.comparison.ldr_flip import FlipImage, ldr_flip_map
+from lianpu.errors import InputError
 
 flip_evaluator = pytest.importorskip("flip_evaluator")
 
@@ -52,3 +53,15 @@ def test_same_image_is_zero_and_reference_reuse_is_identical():
     for _, b in pairs():
         if b.shape == a.shape:
             assert np.array_equal(ldr_flip_map(ref, b), ldr_flip_map(a, b))
+
+
+def test_a_flip_image_carries_its_viewing_condition():
+    a, b = next(pairs())
+    near = FlipImage(a, ppd=30.0)
+    # the test image is prepared at the reference's ppd, not the default one
+    assert np.array_equal(ldr_flip_map(near, b), ldr_flip_map(a, b, ppd=30.0))
+    assert not np.array_equal(ldr_flip_map(near, b), ldr_flip_map(a, b))
+    with pytest.raises(InputError, match="ppd: expected one viewing condition"):
+        ldr_flip_map(near, b, ppd=67.0)
+    with pytest.raises(InputError, match="ppd"):
+        ldr_flip_map(near, FlipImage(b))

@@ -6,7 +6,13 @@ from scipy.ndimage import gaussian_filter
 from scipy.spatial import cKDTree
 from skimage.measure import find_contours
 
-from lianpu.comparison.marching import cell_segments, level_line, level_segments
+from lianpu.comparison.marching import cell_segments, level_segments
+
+
+def points_and_length(m, step):
+    """Points every <= step px along the 0.5 line of m, and its length."""
+    line = level_segments(m)
+    return line.points(step), line.length
 
 
 def joined(m, step=0.25):
@@ -40,7 +46,7 @@ def images():
 
 @pytest.mark.parametrize("m", list(images()))
 def test_same_segments_as_find_contours(m):
-    ours, length = level_line(m, 0.25)
+    ours, length = points_and_length(m, 0.25)
     theirs, total = joined(m)
     assert length == pytest.approx(total, rel=1e-12, abs=1e-12)
     # The same point set: the joined contours only repeat the first vertex of a closed one.
@@ -51,20 +57,20 @@ def test_same_segments_as_find_contours(m):
 
 
 def test_spacing_and_no_line():
-    pts, length = level_line(smooth_field(3), 0.25)
+    pts, length = points_and_length(smooth_field(3), 0.25)
     # Each point's nearest other point is at most one step away along its segment.
     d, _ = cKDTree(pts).query(pts, k=2)
     assert d[:, 1].max() <= 0.25 + 1e-12
     assert length > 0
-    none, zero = level_line(np.zeros((5, 5)), 0.25)
+    none, zero = points_and_length(np.zeros((5, 5)), 0.25)
     assert none.shape == (0, 2) and zero == 0.0
-    full, zero = level_line(np.ones((5, 5)), 0.25)
+    full, zero = points_and_length(np.ones((5, 5)), 0.25)
     assert full.shape == (0, 2) and zero == 0.0
 
 
 def test_straight_edge_length_is_exact():
     ramp = np.tile(np.clip((np.arange(40) - 15.5) / 10, 0, 1), (200, 1))
-    pts, length = level_line(ramp, 0.25)
+    pts, length = points_and_length(ramp, 0.25)
     assert length == pytest.approx(199.0, abs=1e-9)
     assert np.allclose(pts[:, 1], 20.5)
 

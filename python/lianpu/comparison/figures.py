@@ -10,13 +10,34 @@ import numpy as np
 
 from lianpu._util.optional import require
 
-__all__ = ["box_figure", "crops_figure", "intensity_figure", "panels_figure"]
+__all__ = ["GHOSTING", "box_figure", "crops_figure", "intensity_figure", "panels_figure"]
+
+#: What the crops show and a bitmap warp cannot avoid, for captions (figures and report).
+GHOSTING = ("Ghosting: where a pattern moves off another (the pupil inside the eye white, the "
+            "lids, an opening mouth) a bitmap warp has only the neutral raster's pixels, so the "
+            "lower pattern's source shows the upper pattern and the warp paints a faded second "
+            "copy of it. Revealed regions (the mouth interior) were never in the neutral raster "
+            "and are only stretched from the sliver it showed. The vector makeup is drawn again "
+            "and has neither.")
 
 #: The outline of the crop's place on the neutral face: a green no makeup paints.
 _CROP_EDGE = "#39ff14"
 _METRICS = (("psnr", "PSNR, dB"), ("ssim", "SSIM"), ("flip", "FLIP (0..1)"),
             ("contour_mean", "contour deviation, px"), ("edge_width", "edge width, px"),
             ("off_palette", "off-palette share (0..1)"))
+
+
+def _difference(truth: np.ndarray, test: np.ndarray) -> np.ndarray:
+    """The largest per-channel difference of two uint8 RGB images, grey levels."""
+    return np.abs(truth.astype(np.int16) - test.astype(np.int16)).max(axis=2)
+
+
+def _outline_crop(ax, crop, linewidth: float) -> None:
+    """Outline the crop ``(r0, r1, c0, c1)`` (px) on the image shown in ``ax``."""
+    Rectangle = require("matplotlib.patches", "comparison figures").Rectangle
+    r0, r1, c0, c1 = crop
+    ax.add_patch(Rectangle((c0 - 0.5, r0 - 0.5), c1 - c0, r1 - r0, fill=False,
+                           edgecolor=_CROP_EDGE, linewidth=linewidth))
 
 
 def _png(fig, dpi: int = 100) -> bytes:
@@ -59,7 +80,6 @@ def crops_figure(images: Mapping[str, tuple[np.ndarray, np.ndarray]], *, title: 
     import textwrap
 
     Figure = require("matplotlib.figure", "comparison figures").Figure
-    Rectangle = require("matplotlib.patches", "comparison figures").Rectangle
 
     if makeup is not None:
         from lianpu.render.plot import use_cjk_font
@@ -78,7 +98,12 @@ def crops_figure(images: Mapping[str, tuple[np.ndarray, np.ndarray]], *, title: 
                               truth)
     per_row = 2 if len(images) > 1 else 1
     rows = 1 + -(-len(images) // per_row)
-    fig = Figure(figsize=(3.3 * per_row * 1.5, 2.3 * rows + 0.9), layout="constrained")
+    # Rows as tall as the crops at the column width (and their titles), so that no band of
+    # white opens between them; the colour bars and the caption below the grid.
+    width = 1.65 * 3 * per_row
+    crop_rows, crop_cols = next(iter(images.values()))[0].shape[:2]
+    row_height = width / (3 * per_row) * crop_rows / crop_cols + 0.3
+    fig = Figure(figsize=(width, row_height * rows + 1.6), layout="constrained")
     axes = fig.subplots(rows, 3 * per_row, squeeze=False)
     for ax in axes.ravel():
         ax.set_axis_off()
@@ -87,36 +112,29 @@ def crops_figure(images: Mapping[str, tuple[np.ndarray, np.ndarray]], *, title: 
         ax.imshow(img, interpolation="nearest")
         ax.set_title(name, fontsize=9)
     if neutral is not None and crop is not None:
-        r0, r1, c0, c1 = crop
-        axes[0, 0].add_patch(Rectangle((c0 - 0.5, r0 - 0.5), c1 - c0, r1 - r0, fill=False,
-                                       edgecolor=_CROP_EDGE, linewidth=1.5))
+        _outline_crop(axes[0, 0], crop, 1.5)
     differences = flips = None
     for k, (method, (truth, test)) in enumerate(images.items()):
         row = axes[1 + k // per_row, 3 * (k % per_row):3 * (k % per_row) + 3]
         row[0].imshow(test, interpolation="nearest")
         row[0].set_title(method, fontsize=9)
-        diff = np.abs(truth.astype(np.int16) - test.astype(np.int16)).max(axis=2)
+        diff = _difference(truth, test)
         differences = row[1].imshow(diff, cmap="magma", vmin=0, vmax=255,
                                     interpolation="nearest")
         row[1].set_title("|difference|", fontsize=9)
         flips = row[2].imshow(flip_map(truth, test), cmap="magma", vmin=0, vmax=1,
                               interpolation="nearest")
         row[2].set_title("FLIP", fontsize=9)
-    # both bars beside the whole grid: a bar between columns would split the method pairs
-    if differences is not None:
-        fig.colorbar(differences, ax=axes.ravel().tolist(), shrink=0.35, aspect=25,
-                     label="|difference|, grey levels (largest channel)")
-    if flips is not None:
-        fig.colorbar(flips, ax=axes.ravel().tolist(), shrink=0.35, aspect=25,
-                     label="FLIP error (0..1)")
+    # both bars under the whole grid: a bar between columns would split the method pairs,
+    # and bars beside it would take a column's width from every image
+    for shown, label in ((differences, "|difference|, grey levels (largest channel)"),
+                         (flips, "FLIP error (0..1)")):
+        if shown is not None:
+            fig.colorbar(shown, ax=axes.ravel().tolist(), location="bottom", shrink=0.5,
+                         aspect=40, pad=0.01, label=label)
     if title:
         fig.suptitle(title, fontsize=10)
-    fig.supxlabel(textwrap.fill(
-        "Ghosting: where a pattern moves off another (the pupil inside the eye white, the "
-        "lids, an opening mouth) a bitmap warp has only the neutral raster's pixels, so it "
-        "paints a faded second copy of the upper pattern; what the expression reveals (the "
-        "mouth interior) is only stretched from the sliver the neutral raster showed. The "
-        "vector makeup is drawn again and has neither.", 130), fontsize=8)
+    fig.supxlabel(textwrap.fill(GHOSTING, 130), fontsize=8)
     return _png(fig)
 
 
@@ -260,7 +278,6 @@ def panels_figure(cases: list[dict], crop, zoom: int, title: str) -> bytes:
         PNG, 7 in wide (a two-column figure) at 150 dpi.
     """
     Figure = require("matplotlib.figure", "comparison figures").Figure
-    Rectangle = require("matplotlib.patches", "comparison figures").Rectangle
     from lianpu.render.plot import use_cjk_font
 
     use_cjk_font()
@@ -274,8 +291,7 @@ def panels_figure(cases: list[dict], crop, zoom: int, title: str) -> bytes:
         panels = [(case["neutral"], f"{case['makeup'].name_zh} neutral"),
                   (truth, "vector FFD")]
         panels += [(case["tests"][m], m) for m in methods]
-        panels += [(np.abs(truth.astype(np.int16) - case["tests"][m].astype(np.int16))
-                    .max(axis=2), f"|{m} − FFD|") for m in methods]
+        panels += [(_difference(truth, case["tests"][m]), f"|{m} − FFD|") for m in methods]
         for ax, (img, name) in zip(row, panels, strict=True):
             if img.ndim == 2:
                 shown = ax.imshow(img, cmap="magma", vmin=0, vmax=255, interpolation="nearest")
@@ -284,9 +300,7 @@ def panels_figure(cases: list[dict], crop, zoom: int, title: str) -> bytes:
             ax.set_title(name, fontsize=6)
             ax.set_axis_off()
         if crop is not None:
-            r0, r1, c0, c1 = crop
-            row[0].add_patch(Rectangle((c0 - 0.5, r0 - 0.5), c1 - c0, r1 - r0, fill=False,
-                                       edgecolor=_CROP_EDGE, linewidth=1.2))
+            _outline_crop(row[0], crop, 1.2)
     if shown is not None:
         bar = fig.colorbar(shown, ax=axes[:, -len(methods):].ravel().tolist(), shrink=0.7,
                            aspect=30)

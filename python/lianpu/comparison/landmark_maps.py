@@ -11,7 +11,7 @@ Both map every output pixel centre to the point of the neutral image it shows, a
   float32; the maps differ by that rounding, a few thousandths of a pixel on the
   comparison's landmarks.) The kernel sums are one matrix product per chunk of pixels,
   the chunk sized so that the ``(pixels, landmarks)`` kernel matrix stays near
-  :data:`CHUNK_ELEMENTS` values.
+  :data:`lianpu.comparison.mls.CHUNK_ELEMENTS` values (as the MLS evaluation).
 - :func:`piecewise_affine_map`: the Delaunay triangulation of the moved landmarks
   (:class:`scipy.spatial.Delaunay`, as scikit-image's ``PiecewiseAffineTransform``); a
   pixel inside triangle ``t`` takes the neutral point of its barycentric coordinates in
@@ -25,13 +25,10 @@ import numpy as np
 from scipy.spatial import Delaunay
 from scipy.spatial.distance import cdist
 
-from lianpu.comparison.mls import as_points
+from lianpu.comparison.mls import CHUNK_ELEMENTS, as_points, pixel_centres
 from lianpu.errors import InputError
 
-__all__ = ["CHUNK_ELEMENTS", "ThinPlateSpline", "pixel_centres", "piecewise_affine_map"]
-
-#: Pixels x landmarks per chunk of a spline evaluation (512 kB of float64 per array).
-CHUNK_ELEMENTS = 1 << 16
+__all__ = ["ThinPlateSpline", "piecewise_affine_map"]
 
 
 def _pairs(source, target) -> tuple[np.ndarray, np.ndarray]:
@@ -110,13 +107,6 @@ class ThinPlateSpline:
         rows, cols = (int(n) for n in shape)
         out = self(pixel_centres(shape))
         return out[:, 0].reshape(rows, cols), out[:, 1].reshape(rows, cols)
-
-
-def pixel_centres(shape) -> np.ndarray:
-    """Every pixel centre ``(x, y)`` of a ``(rows, cols)`` image, row by row: ``(N, 2)``."""
-    rows, cols = (int(n) for n in shape)
-    gx, gy = np.meshgrid(np.arange(cols, dtype=np.float64), np.arange(rows, dtype=np.float64))
-    return np.column_stack([gx.ravel(), gy.ravel()])
 
 
 def piecewise_affine_map(shape, moved, neutral) -> tuple[np.ndarray, np.ndarray]:

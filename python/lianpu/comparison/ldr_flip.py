@@ -33,9 +33,12 @@ mean (tested).
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
+
+from lianpu.errors import InputError
 
 __all__ = ["PPD", "FlipImage", "ldr_flip_map"]
 
@@ -99,6 +102,13 @@ def _hunt_lab(linear_rgb: np.ndarray) -> np.ndarray:
 def _hyab(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     d = x - y
     return np.abs(d[..., 0]) + np.hypot(d[..., 1], d[..., 2])
+
+
+@functools.cache
+def _cmax() -> float:
+    """The colour difference's scale: the HyAB distance of green to blue, raised to qc."""
+    green, blue = _hunt_lab(np.array([0.0, 1.0, 0.0])), _hunt_lab(np.array([0.0, 0.0, 1.0]))
+    return float(_hyab(green, blue)) ** _QC
 
 
 def _csf_radius(ppd: float) -> int:
@@ -180,15 +190,16 @@ class FlipImage:
         self.edges, self.points = _features((ycc[..., 0] + 16.0) / 116.0, ppd)
 
 
-def ldr_flip_map(reference, test, ppd: float = PPD) -> np.ndarray:
+def ldr_flip_map(reference, test, ppd: float | None = None) -> np.ndarray:
     """The LDR-ꟻLIP error map of ``test`` against ``reference`` (module notes).
 
     Parameters
     ----------
     reference, test : ndarray of shape (rows, columns, 3) or FlipImage
         uint8 sRGB images, or their :class:`FlipImage` (computed once for many maps).
-    ppd : float, default :data:`PPD`
-        Pixels per degree of visual angle (that of a given :class:`FlipImage`).
+    ppd : float, optional
+        Pixels per degree of visual angle: that of a given :class:`FlipImage`, else
+        :data:`PPD`. A value other than a given image's is refused.
 
     Returns
     -------
@@ -201,10 +212,16 @@ def ldr_flip_map(reference, test, ppd: float = PPD) -> np.ndarray:
     >>> float(ldr_flip_map(black, black).max()), round(float(ldr_flip_map(black, grey).mean()), 3)
     (0.0, 0.934)
     """
+    given = {x.ppd for x in (reference, test) if isinstance(x, FlipImage)}
+    if ppd is not None:
+        given.add(float(ppd))
+    if len(given) > 1:
+        raise InputError(f"ppd: expected one viewing condition, got {sorted(given)} pixels "
+                         "per degree (the FlipImage was made for another)")
+    ppd = given.pop() if given else PPD
     ref, tst = (x if isinstance(x, FlipImage) else FlipImage(x, ppd) for x in (reference, test))
     colour = _hyab(ref.lab, tst.lab) ** _QC
-    green, blue = _hunt_lab(np.array([0.0, 1.0, 0.0])), _hunt_lab(np.array([0.0, 0.0, 1.0]))
-    cmax = float(_hyab(green, blue)) ** _QC
+    cmax = _cmax()
     knee = _PC * cmax
     colour = np.where(colour < knee, colour * (_PT / knee),
                       _PT + (colour - knee) / (cmax - knee) * (1.0 - _PT))

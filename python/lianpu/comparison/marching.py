@@ -10,7 +10,7 @@ level; an edge between an above and a below pixel is crossed at the linear inter
 ``a + (level - v_a) / (v_b - v_a) (b - a)``; in a saddle cell (two above pixels on a
 diagonal) the above pixels are kept apart (``fully_connected="low"``); segments of zero
 length are dropped. The segments are therefore exactly those ``find_contours`` joins, and
-:func:`level_line` gives the same total length.
+:attr:`LevelLine.length` is the same total length.
 
 Every segment is oriented with the above side on its left, so along a closed level line
 each vertex starts exactly one segment: the points of a segment are its start and the
@@ -25,7 +25,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["LevelLine", "cell_segments", "level_line", "level_segments"]
+__all__ = ["LevelLine", "cell_segments", "level_segments"]
 
 # Corners of a cell as (row, column) offsets; bit k of a cell's case is corner k above.
 _CORNERS = np.array([(0, 0), (0, 1), (1, 0), (1, 1)], dtype=np.float64)
@@ -104,6 +104,14 @@ def level_segments(values: np.ndarray, level: float = 0.5) -> LevelLine:
     -------
     LevelLine
         ``(row, column)`` coordinates, pixel centres at integers (as ``find_contours``).
+
+    Examples
+    --------
+    >>> m = np.zeros((5, 5))
+    >>> m[1:4, 1:4] = 1.0
+    >>> line = level_segments(m)
+    >>> round(line.length, 6), len(line.points(0.25))
+    (10.828427, 44)
     """
     v = np.asarray(values, dtype=np.float64)
     above = v > level
@@ -167,35 +175,3 @@ def cell_segments(r: np.ndarray, c: np.ndarray, corner: np.ndarray, shape, level
     seg = q - p
     keep = np.hypot(seg[:, 0], seg[:, 1]) > 0
     return LevelLine(p[keep], q[keep], tail)
-
-
-def level_line(values: np.ndarray, step: float, level: float = 0.5
-               ) -> tuple[np.ndarray, float]:
-    """Points every <= ``step`` px along the ``level`` line of an image, and its length.
-
-    Parameters
-    ----------
-    values : ndarray of shape (rows, columns)
-        Float image (a membership 0..1).
-    step : float
-        Largest spacing of the points along each segment, px.
-    level : float, default 0.5
-        The level.
-
-    Returns
-    -------
-    points : ndarray of shape (N, 2)
-        ``(row, column)`` coordinates, pixel centres at integers (as ``find_contours``).
-    length : float
-        Total length of the level line, px.
-
-    Examples
-    --------
-    >>> m = np.zeros((5, 5))
-    >>> m[1:4, 1:4] = 1.0
-    >>> points, length = level_line(m, 0.25)
-    >>> round(length, 6), len(points)
-    (10.828427, 44)
-    """
-    line = level_segments(values, level)
-    return line.points(step), line.length

@@ -38,7 +38,7 @@ from scipy.spatial.distance import cdist
 from lianpu._util.validate import is_number
 from lianpu.errors import InputError
 
-__all__ = ["CHUNK_ELEMENTS", "MLS_KINDS", "mls_backward_map", "mls_deform"]
+__all__ = ["CHUNK_ELEMENTS", "MLS_KINDS", "mls_backward_map", "mls_deform", "pixel_centres"]
 
 #: The three deformation families of the paper.
 MLS_KINDS = ("affine", "similarity", "rigid")
@@ -59,6 +59,13 @@ def as_points(value, name: str) -> np.ndarray:
     if not np.all(np.isfinite(pts)):
         raise InputError(f"{name}: expected finite coordinates, got NaN or infinity")
     return np.ascontiguousarray(pts)
+
+
+def pixel_centres(shape) -> np.ndarray:
+    """Every pixel centre ``(x, y)`` of a ``(rows, cols)`` image, row by row: ``(N, 2)``."""
+    rows, cols = (int(n) for n in shape)
+    gx, gy = np.meshgrid(np.arange(cols, dtype=np.float64), np.arange(rows, dtype=np.float64))
+    return np.column_stack([gx.ravel(), gy.ravel()])
 
 
 def _check_handles(handles, targets, kind: str) -> tuple[np.ndarray, np.ndarray]:
@@ -232,6 +239,5 @@ def mls_backward_map(shape, moved, neutral, kind: str = "rigid"
         float32).
     """
     rows, cols = (int(n) for n in shape)
-    gx, gy = np.meshgrid(np.arange(cols, dtype=np.float64), np.arange(rows, dtype=np.float64))
-    src = mls_deform(np.column_stack([gx.ravel(), gy.ravel()]), moved, neutral, kind)
+    src = mls_deform(pixel_centres(shape), moved, neutral, kind)
     return src[:, 0].reshape(rows, cols), src[:, 1].reshape(rows, cols)

@@ -1,15 +1,21 @@
 #include "lianpu/rasterize.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "lianpu/errors.hpp"
 #include "lianpu/finite.hpp"
 #include "lianpu/simd.hpp"
+#include "vec4.hpp"
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace lianpu {
 
@@ -308,9 +314,41 @@ struct Span {
     float coverage;
 };
 
+// A growable array of plain records, its storage left uninitialised, appended to inline:
+// std::vector::emplace_back was a call where the compiler did not inline it, 3 % of the
+// instructions at 1024 px for the spans and 7 % for the compositing's runs.
+template <class T>
+class Records {
+  public:
+    std::size_t size() const { return size_; }
+    std::size_t capacity() const { return capacity_; }
+    bool empty() const { return size_ == 0; }
+    const T* data() const { return data_.get(); }
+    T& back() { return data_[size_ - 1]; }
+    void clear() { size_ = 0; }
+    // Room for n more without growing.
+    void reserve_more(std::size_t n) {
+        if (size_ + n > capacity_) grow(size_ + n);
+    }
+    LIANPU_INLINE T& append() {
+        if (size_ == capacity_) grow(2 * capacity_ + 16);
+        return data_[size_++];
+    }
+
+  private:
+    void grow(std::size_t capacity) {
+        std::unique_ptr<T[]> data(new T[capacity]);
+        std::copy(data_.get(), data_.get() + size_, data.get());
+        data_ = std::move(data);
+        capacity_ = capacity;
+    }
+    std::unique_ptr<T[]> data_;
+    std::size_t size_ = 0, capacity_ = 0;
+};
+
 class SpanWriter {
   public:
-    explicit SpanWriter(std::vector<Span>& out) : out_(out) {}
+    explicit SpanWriter(Records<Span>& out) : out_(out) {}
     void paint(int row, int x0, int x1, double cov) {
         if (!(cov > 0)) return;
         const float c = static_cast<float>(cov);
@@ -322,7 +360,7 @@ class SpanWriter {
                 return;
             }
         }
-        Span& span = out_.emplace_back();  // field by field, as PieceCutter::emit
+        Span& span = out_.append();  // field by field, as PieceCutter::emit
         span.row = row;
         span.x0 = x0;
         span.x1 = x1;
@@ -330,7 +368,7 @@ class SpanWriter {
     }
 
   private:
-    std::vector<Span>& out_;
+    Records<Span>& out_;
 };
 
 // Rasterises one layer: its fills' rings into pieces, pieces sorted by row and column,
@@ -352,7 +390,7 @@ class LayerRasterizer {
 
     // Inlined: see rasterize_checked.
     LIANPU_INLINE void run(const RasterDrawing& d, const RasterTarget& t, std::size_t layer,
-                           std::vector<Span>& spans) {
+                           Records<Span>& spans) {
         SpanWriter painter(spans);
         const std::size_t f0 = d.layer_offsets[layer], f1 = d.layer_offsets[layer + 1];
         const std::size_t fills = f1 - f0;
@@ -385,7 +423,8 @@ class LayerRasterizer {
         }
         if (pieces_.empty()) return;
         sort_pieces();
-        spans.reserve(pieces_.size() + row_starts_.size());
+        // At most a span per cell, per gap between cells and per row's end.
+        spans.reserve_more(2 * pieces_.size() + row_starts_.size());
         accumulated_.assign(fills, 0.0);
         inside_.assign(fills, 0);
         for (std::size_t k = 0; k + 1 < row_starts_.size(); ++k)
@@ -394,22 +433,29 @@ class LayerRasterizer {
 
   private:
     void sort_pieces() {
-        int lo = height_, hi = -1;
+        int lo = height_, hi = -1, left = width_, right = -1;
         for (const Piece& p : pieces_) {
             lo = std::min(lo, p.row);
             hi = std::max(hi, p.row);
+            left = std::min(left, p.column);
+            right = std::max(right, p.column);
         }
         row0_ = lo;
-        // Counting sort by row (over the layer's rows only), then by column within a row.
-        row_starts_.assign(std::size_t(hi - lo) + 2, 0);
-        for (const Piece& p : pieces_) ++row_starts_[p.row - lo + 1];
-        for (std::size_t k = 1; k < row_starts_.size(); ++k) row_starts_[k] += row_starts_[k - 1];
+        // By row and, within a row, by column: a counting sort by column, then a stable one
+        // by row (a radix sort of two digits), over the layer's columns and rows only. Both
+        // passes are linear, and the pieces of one cell keep the order they were cut in.
         sorted_.resize(pieces_.size());
+        next_.assign(std::size_t(right - left) + 1, 0);
+        for (const Piece& p : pieces_) ++next_[p.column - left];
+        std::size_t sum = 0;
+        for (std::size_t& n : next_) sum += std::exchange(n, sum);
+        for (const Piece& p : pieces_) sorted_[next_[p.column - left]++] = p;
+        row_starts_.assign(std::size_t(hi - lo) + 2, 0);
+        for (const Piece& p : sorted_) ++row_starts_[p.row - lo + 1];
+        for (std::size_t k = 1; k < row_starts_.size(); ++k) row_starts_[k] += row_starts_[k - 1];
         next_.assign(row_starts_.begin(), row_starts_.end() - 1);
-        for (const Piece& p : pieces_) sorted_[next_[p.row - lo]++] = p;
-        for (std::size_t k = 0; k + 1 < row_starts_.size(); ++k)
-            std::sort(sorted_.begin() + row_starts_[k], sorted_.begin() + row_starts_[k + 1],
-                      [](const Piece& a, const Piece& b) { return a.column < b.column; });
+        for (const Piece& p : sorted_) pieces_[next_[p.row - lo]++] = p;
+        std::swap(pieces_, sorted_);
     }
 
     void set_inside(int fill) {
@@ -580,19 +626,42 @@ void check(const RasterDrawing& d, const RasterTarget& t) {
     }
 }
 
-// To nearest (halves up), 0..255.
-std::uint8_t to_byte(float v) {
-    return static_cast<std::uint8_t>(
-        static_cast<int>(std::min(std::max(v * 255.0f + 0.5f, 0.0f), 255.0f)));
+// A colour is blended and converted as one F4 (vec4.hpp), its four lanes in single
+// instructions.
+using detail::F4;
+using detail::Int4;
+
+// Each lane to nearest (halves up), 0..255, as one 4-byte pixel.
+std::uint32_t to_pixel(F4 v) {
+    v = v * 255.0f + 0.5f;
+    v = v < 0.0f ? F4{} : v;
+    v = v > 255.0f ? F4{} + 255.0f : v;
+    const Int4 i = __builtin_convertvector(v, Int4);  // truncated: v >= 0
+#if defined(__SSE2__)
+    // Two saturating packs, exact for 0..255: 32 to 16 bits, then to 8.
+    const __m128i w = _mm_packs_epi32(__m128i(i), __m128i(i));
+    return std::uint32_t(_mm_cvtsi128_si32(_mm_packus_epi16(w, w)));
+#else
+    std::uint8_t b[4] = {std::uint8_t(i[0]), std::uint8_t(i[1]), std::uint8_t(i[2]),
+                         std::uint8_t(i[3])};
+    std::uint32_t word;
+    std::memcpy(&word, b, 4);
+    return word;
+#endif
 }
 
-// n copies of one 4-byte pixel. A plain loop of word stores, which the compiler turns into
-// 16-byte vector stores: it beats doubling with memcpy, whose calls cost more than the
-// copying for the runs of tens of pixels that most rows are made of.
-void fill_pixels(std::uint8_t* out, int n, const std::uint8_t* px) {
-    std::uint32_t word;
-    std::memcpy(&word, px, 4);
-    for (int x = 0; x < n; ++x) std::memcpy(out + 4 * std::size_t(x), &word, 4);
+// n copies of one 4-byte pixel: 16 bytes at a time, the last four pixels stored over the
+// tail (overlapping what is already written) rather than one by one, so that the many
+// runs of a few pixels cost a few stores each.
+void fill_pixels(std::uint8_t* out, int n, std::uint32_t word) {
+    if (n < 4) {
+        for (int x = 0; x < n; ++x) std::memcpy(out + 4 * x, &word, 4);
+        return;
+    }
+    const Int4 quad = Int4{} + std::int32_t(word);
+    int x = 0;
+    for (; x + 4 <= n; x += 4) std::memcpy(out + 4 * std::size_t(x), &quad, 16);
+    if (x < n) std::memcpy(out + 4 * std::size_t(n - 4), &quad, 16);
 }
 
 }  // namespace
@@ -600,7 +669,9 @@ void fill_pixels(std::uint8_t* out, int n, const std::uint8_t* px) {
 double coverage_from_area(double area, FillRule rule) {
     const double a = std::abs(area);
     if (rule == FillRule::nonzero) return std::min(1.0, a);
-    const double t = std::fmod(a, 2.0);
+    // a mod 2, exactly as fmod but without its call: a - 2k is exact for a in [2k, 2k + 2)
+    // (Sterbenz: within a factor of two of 2k when k >= 1).
+    const double t = a - 2.0 * std::floor(0.5 * a);
     return t > 1.0 ? 2.0 - t : t;
 }
 
@@ -611,7 +682,7 @@ namespace {
 // at 1024 px. Past kScratchKeep bytes (a drawing far larger than a makeup) they are freed.
 struct Scratch {
     LayerRasterizer layer;
-    std::vector<std::vector<Span>> spans;  // per layer
+    std::vector<Records<Span>> spans;  // per layer
 
     void release_if_large() {
         constexpr std::size_t kScratchKeep = std::size_t{16} << 20;
@@ -619,7 +690,7 @@ struct Scratch {
         for (const auto& s : spans) bytes += s.capacity() * sizeof(Span);
         if (bytes <= kScratchKeep) return;
         layer.release();
-        spans = {};
+        spans.clear();
     }
 };
 thread_local Scratch thread_scratch;
@@ -638,43 +709,44 @@ void rasterize_checked(const RasterDrawing& d, const RasterTarget& t, Scratch& s
     // Every layer as spans first (memory grows with the edges, not the image), then the
     // image composited a row at a time in premultiplied float32, so that the layers do
     // not each round to 8 bits and no float image of the whole size is ever held.
-    std::vector<std::vector<Span>>& spans = scratch.spans;
+    std::vector<Records<Span>>& spans = scratch.spans;
     if (spans.size() < d.layer_count) spans.resize(d.layer_count);
     scratch.layer.set_size(t.width, t.height);
     for (std::size_t l = 0; l < d.layer_count; ++l) {
         spans[l].clear();
         scratch.layer.run(d, t, l, spans[l]);
     }
-    std::vector<std::array<float, 4>> colours(d.layer_count);
+    std::vector<F4> colours(d.layer_count);
     for (std::size_t l = 0; l < d.layer_count; ++l) {
         const double* c = d.colours + 4 * l;
-        colours[l] = {float(c[0] * c[3]), float(c[1] * c[3]), float(c[2] * c[3]), float(c[3])};
+        colours[l] = F4{float(c[0] * c[3]), float(c[1] * c[3]), float(c[2] * c[3]), float(c[3])};
     }
-    std::array<float, 4> bg{0, 0, 0, 0};
+    F4 bg{0, 0, 0, 0};
     if (t.background) {
         const double a = t.background[3];
-        bg = {float(t.background[0] * a), float(t.background[1] * a), float(t.background[2] * a),
-              float(a)};
+        bg = F4{float(t.background[0] * a), float(t.background[1] * a), float(t.background[2] * a),
+                float(a)};
     }
     // A row is kept as runs of one colour, not as pixels: a layer's spans split and blend
     // runs, and each run is converted to bytes once, so that the work per pixel is one
     // 4-byte store and the rest grows with the spans (the edges), as cairo's fills do.
     struct Run {
         int x0, x1;
-        std::array<float, 4> c;  // premultiplied
+        F4 c;  // premultiplied
     };
-    std::vector<Run> runs, next;
-    const auto push = [&next](int x0, int x1, const std::array<float, 4>& c) {
+    std::vector<Run> runs;
+    Records<Run> next;
+    const auto push = [&next](int x0, int x1, F4 c) {
         // Bitwise equal colours: one 16-byte compare, not four float compares with their
         // NaN branches. Merging is only a saving (merged or not, the bytes are the same).
         if (!next.empty() && next.back().x1 == x0 &&
-            std::memcmp(next.back().c.data(), c.data(), sizeof(c)) == 0) {
+            std::memcmp(&next.back().c, &c, sizeof(c)) == 0) {
             next.back().x1 = x1;
             return;
         }
         // Field by field: a whole Run built on the stack from 4-byte stores and copied in
         // 16-byte loads stalls on store forwarding, a fifth of the compositing's time.
-        Run& run = next.emplace_back();
+        Run& run = next.append();
         run.x0 = x0;
         run.x1 = x1;
         run.c = c;
@@ -684,56 +756,65 @@ void rasterize_checked(const RasterDrawing& d, const RasterTarget& t, Scratch& s
     for (int r = 0; r < t.height; ++r) {
         runs.assign(1, {0, t.width, bg});
         for (std::size_t l = 0; l < d.layer_count; ++l) {
-            const std::vector<Span>& s = spans[l];
-            const std::size_t first = cursor[l];
-            std::size_t end = first;
-            while (end < s.size() && s[end].row == r) ++end;
-            cursor[l] = end;
-            if (end == first) continue;
-            if (t.coverage) {
-                float* plane = t.coverage + (l * t.height + r) * W;
-                for (std::size_t k = first; k < end; ++k)
-                    std::fill(plane + s[k].x0, plane + s[k].x1, s[k].coverage);
-            }
-            const std::array<float, 4>& c = colours[l];
-            // Only the runs under the layer's spans change: those are rebuilt and spliced in.
-            const int lo = s[first].x0, hi = s[end - 1].x1;
-            const auto i0 = std::partition_point(runs.begin(), runs.end(),
-                                                 [lo](const Run& u) { return u.x1 <= lo; });
-            const auto i1 =
-                std::partition_point(i0, runs.end(), [hi](const Run& u) { return u.x0 < hi; });
+            // Raw pointers: through the Records the compiler reloads the data pointer on
+            // every access, as the stores to the runs might alias it.
+            const Span* sp = spans[l].data() + cursor[l];
+            const Span* const sp_end = spans[l].data() + spans[l].size();
+            if (sp == sp_end || sp->row != r) continue;
+            const F4 c = colours[l];
+            // Only the runs under the layer's spans change: those are rebuilt, in one pass
+            // over the spans and the runs together, and spliced in.
+            const int lo = sp->x0;
+            Run* const first = &*std::partition_point(runs.begin(), runs.end(),
+                                                      [lo](const Run& u) { return u.x1 <= lo; });
+            Run* const runs_end = runs.data() + runs.size();
+            Run* it = first;  // the run holding column x
+            int x = it->x0;   // the first column not yet rebuilt
             next.clear();
-            std::size_t k = first;
-            for (auto it = i0; it != i1; ++it) {
-                const Run& run = *it;
-                int x = run.x0;
-                while (x < run.x1) {
-                    while (k < end && s[k].x1 <= x) ++k;
-                    if (k < end && s[k].x0 <= x) {
-                        const int stop = std::min(run.x1, s[k].x1);
-                        const float a = s[k].coverage, keep = 1.0f - a * c[3];
-                        push(x, stop,
-                             {c[0] * a + run.c[0] * keep, c[1] * a + run.c[1] * keep,
-                              c[2] * a + run.c[2] * keep, c[3] * a + run.c[3] * keep});
-                        x = stop;
-                    } else {
-                        const int stop = k < end ? std::min(run.x1, s[k].x0) : run.x1;
-                        push(x, stop, run.c);
-                        x = stop;
-                    }
+            for (; sp != sp_end && sp->row == r; ++sp) {
+                if (t.coverage)
+                    std::fill_n(t.coverage + (l * t.height + r) * W + sp->x0, sp->x1 - sp->x0,
+                                sp->coverage);
+                // Unchanged up to the span (the runs cover the row, so `it` stays in it).
+                while (it->x1 <= sp->x0) {
+                    push(x, it->x1, it->c);
+                    x = it->x1;
+                    ++it;
+                }
+                if (x < sp->x0) {
+                    push(x, sp->x0, it->c);
+                    x = sp->x0;
+                }
+                // Blended under it.
+                const float keep = 1.0f - sp->coverage * c[3];
+                const F4 paint = c * sp->coverage;
+                while (it != runs_end && it->x1 <= sp->x1) {
+                    push(x, it->x1, paint + it->c * keep);
+                    x = it->x1;
+                    ++it;
+                }
+                if (x < sp->x1) {
+                    push(x, sp->x1, paint + it->c * keep);
+                    x = sp->x1;
                 }
             }
+            cursor[l] = std::size_t(sp - spans[l].data());
+            if (it != runs_end && x > it->x0) {  // the rest of the last run reached
+                push(x, it->x1, it->c);
+                ++it;
+            }
+            const auto i0 = runs.begin() + (first - runs.data());
+            const auto i1 = runs.begin() + (it - runs.data());
             const auto at = runs.erase(i0, i1);
-            runs.insert(at, next.begin(), next.end());
+            runs.insert(at, next.data(), next.data() + next.size());
         }
         std::uint8_t* o = t.image + 4 * W * std::size_t(r);
         for (const Run& run : runs) {
             const float a = run.c[3];
             // Straight colour: divided by alpha (0 stays 0).
             const float div = t.premultiplied || a == 1.0f ? 1.0f : (a > 0 ? 1.0f / a : 0.0f);
-            const std::uint8_t px[4] = {to_byte(run.c[0] * div), to_byte(run.c[1] * div),
-                                        to_byte(run.c[2] * div), to_byte(a)};
-            fill_pixels(o + 4 * std::size_t(run.x0), run.x1 - run.x0, px);
+            fill_pixels(o + 4 * std::size_t(run.x0), run.x1 - run.x0,
+                        to_pixel(run.c * F4{div, div, div, 1.0f}));
         }
     }
     scratch.release_if_large();

@@ -3,6 +3,7 @@
 // process four independent values at a time. Private to cpp/src.
 #pragma once
 
+#include <cstdint>
 #include <cstring>
 
 #include "lianpu/simd.hpp"
@@ -11,7 +12,8 @@ namespace lianpu::detail {
 
 typedef double V4 __attribute__((vector_size(32)));
 typedef long long I4 __attribute__((vector_size(32)));
-typedef float F4 __attribute__((vector_size(16)));  // four floats, for cheap estimates
+typedef float F4 __attribute__((vector_size(16)));           // four floats, for cheap estimates
+typedef std::int32_t Int4 __attribute__((vector_size(16)));  // an F4's lanes as integers
 
 LIANPU_INLINE V4 splat4(double v) { return V4{v, v, v, v}; }
 

@@ -458,6 +458,12 @@ class LayerRasterizer {
         std::swap(pieces_, sorted_);
     }
 
+    // A piece's signed area within its cell: the part of the cell right of it, times its
+    // height's sign.
+    static double cell_area(const Piece& p) {
+        return (double(p.y1) - p.y0) * (1.0 - 0.5 * (double(p.x0) + p.x1));
+    }
+
     void set_inside(int fill) {
         const bool now = inside(whole(accumulated_[fill]), rules_[fill]);
         inside_count_ += int(now) - int(inside_[fill]);
@@ -490,15 +496,28 @@ class LayerRasterizer {
             k = j;
         }
         if (inside_count_ > 0 && next_column < width_) painter.paint(row, next_column, width_, 1.0);
-        // Closed rings leave every sum at 0 except for their parts right of the image.
-        for (std::size_t q = begin; q < end; ++q) {
-            accumulated_[sorted_[q].fill] = 0.0;
-            inside_[sorted_[q].fill] = 0;
+        // Closed rings leave every sum at 0 except for their parts right of the image: the
+        // sums of the row's fills are cleared, or all of them where that is fewer stores.
+        if (accumulated_.size() <= end - begin) {
+            std::fill(accumulated_.begin(), accumulated_.end(), 0.0);
+            std::fill(inside_.begin(), inside_.end(), 0);
+        } else {
+            for (std::size_t q = begin; q < end; ++q) {
+                accumulated_[sorted_[q].fill] = 0.0;
+                inside_[sorted_[q].fill] = 0;
+            }
         }
     }
 
     double cell_coverage(std::size_t k, std::size_t j, std::size_t run_begin) {
         const Piece& first = sorted_[k];
+        // Another fill covering the pixel whole: no need to know this one's area there.
+        const bool covered = inside_count_ - inside_[first.fill] > 0;
+        if (j == k + 1) {  // one piece, the most common cell: the case below, its loops unrolled
+            if (covered) return 1.0;
+            return coverage_from_area(accumulated_[first.fill] + cell_area(first),
+                                      rules_[first.fill]);
+        }
         bool simple = true, up = false, down = false;
         for (std::size_t q = k; q < j && simple; ++q) {
             const Piece& p = sorted_[q];
@@ -510,12 +529,9 @@ class LayerRasterizer {
         // their shared vertex), cannot cross itself: it splits the pixel in two regions whose
         // windings differ by one, so the signed area decides.
         if (simple && (!(up && down) || j - k <= 2)) {
+            if (covered) return 1.0;
             double area = accumulated_[first.fill];
-            for (std::size_t q = k; q < j; ++q) {
-                const Piece& p = sorted_[q];
-                area += (double(p.y1) - p.y0) * (1.0 - 0.5 * (double(p.x0) + p.x1));
-            }
-            if (inside_count_ - inside_[first.fill] > 0) return 1.0;
+            for (std::size_t q = k; q < j; ++q) area += cell_area(sorted_[q]);
             return coverage_from_area(area, rules_[first.fill]);
         }
         // The cell's fills, as slots 0..S-1.
@@ -650,9 +666,9 @@ std::uint32_t to_pixel(F4 v) {
 #endif
 }
 
-// n copies of one 4-byte pixel: 16 bytes at a time, the last four pixels stored over the
-// tail (overlapping what is already written) rather than one by one, so that the many
-// runs of a few pixels cost a few stores each.
+// n copies of one 4-byte pixel: 64 bytes a step, then 16, the last four pixels stored over
+// the tail (overlapping what is already written) rather than one by one, so that the many
+// runs of a few pixels cost a few stores each and the long ones a store per 16 bytes.
 void fill_pixels(std::uint8_t* out, int n, std::uint32_t word) {
     if (n < 4) {
         for (int x = 0; x < n; ++x) std::memcpy(out + 4 * x, &word, 4);
@@ -660,6 +676,8 @@ void fill_pixels(std::uint8_t* out, int n, std::uint32_t word) {
     }
     const Int4 quad = Int4{} + std::int32_t(word);
     int x = 0;
+    for (; x + 16 <= n; x += 16)
+        for (int k = 0; k < 64; k += 16) std::memcpy(out + 4 * std::size_t(x) + k, &quad, 16);
     for (; x + 4 <= n; x += 4) std::memcpy(out + 4 * std::size_t(x), &quad, 16);
     if (x < n) std::memcpy(out + 4 * std::size_t(n - 4), &quad, 16);
 }
@@ -752,6 +770,11 @@ void rasterize_checked(const RasterDrawing& d, const RasterTarget& t, Scratch& s
         run.c = c;
     };
     const std::size_t W = std::size_t(t.width);
+    if (t.coverage)
+        for (std::size_t l = 0; l < d.layer_count; ++l)
+            for (const Span* sp = spans[l].data(); sp != spans[l].data() + spans[l].size(); ++sp)
+                std::fill_n(t.coverage + (l * t.height + sp->row) * W + sp->x0, sp->x1 - sp->x0,
+                            sp->coverage);
     std::vector<std::size_t> cursor(d.layer_count, 0);
     for (int r = 0; r < t.height; ++r) {
         runs.assign(1, {0, t.width, bg});
@@ -772,9 +795,6 @@ void rasterize_checked(const RasterDrawing& d, const RasterTarget& t, Scratch& s
             int x = it->x0;   // the first column not yet rebuilt
             next.clear();
             for (; sp != sp_end && sp->row == r; ++sp) {
-                if (t.coverage)
-                    std::fill_n(t.coverage + (l * t.height + r) * W + sp->x0, sp->x1 - sp->x0,
-                                sp->coverage);
                 // Unchanged up to the span (the runs cover the row, so `it` stays in it).
                 while (it->x1 <= sp->x0) {
                     push(x, it->x1, it->c);

@@ -1,6 +1,7 @@
 """Rendering: layered SVG, the reference rasteriser (checked against cairosvg), figures."""
 
 import copy
+import dataclasses
 import io
 import re
 import xml.etree.ElementTree as ET
@@ -469,3 +470,29 @@ def test_plot_fit_draws_the_measured_and_the_fitted_field():
         plot_fit("AU43")
     with pytest.raises(InputError, match="every: expected a positive integer"):
         plot_fit("AU12R", every=0)
+
+
+def test_kernel_layers_are_worked_out_once_per_layout():
+    """Frames over one layout share its layers (one dictionary entry, the same read-only
+    arrays), a caller's change to the returned list reaches no other caller, and the entry
+    goes with the layout."""
+    import gc
+
+    from lianpu.render import raster
+
+    rig = lianpu.MakeupRig(PatternBank().makeup("guan_yu"))
+    neutral, angry = rig.drawing(lianpu.preset("neutral")), rig.drawing(lianpu.preset("angry"))
+    assert neutral.layout is angry.layout
+    layers, offsets = raster.kernel_layers(neutral)
+    layers.append(("extra", "#000000", 1.0))
+    again, offsets_again = raster.kernel_layers(angry)
+    assert again == layers[:-1] and offsets_again is offsets
+    with pytest.raises(ValueError, match="read-only"):
+        offsets[0] = 1
+    # A layout of its own (the rig's lives in the rig cache), dropped after use.
+    own = dataclasses.replace(angry, layout=copy.copy(angry.layout))
+    raster.kernel_layers(own)
+    held = len(raster._PAINT)
+    del own
+    gc.collect()
+    assert len(raster._PAINT) == held - 1

@@ -24,6 +24,7 @@ Pixel ``(r, c)`` covers the canvas square ``[c/s, (c+1)/s) x [r/s, (r+1)/s)``, w
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Iterable, Iterator, Sequence
 
 import cv2
@@ -34,7 +35,7 @@ from lianpu._reference.raster import sampled_coverage
 from lianpu._util.budget import MAX_LAYERS, MAX_PIXELS, check, check_layers, limit
 from lianpu._util.validate import is_int
 from lianpu.bank.colour import opaque_hex
-from lianpu.bank.drawing import Drawing
+from lianpu.bank.drawing import Drawing, Layout
 from lianpu.bank.makeup import Makeup, as_drawing
 from lianpu.bank.palette import parse_hex
 from lianpu.bank.pattern import Pattern
@@ -160,7 +161,22 @@ def kernel_layers(drawing: Drawing) -> tuple[list[tuple[str, str, float]], np.nd
     layer_offsets : ndarray of shape (L + 1,), int64
         Shapes (the kernel's fills) ``layer_offsets[i]:layer_offsets[i + 1]`` of layer ``i``.
     """
-    lay = drawing.layout
+    layers, offsets, _ = _paint(drawing.layout)
+    return list(layers), offsets
+
+
+# What the frames of one layout are painted with: (layers, layer offsets, straight RGBA
+# colours), worked out once per layout rather than per frame (every frame of an animation
+# shares its layout, and a layout never changes). Keyed by the layout object itself
+# (layouts compare and hash by identity), and dropped with it.
+_Paint = tuple[tuple[tuple[str, str, float], ...], np.ndarray, np.ndarray]
+_PAINT: weakref.WeakKeyDictionary[Layout, _Paint] = weakref.WeakKeyDictionary()
+
+
+def _paint(lay: Layout) -> _Paint:
+    cached = _PAINT.get(lay)
+    if cached is not None:
+        return cached
     layers: list[tuple[str, str, float]] = []
     starts: list[int] = []
     for k in range(len(lay)):
@@ -169,14 +185,18 @@ def kernel_layers(drawing: Drawing) -> tuple[list[tuple[str, str, float]], np.nd
         if not layers or layers[-1] != key or int(lay.shape_groups[k - 1]) != g:
             layers.append(key)
             starts.append(k)
-    return layers, np.array([*starts, len(lay)], np.int64)
+    offsets = np.array([*starts, len(lay)], np.int64)
+    colours = np.array([[*(np.array(parse_hex(c)) / 255.0), a] for _, c, a in layers]
+                       ).reshape(-1, 4)
+    for a in (offsets, colours):
+        a.setflags(write=False)
+    paint = _PAINT[lay] = (tuple(layers), offsets, colours)
+    return paint
 
 
 def _render(drawing: Drawing, size: int, view, tol, background=None, coverage=False):
     flat = drawing.polylines(_tol(size, tol) * _view(view)[2] / CANVAS[2])
-    layers, offsets = kernel_layers(flat)
-    colours = np.array([[*(np.array(parse_hex(c)) / 255.0), a] for _, c, a in layers]
-                       ).reshape(-1, 4)
+    layers, offsets, colours = _paint(flat.layout)
     bg = None
     if background is not None:
         bg = np.array([*(np.array(parse_hex(opaque_hex(background, "background"))) / 255.0),

@@ -142,8 +142,12 @@ def clip(timer, quick):
         return time.perf_counter() - t0
 
     def on_two_threads(pool):
+        # Each frame dropped as it is handed out, as the 1-thread loop and the export do:
+        # kept in a list, the 100 frames (130 MB) would each need fresh pages, faulted in
+        # at a few hundred a frame, which one thread reusing its memory never pays.
         t0 = time.perf_counter()
-        list(pool.map(lambda k: anim.frame(k, CLIP_SIZE), range(frames)))
+        for _ in pool.map(lambda k: anim.frame(k, CLIP_SIZE), range(frames)):
+            pass
         return time.perf_counter() - t0
 
     def on_a_fresh_pool():

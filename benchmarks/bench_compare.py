@@ -70,9 +70,16 @@ def _job(methods, zooms, size):
     return time.process_time() - t0
 
 
+def _old_measure(truth, image, palette, ref, *, flip=True):
+    # The former measure always computed FLIP: the jobs compared measure it on every row.
+    if not flip:
+        raise ValueError("the former code path cannot leave FLIP out")
+    return old.measure(truth, image, palette, ref)
+
+
 def _former_job(methods, zooms, size):
     saved = metrics.measure, metrics.Reference, bitmap.warp
-    metrics.measure = lambda t, i, p, r: old.measure(t, i, p, r)
+    metrics.measure = _old_measure
     metrics.Reference, bitmap.warp = old.OldReference, _old_warp
     try:
         return _job(methods, zooms, size)

@@ -78,7 +78,10 @@ def edge_width(m):
 class OldReference:
     """The truth's part of :func:`measure`, as the package built it."""
 
-    def __init__(self, truth, palette):
+    def __init__(self, truth, palette, members=None):
+        # ``members``: the exact memberships the present sweep passes; the former code
+        # derived them from the truth image, as below, so they are not used.
+        del members
         self.truth = truth
         self.palette = np.asarray(palette, dtype=np.float64)
         self.pairs = metrics._neighbour_pairs(truth, self.palette)

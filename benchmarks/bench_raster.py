@@ -86,10 +86,9 @@ def raster(timer, quick):
     rows = []
     for size in (256, 1024) if quick else SIZES:
         d = makeup_drawing(makeup, size)
-        ours = timer.best(partial(rasterize, *d.arguments()))
         cairo = CairoFills(d)
         try:
-            theirs = timer.best(cairo.paint)
+            ours, theirs = timer.best_pair(partial(rasterize, *d.arguments()), cairo.paint)
         finally:
             cairo.close()
         case = f"guan_yu angry {d.width}x{d.height} px, {len(d.points)} points"

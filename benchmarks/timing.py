@@ -46,6 +46,25 @@ class Timer:
         number = max(1, int(self.budget / self.repeat / first))
         return min(_elapsed(fn, number) / number for _ in range(self.repeat))
 
+    def best_pair(self, fn, baseline):
+        """Best times of one call of ``fn`` and of ``baseline``, seconds, sampled alternately.
+
+        For a ratio of the two: measured one after the other, each in its own
+        :meth:`best`, a change in the machine's speed between them (its neighbours' load
+        comes and goes within seconds) reaches one and not the other; alternating their
+        samples, it reaches both. Four times as many samples as :meth:`best`, each a quarter
+        as long, in the same budget per function.
+        """
+        fns = (fn, baseline)
+        firsts = [_elapsed(f, 1) for f in fns]
+        samples = 4 * self.repeat
+        numbers = [max(1, int(self.budget / samples / first)) for first in firsts]
+        best = [float("inf")] * 2
+        for _ in range(samples):
+            for k, f in enumerate(fns):
+                best[k] = min(best[k], _elapsed(f, numbers[k]) / numbers[k])
+        return best[0], best[1]
+
     def per_call(self, fn, inner=20):
         """Median over ``blocks`` blocks of ``inner`` calls of the time per call, seconds."""
         _elapsed(fn, inner)

@@ -352,10 +352,14 @@ def check_makeup(makeup, expression, bank, tol, face=True):
         if not face and r in face_rings:
             continue
         ctrl = drawing.points[lay.ring_starts[r]:lay.ring_starts[r + 1]].reshape(-1, 4, 2)
-        fitted = sample_cubics(ctrl, 0.1)
+        every = sample_cubics(ctrl, 0.1)
+        fitted = every
         if near.any():  # fitted samples whose nearest exact sample is near a jump
-            fitted = fitted[~near[cKDTree(truth).query(fitted)[1]]]
-        worst = max(worst, distance_to_closed_polyline(truth[~near], fitted).max(),
+            fitted = every[~near[cKDTree(truth).query(every)[1]]]
+        # The exact samples away from the jumps against every fitted sample: against the
+        # kept ones only, an exact sample just beside a jump measured its distance to the
+        # chord over the fitted samples left out (0.074 at tol 0.05, the curves 0.041 away).
+        worst = max(worst, distance_to_closed_polyline(truth[~near], every).max(),
                     distance_to_closed_polyline(fitted, truth).max())
     return worst, drawing
 

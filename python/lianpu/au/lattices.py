@@ -60,7 +60,7 @@ DEFAULT_DEGREES: dict[str, tuple[int, int]] = {
     "field": (8, 10),
     "brow_ground": (5, 4),
     "eye_ground": (5, 4),
-    "nose_ground": (4, 5),
+    "nose_ground": (6, 7),
     "brow": (5, 3),
     "socket": (3, 2),
     "forehead": (2, 4),

@@ -14,24 +14,17 @@ it also times N plain calls (best of N). Needs g++, the GLM headers and valgrind
 """
 
 import argparse
-import re
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parents[1]
+from callgrind import HERE, build_driver, count
+
 sys.path.insert(0, str(HERE.parent))
 
 import cubics  # noqa: E402
 from fixtures import rng  # noqa: E402
-
-
-def _flags():
-    """The compiler flags of the core's build, from CMakeLists.txt (LIANPU_FLAGS)."""
-    text = (ROOT / "CMakeLists.txt").read_text()
-    return ["-std=c++17"] + re.search(r"set\(LIANPU_FLAGS ([^)]*)\)", text).group(1).split()
 
 
 def _sets(folder):
@@ -48,14 +41,8 @@ def _sets(folder):
 
 def _instructions(driver, data, tol, folder):
     """(instructions inside flatten_cubics, output points) of one call."""
-    out = folder / "callgrind.out"
-    run = subprocess.run(
-        ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
-         "--toggle-collect=*flatten_cubics*", str(driver), str(data), str(tol)],
-        capture_output=True, text=True, check=True)
-    points = int(run.stdout.split()[0])
-    summary = re.search(r"^summary:\s+(\d+)", out.read_text(), re.MULTILINE)
-    return int(summary.group(1)), points
+    ir, stdout = count([str(driver), str(data), str(tol)], "*flatten_cubics*", folder)
+    return ir, int(stdout.split()[0])
 
 
 def main(argv=None):
@@ -67,10 +54,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
-        driver = folder / "flatten_driver"
-        subprocess.run(["g++", *_flags(), f"-I{ROOT / 'cpp/include'}",
-                        str(HERE / "flatten_driver.cpp"), str(ROOT / "cpp/src/flatten.cpp"),
-                        "-o", str(driver)], check=True)
+        driver = build_driver("flatten_driver.cpp", "flatten.cpp", folder / "flatten_driver")
         for name, data in _sets(folder).items():
             for tol in args.tol:
                 ir, points = _instructions(driver, data, tol, folder)

@@ -17,26 +17,18 @@ of N). Needs g++, the GLM headers and valgrind.
 """
 
 import argparse
-import re
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
 import numpy as np
+from callgrind import ROOT, build_driver, count
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
 import lianpu  # noqa: E402
 from makeup_drawing import makeup_drawing  # noqa: E402
-
-
-def _flags():
-    """The compiler flags of the core's build, from CMakeLists.txt (LIANPU_FLAGS)."""
-    text = (ROOT / "CMakeLists.txt").read_text()
-    return ["-std=c++17"] + re.search(r"set\(LIANPU_FLAGS ([^)]*)\)", text).group(1).split()
 
 
 def _write(d, path):
@@ -53,23 +45,13 @@ def _write(d, path):
         np.asarray(d.colours, "<f8").tofile(f)
 
 
-def _counted(driver, data, calls, folder):
-    """(instructions inside lianpu::rasterize over ``calls`` calls, image hash)."""
-    out = folder / "callgrind.out"
-    run = subprocess.run(
-        ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
-         "--toggle-collect=lianpu::rasterize*", str(driver), str(data), str(calls)],
-        capture_output=True, text=True, check=True)
-    summary = re.search(r"^summary:\s+(\d+)", out.read_text(), re.MULTILINE)
-    return int(summary.group(1)), run.stdout.split()[0]
-
-
 def _instructions(driver, data, folder):
-    """(instructions of one call on warm buffers, image hash): two calls less one, as the
-    first call also grows the thread's buffers, which later calls reuse."""
-    one, digest = _counted(driver, data, 1, folder)
-    two, _ = _counted(driver, data, 2, folder)
-    return two - one, digest
+    """(instructions inside lianpu::rasterize of one call on warm buffers, image hash): two
+    calls less one, as the first call also grows the thread's buffers, which later calls
+    reuse."""
+    one, stdout = count([str(driver), str(data), "1"], "lianpu::rasterize*", folder)
+    two, _ = count([str(driver), str(data), "2"], "lianpu::rasterize*", folder)
+    return two - one, stdout.split()[0]
 
 
 def main(argv=None):
@@ -84,10 +66,7 @@ def main(argv=None):
         lianpu.preset("angry"))
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
-        driver = folder / "raster_driver"
-        subprocess.run(["g++", *_flags(), f"-I{ROOT / 'cpp/include'}", f"-I{ROOT / 'cpp/src'}",
-                        str(HERE / "raster_driver.cpp"), str(ROOT / "cpp/src/rasterize.cpp"),
-                        "-o", str(driver)], check=True)
+        driver = build_driver("raster_driver.cpp", "rasterize.cpp", folder / "raster_driver")
         for size in args.size:
             data = folder / f"guan_yu_{size}.bin"
             d = makeup_drawing(drawing, size)

@@ -153,18 +153,37 @@ def clip(timer, quick):
         with ThreadPoolExecutor(2) as pool:
             return on_two_threads(pool)
 
+    # The same frames' kernel calls alone, on their own arguments built beforehand: what
+    # rendering frames on 2 threads would give if the rest of a frame (the rig, the
+    # flattening, the arrays, all under the GIL) cost nothing. On this machine's two vCPUs
+    # even the bare kernel scales by 1.2x to 2x from one minute to the next.
+    kernel_args = [makeup_drawing(anim.drawing(k), CLIP_SIZE).arguments() for k in range(frames)]
+
+    def bare_kernel(pool):
+        t0 = time.perf_counter()
+        for args in kernel_args:
+            rasterize(*args)
+        one = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        for _ in pool.map(lambda args: rasterize(*args), kernel_args):
+            pass
+        return one, time.perf_counter() - t0
+
     # The best of CLIP_REPEATS runs each, alternating, as the other rows take the best of
     # their samples (one run of 0.3 s swung from 1.06x to 1.57x between two invocations).
     # The rate on 2 threads is measured on a pool whose threads have rendered before, as
     # the 1-thread rate on a thread that has: a fresh pool also pays for starting its
     # threads and for their first frame's buffers, once per export (its own row).
     render = two = fresh = float("inf")
+    bare_one = bare_two = float("inf")
     with ThreadPoolExecutor(2) as pool:
         list(pool.map(lambda k: anim.frame(k, CLIP_SIZE), range(4)))
         for _ in range(CLIP_REPEATS):
             render = min(render, on_one_thread())
             two = min(two, on_two_threads(pool))
             fresh = min(fresh, on_a_fresh_pool())
+            one_k, two_k = bare_kernel(pool)
+            bare_one, bare_two = min(bare_one, one_k), min(bare_two, two_k)
     case = f"guan_yu, {frames} OpenFace frames at {CLIP_SIZE} px"
     return [
         Row("clip", f"{case} to MP4, end to end", total, "s",
@@ -176,6 +195,10 @@ def clip(timer, quick):
             "1 thread", render / two, (">=", THREADS_TARGET)),
         Row("clip", f"{case} rendered on 2 threads of a fresh pool (its start-up included)",
             render / fresh, "x 1 thread", "1 thread", render / fresh),
+        Row("clip", f"{case}: their kernel calls alone (arguments built beforehand) on 2 threads",
+            bare_one / bare_two, "x 1 thread", "1 thread", bare_one / bare_two),
+        Row("clip", f"{case}: the frames' rate on 2 threads over their bare kernel calls' rate",
+            (render / two) / (bare_one / bare_two), "of the kernel's scaling"),
     ]
 
 

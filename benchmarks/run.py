@@ -48,7 +48,9 @@ raster
     whole ``rasterize_makeup`` call (``bench_raster.py``).
 clip
     A 100-frame OpenFace clip of guan_yu to MP4 at 512 px end to end (target <= 4 s), the
-    encoder's share, and frames rendered on 2 threads against 1 (target >= 1.7x).
+    encoder's share, and frames rendered on 2 threads against 1 (target >= 1.7x), beside
+    the same frames' bare kernel calls on 2 threads against 1 (what this machine's two
+    cores give the kernel at that minute) and the frames' share of that.
 landmarks
     Every landmark-driven bitmap warp of ``lianpu compare`` (guan_yu angry, 512 px) against
     the thin-plate spline: moving least squares and ARAP at most 1 s each

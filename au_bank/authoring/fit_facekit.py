@@ -404,13 +404,25 @@ class Sampler:
 def class_points(bank, specs) -> dict[tuple[str, str], np.ndarray]:
     """Pattern points per class instance (every second point, flattened at 1 unit).
 
-    The field class also has the canvas' outline and hair, which ride on its lattice.
+    The points of an instance are those of the patterns the rig binds to it
+    (:func:`lianpu.rig.bind.bound_instance`): for the right one, the right-side patterns
+    and the mirror images of the left-side ones (an asymmetric makeup's), as the left
+    lattice is the right one's mirror image; the left instance's are their mirror images.
+    A midline pattern of a bilateral class follows no lattice and is left out. The field
+    class also has the canvas' outline and hair, which ride on its lattice.
     """
     import lianpu
 
     out = {}
     for cls, spec in specs.items():
-        polys = [p for pat in bank.patterns(class_=cls) for p in pat.flatten(1.0)]
+        polys = []
+        for pat in bank.patterns(class_=cls):
+            if spec.side != "centre" and pat.side == "centre":
+                continue
+            flat = pat.flatten(1.0)
+            if spec.side != "centre" and pat.side == "left":
+                flat = [mirror_points(p) for p in flat]
+            polys += flat
         if cls == "field":
             polys += [lianpu.flatten_cubics(np.asarray(sub), 1.0)[0]
                       for sub in (*bank.canvas.outline, *bank.canvas.hair)]

@@ -22,14 +22,12 @@ PRESETS = ["neutral", "happy", "sad", "angry", "surprise", "fear", "disgust", "c
 # Known misses of the min-cosine target (moved > 2 units, cosine < 0.8): the eye-lid raise
 # (AU5, eyeWide) is a band a few units high along the upper lid that the 4 x 3 socket lattice
 # (and the brow and eye grounds) cannot follow, and the dimple and lip roll are as local on
-# the whole-face field. Since the reworked art grew the brow ground down to the eye, the jaw
-# drop's small pull on it (AU26, AU27) misses too. (The nose ground's 7 x 8 lattice follows
-# the lid raise's and the lid tightener's pull on it: 0.867 and 0.887, where its 5 x 6 one
-# gave 0.784 and 0.781.) The test fails when another action joins them, and when one of
-# them is fixed (so that the list stays true).
+# the whole-face field. The measured field itself folds there (the lid tucks under its crease,
+# the lips roll in: its Jacobian determinant, gain included, is negative on some of the
+# triangles under those points), which no fold-free lattice follows. The test fails when
+# another action joins them, and when one of them is fixed (so that the list stays true).
 KNOWN_BELOW = {("AU5R", "socket", "right"), ("AU5R", "brow", "right"),
                ("AU5R", "eye_ground", "right"), ("AU5R", "brow_ground", "right"),
-               ("AU26", "brow_ground", "right"), ("AU27", "brow_ground", "right"),
                ("AU14R", "field", "centre"), ("AU28", "field", "centre")}
 
 

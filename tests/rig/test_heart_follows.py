@@ -29,9 +29,10 @@ LIPS = ("kou_qiang", "ya_chi", "jian_zui_hong")
 #: field's side edges were pinned).
 MAX_RIM_DRIFT = 19.0
 #: Area of the lips (mouth interior, teeth, red beak) outside the convex hull of the black
-#: beak, canvas units squared, at 512 px. Measured 136 at neutral (the slit's tips); 358
-#: at most (disgust), surprise 302.
-MAX_LIPS_OUTSIDE = 360.0
+#: beak, canvas units squared, at 512 px. Measured 136 at neutral (the slit's tips); 363
+#: at most (disgust; 358 before the fit sampled each lattice at the patterns bound to it),
+#: surprise 315.
+MAX_LIPS_OUTSIDE = 366.0
 
 
 @pytest.fixture(scope="module")

@@ -22,11 +22,11 @@ PRESETS = ["neutral", "happy", "sad", "angry", "surprise", "fear", "disgust", "c
 # Known misses of the min-cosine target (moved > 2 units, cosine < 0.8): the eye-lid raise
 # (AU5, eyeWide) is a band a few units high along the upper lid that the 4 x 3 socket lattice
 # (and the brow and eye grounds) cannot follow, and the dimple and lip roll are as local on
-# the whole-face field. The measured field itself folds there (the lid tucks under its crease,
-# the lips roll in: its Jacobian determinant, gain included, is negative on some of the
-# triangles under those points), which no fold-free lattice follows. The test fails when
+# the whole-face field; neither rational weights on the socket's lattice nor 2 to 4 more
+# degrees bring them to 0.8. (The brow's 8 x 5 lattice follows the lid raise's pull on the
+# brows drawn down to the lid: 0.835, where its 6 x 4 one gave 0.747.) The test fails when
 # another action joins them, and when one of them is fixed (so that the list stays true).
-KNOWN_BELOW = {("AU5R", "socket", "right"), ("AU5R", "brow", "right"),
+KNOWN_BELOW = {("AU5R", "socket", "right"),
                ("AU5R", "eye_ground", "right"), ("AU5R", "brow_ground", "right"),
                ("AU14R", "field", "centre"), ("AU28", "field", "centre")}
 

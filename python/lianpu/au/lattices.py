@@ -61,7 +61,7 @@ DEFAULT_DEGREES: dict[str, tuple[int, int]] = {
     "brow_ground": (5, 4),
     "eye_ground": (5, 4),
     "nose_ground": (6, 7),
-    "brow": (5, 3),
+    "brow": (7, 4),
     "socket": (3, 2),
     "forehead": (2, 4),
     "nose": (6, 4),

@@ -401,6 +401,22 @@ class Sampler:
 
 
 # ----------------------------------------------------------------------------- 4. fit
+def bound_polylines(bank, cls: str, spec) -> list[np.ndarray]:
+    """The bank's patterns of class ``cls`` that the rig moves with its lattice, flattened
+    at 1 unit, in the frame of its first instance (:func:`lianpu.rig.bind.bound_instance`):
+    for a bilateral class the right-side patterns and the mirror images of the left-side
+    ones (its midline patterns follow no lattice); every pattern of a midline class."""
+    polys = []
+    for pat in bank.patterns(class_=cls):
+        if spec.side != "centre" and pat.side == "centre":
+            continue
+        flat = pat.flatten(1.0)
+        if spec.side != "centre" and pat.side == "left":
+            flat = [mirror_points(p) for p in flat]
+        polys += flat
+    return polys
+
+
 def class_points(bank, specs) -> dict[tuple[str, str], np.ndarray]:
     """Pattern points per class instance (every second point, flattened at 1 unit).
 
@@ -415,14 +431,7 @@ def class_points(bank, specs) -> dict[tuple[str, str], np.ndarray]:
 
     out = {}
     for cls, spec in specs.items():
-        polys = []
-        for pat in bank.patterns(class_=cls):
-            if spec.side != "centre" and pat.side == "centre":
-                continue
-            flat = pat.flatten(1.0)
-            if spec.side != "centre" and pat.side == "left":
-                flat = [mirror_points(p) for p in flat]
-            polys += flat
+        polys = bound_polylines(bank, cls, spec)
         if cls == "field":
             polys += [lianpu.flatten_cubics(np.asarray(sub), 1.0)[0]
                       for sub in (*bank.canvas.outline, *bank.canvas.hair)]
@@ -646,8 +655,7 @@ def _write(actions, cat, specs, points, measured, reg, fmt_matrix):
     import lianpu
 
     bank = lianpu.PatternBank()
-    pattern_points = {c: [pts for p in bank.patterns(class_=c) for pts in p.flatten(1.0)]
-                      for c in specs}
+    pattern_points = {c: bound_polylines(bank, c, spec) for c, spec in specs.items()}
     for name in HAND:
         hand_authored(name, cat, specs, pattern_points, folder)
     out = ROOT / "au_bank" / "fit"

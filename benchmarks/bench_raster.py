@@ -134,24 +134,8 @@ def clip(timer, quick):
         anim.write_mp4(os.path.join(tmp, "clip.mp4"), size=CLIP_SIZE, progress=False)
         total = time.perf_counter() - t0
 
-    def on_one_thread():
-        t0 = time.perf_counter()
-        for k in range(frames):
-            anim.frame(k, CLIP_SIZE)
-        return time.perf_counter() - t0
-
-    def on_two_threads(pool):
-        # Each frame dropped as it is handed out, as the 1-thread loop and the export do:
-        # kept in a list, the 100 frames (130 MB) would each need fresh pages, faulted in
-        # at a few hundred a frame, which one thread reusing its memory never pays.
-        t0 = time.perf_counter()
-        for _ in pool.map(lambda k: anim.frame(k, CLIP_SIZE), range(frames)):
-            pass
-        return time.perf_counter() - t0
-
-    def on_a_fresh_pool():
-        with ThreadPoolExecutor(2) as pool:
-            return on_two_threads(pool)
+    def frame(k):
+        return anim.frame(k, CLIP_SIZE)
 
     # The same frames' kernel calls alone, on their own arguments built beforehand: what
     # rendering frames on 2 threads would give if the rest of a frame (the rig, the
@@ -159,15 +143,27 @@ def clip(timer, quick):
     # even the bare kernel scales by 1.2x to 2x from one minute to the next.
     kernel_args = [makeup_drawing(anim.drawing(k), CLIP_SIZE).arguments() for k in range(frames)]
 
-    def bare_kernel(pool):
+    def kernel(args):
+        return rasterize(*args)
+
+    def on_one_thread(work, items):
         t0 = time.perf_counter()
-        for args in kernel_args:
-            rasterize(*args)
-        one = time.perf_counter() - t0
+        for item in items:
+            work(item)
+        return time.perf_counter() - t0
+
+    def on_two_threads(pool, work, items):
+        # Each result dropped as it is handed out, as the 1-thread loop and the export do:
+        # kept in a list, the 100 frames (130 MB) would each need fresh pages, faulted in
+        # at a few hundred a frame, which one thread reusing its memory never pays.
         t0 = time.perf_counter()
-        for _ in pool.map(lambda args: rasterize(*args), kernel_args):
+        for _ in pool.map(work, items):
             pass
-        return one, time.perf_counter() - t0
+        return time.perf_counter() - t0
+
+    def on_a_fresh_pool():
+        with ThreadPoolExecutor(2) as pool:
+            return on_two_threads(pool, frame, range(frames))
 
     # The best of CLIP_REPEATS runs each, alternating, as the other rows take the best of
     # their samples (one run of 0.3 s swung from 1.06x to 1.57x between two invocations).
@@ -177,13 +173,13 @@ def clip(timer, quick):
     render = two = fresh = float("inf")
     bare_one = bare_two = float("inf")
     with ThreadPoolExecutor(2) as pool:
-        list(pool.map(lambda k: anim.frame(k, CLIP_SIZE), range(4)))
+        list(pool.map(frame, range(4)))
         for _ in range(CLIP_REPEATS):
-            render = min(render, on_one_thread())
-            two = min(two, on_two_threads(pool))
+            render = min(render, on_one_thread(frame, range(frames)))
+            two = min(two, on_two_threads(pool, frame, range(frames)))
             fresh = min(fresh, on_a_fresh_pool())
-            one_k, two_k = bare_kernel(pool)
-            bare_one, bare_two = min(bare_one, one_k), min(bare_two, two_k)
+            bare_one = min(bare_one, on_one_thread(kernel, kernel_args))
+            bare_two = min(bare_two, on_two_threads(pool, kernel, kernel_args))
     case = f"guan_yu, {frames} OpenFace frames at {CLIP_SIZE} px"
     return [
         Row("clip", f"{case} to MP4, end to end", total, "s",

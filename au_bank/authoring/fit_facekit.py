@@ -406,26 +406,21 @@ def bound_polylines(bank, cls: str, spec) -> list[np.ndarray]:
     at 1 unit, in the frame of its first instance (:func:`lianpu.rig.bind.bound_instance`):
     for a bilateral class the right-side patterns and the mirror images of the left-side
     ones (its midline patterns follow no lattice); every pattern of a midline class."""
+    bilateral = spec.side != "centre"
     polys = []
     for pat in bank.patterns(class_=cls):
-        if spec.side != "centre" and pat.side == "centre":
+        if bilateral and pat.side == "centre":
             continue
         flat = pat.flatten(1.0)
-        if spec.side != "centre" and pat.side == "left":
-            flat = [mirror_points(p) for p in flat]
-        polys += flat
+        polys += [mirror_points(p) for p in flat] if bilateral and pat.side == "left" else flat
     return polys
 
 
 def class_points(bank, specs) -> dict[tuple[str, str], np.ndarray]:
-    """Pattern points per class instance (every second point, flattened at 1 unit).
+    """Pattern points per class instance (every second point of :func:`bound_polylines`;
+    the left instance's are the right one's mirror images).
 
-    The points of an instance are those of the patterns the rig binds to it
-    (:func:`lianpu.rig.bind.bound_instance`): for the right one, the right-side patterns
-    and the mirror images of the left-side ones (an asymmetric makeup's), as the left
-    lattice is the right one's mirror image; the left instance's are their mirror images.
-    A midline pattern of a bilateral class follows no lattice and is left out. The field
-    class also has the canvas' outline and hair, which ride on its lattice.
+    The field class also has the canvas' outline and hair, which ride on its lattice.
     """
     import lianpu
 

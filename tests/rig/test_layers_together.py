@@ -107,11 +107,11 @@ def test_mouth_corner_strokes_follow_the_lips(bank, patterns, uncoupled, preset)
     rig = MakeupRig(makeup, bank)
     assert ("mouth_corner", "right") in rig.coupling_report
     still = rig.drawing(bank.preset("neutral"))
-    happy = rig.drawing(bank.preset(preset))
+    moved = rig.drawing(bank.preset(preset))
     hooks0 = _group_points(rig, still, "chui_zui")
-    hooks1 = _group_points(rig, happy, "chui_zui")
+    hooks1 = _group_points(rig, moved, "chui_zui")
     mouth0 = _group_points(rig, still, "kou_qiang")
-    mouth1 = _group_points(rig, happy, "kou_qiang")
+    mouth1 = _group_points(rig, moved, "kou_qiang")
     # the hook points within 3 units of the mouth's outline, and the mouth points beside them
     d = np.hypot(*(hooks0[:, None] - mouth0[None]).transpose(2, 0, 1))
     near = d.min(axis=1) < 3

@@ -62,17 +62,10 @@ def test_lattices_recompute_to_the_stored_file(bank, patterns):
     assert format_lattices(again) == (bank.folder / "lattices.toml").read_text()
 
 
-def _grid(lattice, n=41):
-    x0, y0, x1, y1 = lattice.box
-    g = np.stack(np.meshgrid(np.linspace(x0, x1, n), np.linspace(y0, y1, n)), -1)
-    return g.reshape(-1, 2)
-
-
 def _min_det(bank, cls, instance, alpha):
-    spec = bank.lattices[cls]
-    lattice = spec.lattice(instance)
-    dP = np.tensordot(alpha, bank.stack(cls, instance), 1) * np.array(spec.size)
-    return lattice.jacobian_det(_grid(lattice), dP).min()
+    """Over the class box, and the detail box where the class has one."""
+    motion = bank.motion(cls, instance)
+    return motion.jacobian_det(motion.grid(), alpha).min()
 
 
 def test_every_au_at_full_intensity_is_fold_free(bank):

@@ -114,7 +114,7 @@ def test_backward_map_is_kept_for_the_same_displacements(scene, au_bank):
     angry, happy = presets(au_bank)["angry"], presets(au_bank)["happy"]
     mx, my = scene.backward_map(angry)
     fresh = Scene(lianpu.PatternBank().makeup("guan_yu"), SIZE, au_bank=au_bank)
-    fx, fy = fresh._build_backward_map(fresh.rig.displacements(angry))
+    fx, fy = fresh._build_backward_map(fresh._displacements(angry))
     assert np.array_equal(mx, fx) and np.array_equal(my, fy)
     mx[:] = -1.0  # the caller's arrays are its own
     again = scene.backward_map(presets(au_bank)["angry"])

@@ -185,6 +185,7 @@ def test_methods_deform_as_the_lattices_do(guan_yu):
     expr = parse_expression("angry", guan_yu.rig.au_bank)
     drawing, seconds = guan_yu.drawing("vector_controls", expr)
     dPs = guan_yu.rig.displacements(expr)
+    details = guan_yu.rig.detail_displacements(expr)
     lay = drawing.layout
     assert seconds >= 0 and drawing.cubic
     for k, ring in enumerate(guan_yu.rings):
@@ -195,6 +196,10 @@ def test_methods_deform_as_the_lattices_do(guan_yu):
             continue
         lat = guan_yu.lattices[ring.key]
         want = ReferenceLattice(lat.box, lat.degree).deform(pts, dPs[ring.key])
+        detail = guan_yu.rig.motions[ring.key].detail
+        if detail is not None:  # plus the detail lattice's motion, zero outside its box
+            want += ReferenceLattice(detail.box, detail.degree).deform(
+                pts, details[ring.key]) - pts
         np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
 
 

@@ -42,7 +42,7 @@ from lianpu._util.files import bundled_folder, excerpt, folder_stamp
 from lianpu._util.toml import check_fields, read_toml
 from lianpu._util.validate import is_number
 from lianpu.au.coupling import load_coupling
-from lianpu.au.lattices import LatticeSpec, check_lattices, load_lattices
+from lianpu.au.lattices import InstanceMotion, LatticeSpec, check_lattices, load_lattices
 from lianpu.errors import AUBankError
 
 if TYPE_CHECKING:
@@ -54,7 +54,7 @@ _NAME = re.compile(r"AU([1-9][0-9]?)([RL]?)")
 _AU_FIELDS = {"name": str, "facs": int, "side": str, "facs_name": str, "muscle": str,
               "region": str, "companion": bool, "arkit": str, "description": str,
               "source": str}
-_ACTION_FIELDS = {"class", "dx", "dy", "instance", "note"}
+_ACTION_FIELDS = {"class", "dx", "dy", "detail_dx", "detail_dy", "instance", "note"}
 
 
 def au_bank_path() -> Path | None:
@@ -200,6 +200,30 @@ def read_catalogue(path: Path) -> dict[str, ActionUnit]:
     return out
 
 
+def _mirror(pair):
+    """The mirror image of a stored ``(D, detail D or None)``."""
+    return tuple(None if D is None else mirror_displacement(D) for D in pair)
+
+
+def _detail_matrix(a: dict, spec: LatticeSpec, where: str) -> np.ndarray | None:
+    """An action's ``detail_dx`` and ``detail_dy`` as ``(ld+1, md+1, 2)``, or None."""
+    given = [k for k in ("detail_dx", "detail_dy") if k in a]
+    if not given:
+        return None
+    if spec.detail is None:
+        raise AUBankError(f"{where}.{given[0]}: class {spec.class_} has no detail lattice "
+                          "in lattices.toml")
+    if len(given) == 1:
+        raise AUBankError(f"{where}: {given[0]} without "
+                          f"{({'detail_dx', 'detail_dy'} - set(given)).pop()}: expected both")
+    D = np.stack([_matrix(a["detail_dx"], spec.detail.shape, f"{where}.detail_dx"),
+                  _matrix(a["detail_dy"], spec.detail.shape, f"{where}.detail_dy")], axis=-1)
+    if np.any(D[~spec.detail.free()] != 0.0):
+        raise AUBankError(f"{where}: detail_dx/detail_dy move edge control points of the "
+                          "detail lattice: expected 0 in the first and last rows and columns")
+    return D
+
+
 def _matrix(v, shape: tuple[int, int], where: str) -> np.ndarray:
     rows, cols = shape
     if (not isinstance(v, list) or len(v) != rows
@@ -289,8 +313,10 @@ class AUBank:
                 load_coupling(self.folder / "coupling.toml", self.lattices))
             self.aus: Mapping[str, ActionUnit] = MappingProxyType(
                 read_catalogue(self.folder / "action_units.toml"))
-            # (au, class) -> {instance: D}, relative displacements, as stored or derived.
+            # (au, class) -> {instance: D}, relative displacements, as stored or derived;
+            # the same for the detail lattices (relative to the detail box).
             self._actions: dict[tuple[str, str], dict[str, np.ndarray]] = {}
+            self._details: dict[tuple[str, str], dict[str, np.ndarray]] = {}
             self._load_actions()
             self._presets: dict | None = None
             self._stamp = stamp
@@ -396,7 +422,7 @@ class AUBank:
             if np.any(D[~free] != 0.0):
                 raise AUBankError(f"{where}: moves control points of the pinned box edges "
                                   f"{list(spec.pinned)} of lattices.toml: expected 0 there")
-            out.setdefault(cls, {})[instance] = D
+            out.setdefault(cls, {})[instance] = (D, _detail_matrix(a, spec, where))
         return out
 
     def _load_actions(self) -> None:
@@ -416,8 +442,7 @@ class AUBank:
                 for cls, by_inst in stored[au.partner].items():
                     spec = self.lattices[cls]
                     src = by_inst[spec.instances[0]]
-                    acts[cls] = {"left" if spec.side == "right" else "centre":
-                                 mirror_displacement(src)}
+                    acts[cls] = {"left" if spec.side == "right" else "centre": _mirror(src)}
                 for cls, by_inst in stored.get(name, {}).items():
                     acts[cls] = by_inst  # the file overrides the mirror image
             else:
@@ -429,12 +454,15 @@ class AUBank:
                         if "right" not in by_inst:
                             raise AUBankError(f"{files[name]}: {cls}: the left instance is "
                                               "given without the right one")
-                        acts[cls].setdefault("left", mirror_displacement(by_inst["right"]))
+                        acts[cls].setdefault("left", _mirror(by_inst["right"]))
                     elif au.side == "R" and spec.side == "right" and "right" not in by_inst:
                         raise AUBankError(f"{files[name]}: {cls}: expected the right "
                                           "instance")
             for cls, by_inst in acts.items():
-                self._actions[(name, cls)] = by_inst
+                self._actions[(name, cls)] = {i: D for i, (D, _) in by_inst.items()}
+                details = {i: Dd for i, (_, Dd) in by_inst.items() if Dd is not None}
+                if details:
+                    self._details[(name, cls)] = details
 
     # -- reading ----------------------------------------------------------------------------
     @property
@@ -503,6 +531,39 @@ class AUBank:
         """
         names = self.names if names is None else names
         return np.stack([self.displacement(n, class_, instance) for n in names])
+
+    def detail_stack(self, class_: str, instance: str | None = None,
+                     names: list[str] | None = None) -> np.ndarray | None:
+        """As :meth:`stack`, for the class instance's detail lattice: ``(A, ld+1, md+1, 2)``.
+
+        Relative to the detail box (:class:`lianpu.au.lattices.DetailSpec`); zeros for the
+        AUs that do not move it; None for a class without a detail lattice.
+        """
+        spec = self._spec(class_)
+        if spec.detail is None:
+            return None
+        instance = instance or spec.instances[0]
+        spec._check_instance(instance)
+        names = self.names if names is None else names
+        zero = np.zeros(spec.detail.shape + (2,))
+        for n in names:
+            self.au(n)
+        return np.stack([self._details.get((n, class_), {}).get(instance, zero).copy()
+                         for n in names])
+
+    def motion(self, class_: str, instance: str | None = None,
+               names: list[str] | None = None) -> InstanceMotion:
+        """How one class instance moves under every AU (arguments as :meth:`stack`).
+
+        Returns
+        -------
+        InstanceMotion
+            Its lattice and detail lattice with their stacks in ``names`` order.
+        """
+        spec = self._spec(class_)
+        instance = instance or spec.instances[0]
+        return InstanceMotion(spec, instance, self.stack(class_, instance, names),
+                              self.detail_stack(class_, instance, names))
 
     def _spec(self, class_: str) -> LatticeSpec:
         if class_ not in self.lattices:

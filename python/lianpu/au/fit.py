@@ -199,8 +199,7 @@ def fit_fields(au_bank: AUBank | None = None, au: str | None = None) -> list[Fit
                               f"shape (n, 2), got {None if q is None else q.shape} and "
                               f"{m.shape}")
         gain = _gain(doc, name, au_bank.folder / "fit" / "fit.toml")
-        D = au_bank.displacement(name, cls, inst) * np.array(spec.size)
-        fitted = spec.lattice(inst).deform(q, D) - q
+        fitted = au_bank.motion(cls, inst, [name]).motion(q)[0]
         fields.append(FitField(name, cls, inst, gain, q, gain * m, fitted))
     return fields
 

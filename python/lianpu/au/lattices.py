@@ -19,6 +19,17 @@ names the edges ``"x0"``, ``"y0"``, ``"x1"``, ``"y1"`` whose control points ever
 leaves at rest (the AU bank refuses an action that moves them): the face's skin, hair and
 contour cross the colour field's box at the ears, so its side edges are pinned and the
 motion is continuous there (:meth:`LatticeSpec.free`).
+
+Detail lattices. A Bernstein lattice's basis spans its whole box, so a class lattice cannot
+follow a band a few units high (the upper lid under AU5) or a local pull (the dimple of
+AU14) without moving the rest of the class. ``detail = {box, degree}`` adds a second,
+finer lattice inside the class box; an action may move its *interior* control points
+(``detail_dx``, ``detail_dy`` in the action files), never its edge ones, so the detail
+motion is zero on and outside the detail box's edges and the class's motion
+(class lattice plus detail lattice) stays continuous. Inside the detail box the sum is one
+polynomial of the detail box: the class lattice restricted to the box
+(:func:`bernstein_restriction`) plus the detail, both at the higher degree
+(:meth:`LatticeSpec.composite`), which is what the rig binds the points there to.
 """
 
 from __future__ import annotations
@@ -41,7 +52,10 @@ __all__ = [
     "DEFAULT_DEGREES",
     "DEFAULT_PAD",
     "INSTANCES",
+    "DetailSpec",
+    "InstanceMotion",
     "LatticeSpec",
+    "bernstein_restriction",
     "check_lattices",
     "compute_lattices",
     "format_lattices",
@@ -77,13 +91,92 @@ DEFAULT_DEGREES: dict[str, tuple[int, int]] = {
 #: Padding of the boxes around the patterns, canvas units.
 DEFAULT_PAD = 8.0
 
-_FIELDS = {"side", "degree", "pad", "box", "weights", "pinned"}
+_FIELDS = {"side", "degree", "pad", "box", "weights", "pinned", "detail"}
 #: The edges of a box that can be pinned, in (x0, y0, x1, y1) order.
 EDGES = ("x0", "y0", "x1", "y1")
 
 
+def bernstein_restriction(n: int, a: float, b: float, degree: int) -> np.ndarray:
+    """The Bernstein coefficients of a polynomial restricted to ``[a, b]``, degree raised.
+
+    A polynomial of degree ``n`` on ``[0, 1]`` with Bernstein coefficients ``c`` is, on the
+    sub-interval ``[a, b]`` reparametrised to ``[0, 1]``, the polynomial of degree
+    ``degree >= n`` with coefficients ``M @ c`` (subdivision and degree elevation are exact,
+    so ``M`` is found by interpolation at ``degree + 1`` points).
+
+    Parameters
+    ----------
+    n : int
+        Degree of the polynomial.
+    a, b : float
+        The sub-interval, ``0 <= a < b <= 1``.
+    degree : int
+        Degree of the result, at least ``n``.
+
+    Returns
+    -------
+    ndarray of shape (degree + 1, n + 1)
+        ``M``.
+
+    Examples
+    --------
+    >>> bernstein_restriction(1, 0.0, 0.5, 1).tolist()   # a line on its left half
+    [[1.0, 0.0], [0.5, 0.5]]
+    """
+    s = np.linspace(0.0, 1.0, degree + 1)
+    return np.linalg.solve(_bernstein(degree, s), _bernstein(n, a + s * (b - a)))
+
+
+def _bernstein(n: int, t: np.ndarray) -> np.ndarray:
+    """``B[k, i] = C(n, i) t_k^i (1 - t_k)^(n - i)``."""
+    i = np.arange(n + 1)
+    binom = np.array([math.comb(n, k) for k in i], dtype=np.float64)
+    return binom * t[:, None] ** i * (1.0 - t[:, None]) ** (n - i)
+
+
+class _Net:
+    """The control net and box size of a lattice with ``degree`` and ``box``."""
+
+    degree: tuple[int, int]
+    box: tuple[float, float, float, float]
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(l+1, m+1)``."""
+        return (self.degree[0] + 1, self.degree[1] + 1)
+
+    @property
+    def size(self) -> tuple[float, float]:
+        """``(W, H)`` of the box, canvas units."""
+        x0, y0, x1, y1 = self.box
+        return (x1 - x0, y1 - y0)
+
+
 @dataclasses.dataclass(frozen=True, eq=False)
-class LatticeSpec:
+class DetailSpec(_Net):
+    """A class's detail lattice (module notes): a finer lattice inside the class box.
+
+    Attributes
+    ----------
+    box : tuple of 4 floats
+        ``(x0, y0, x1, y1)`` in the authored instance's frame, inside the class box, canvas
+        units.
+    degree : tuple of 2 ints
+        ``(l, m)``, at least 2 each (an edge-pinned lattice of degree 1 cannot move).
+    """
+
+    box: tuple[float, float, float, float]
+    degree: tuple[int, int]
+
+    def free(self) -> np.ndarray:
+        """Which control points an action may move: the interior ones ``(l+1, m+1)`` bool."""
+        free = np.zeros(self.shape, bool)
+        free[1:-1, 1:-1] = True
+        return free
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class LatticeSpec(_Net):
     """The lattice of one pattern class.
 
     Attributes
@@ -103,6 +196,8 @@ class LatticeSpec:
     pinned : tuple of str
         Box edges (of :data:`EDGES`) whose control points no action moves (see the module
         notes); a centre class pins ``x0`` and ``x1`` together.
+    detail : DetailSpec or None
+        The detail lattice inside the box (module notes), or None.
     """
 
     class_: str
@@ -112,6 +207,7 @@ class LatticeSpec:
     pad: float = DEFAULT_PAD
     weights: np.ndarray | None = None
     pinned: tuple[str, ...] = ()
+    detail: DetailSpec | None = None
 
     def free(self, instance: str | None = None) -> np.ndarray:
         """Which control points of an instance's lattice actions may move, ``(l+1, m+1)`` bool.
@@ -143,17 +239,6 @@ class LatticeSpec:
             else:
                 free[:, -1] = False
         return free[::-1].copy() if (instance or self.instances[0]) == "left" else free
-
-    @property
-    def shape(self) -> tuple[int, int]:
-        """``(l+1, m+1)``."""
-        return (self.degree[0] + 1, self.degree[1] + 1)
-
-    @property
-    def size(self) -> tuple[float, float]:
-        """``(W, H)`` of the box, canvas units."""
-        x0, y0, x1, y1 = self.box
-        return (x1 - x0, y1 - y0)
 
     @property
     def instances(self) -> tuple[str, ...]:
@@ -197,6 +282,50 @@ class LatticeSpec:
         if w is not None and instance == "left":
             w = w[::-1].copy()
         return Lattice(self.instance_box(instance), self.degree, w)
+
+    def detail_lattice(self, instance: str | None = None) -> Lattice | None:
+        """The detail lattice of one instance (mirrored for ``"left"``), or None."""
+        if self.detail is None:
+            return None
+        return Lattice(self._mirrored(self.detail.box, instance or self.instances[0]),
+                       self.detail.degree)
+
+    def composite(self, instance: str | None = None) -> tuple[Lattice, np.ndarray,
+                                                              np.ndarray] | None:
+        """The class's motion inside the detail box as one lattice (module notes).
+
+        Returns
+        -------
+        lattice : Lattice
+            The detail box of the instance, degree ``max`` of the two lattices' per axis.
+        from_class : ndarray of shape (L+1, M+1, l+1, m+1)
+            The composite's control displacements per class-lattice control displacement
+            (both absolute): the class lattice restricted to the detail box.
+        from_detail : ndarray of shape (L+1, M+1, ld+1, md+1)
+            The same per detail-lattice control displacement: degree elevation.
+
+        None without a detail lattice. Needs unit weights (a rational lattice does not
+        restrict to a polynomial one).
+        """
+        if self.detail is None:
+            return None
+        instance = instance or self.instances[0]
+        bx0, by0, bx1, by1 = self.instance_box(instance)
+        dx0, dy0, dx1, dy1 = self._mirrored(self.detail.box, instance)
+        (l, m), (ld, md) = self.degree, self.detail.degree
+        L, M = max(l, ld), max(m, md)
+        W, H = bx1 - bx0, by1 - by0
+        rx = bernstein_restriction(l, (dx0 - bx0) / W, (dx1 - bx0) / W, L)
+        ry = bernstein_restriction(m, (dy0 - by0) / H, (dy1 - by0) / H, M)
+        ex = bernstein_restriction(ld, 0.0, 1.0, L)
+        ey = bernstein_restriction(md, 0.0, 1.0, M)
+        return (Lattice((dx0, dy0, dx1, dy1), (L, M)), np.einsum("Ii,Jj->IJij", rx, ry),
+                np.einsum("Ii,Jj->IJij", ex, ey))
+
+    def _mirrored(self, box, instance: str) -> tuple[float, float, float, float]:
+        self._check_instance(instance)
+        x0, y0, x1, y1 = box
+        return (2.0 * MIDLINE - x1, y0, 2.0 * MIDLINE - x0, y1) if instance == "left" else box
 
     def _check_instance(self, instance: str) -> None:
         if instance not in self.instances:
@@ -245,9 +374,147 @@ def compute_lattices(pattern_bank, previous: Mapping[str, LatticeSpec] | None = 
         degree = old.degree if old is not None else DEFAULT_DEGREES.get(cls, (3, 3))
         weights = old.weights if old is not None else None
         pinned = old.pinned if old is not None else ()
+        detail = old.detail if old is not None else None
         out[cls] = LatticeSpec(cls, side, degree, (float(x0), float(y0), float(x1),
-                                                   float(y1)), p, weights, pinned)
+                                                   float(y1)), p, weights, pinned, detail)
     return out
+
+
+class InstanceMotion:
+    """One class instance's motion under every AU: its lattice and its detail lattice.
+
+    AU ``a`` moves a point ``p`` by ``R(p) @ dP[a] + Rd(p) @ dPd[a]`` canvas units: ``R``
+    the class lattice's Bernstein weights, ``Rd`` the detail lattice's (zero outside its
+    box), ``dP`` and ``dPd`` their absolute control displacements. Linear in the stacked
+    displacements, so :meth:`weights_matrix` and :meth:`absolute` serve every consumer that
+    evaluates a lattice's motion (the rig's certified flattening, the coupling); the rig
+    binds points by :meth:`sets`.
+
+    Parameters
+    ----------
+    spec : LatticeSpec
+        The class.
+    instance : str
+        ``"right"``, ``"left"`` or ``"centre"``.
+    stack : ndarray of shape (A, l+1, m+1, 2)
+        Relative displacements of the class lattice (:meth:`lianpu.AUBank.stack`).
+    detail_stack : ndarray of shape (A, ld+1, md+1, 2) or None
+        Relative to the detail box (:meth:`lianpu.AUBank.detail_stack`); None without one.
+
+    Examples
+    --------
+    >>> from lianpu import AUBank
+    >>> m = AUBank().motion("socket", "right")
+    >>> m.weights_matrix(np.array([[300.0, 560.0]])).shape[1] == m.absolute().shape[1]
+    True
+    """
+
+    def __init__(self, spec: LatticeSpec, instance: str, stack: np.ndarray,
+                 detail_stack: np.ndarray | None):
+        self.spec, self.instance = spec, instance
+        self.lattice = spec.lattice(instance)
+        self.stack = stack
+        self.detail = spec.detail_lattice(instance)
+        self.detail_stack = detail_stack if self.detail is not None else None
+
+    @property
+    def box(self) -> tuple[float, float, float, float]:
+        """The class lattice's box (the detail box is inside it), canvas units."""
+        return self.lattice.box
+
+    def weights_matrix(self, points: np.ndarray) -> np.ndarray:
+        """``[R | Rd]`` at ``points`` ``(N, K + Kd)``: both lattices' weights side by side."""
+        R = self.lattice.weights_matrix(points)
+        if self.detail is None:
+            return R
+        return np.hstack([R, self.detail.weights_matrix(points)])
+
+    def absolute(self) -> np.ndarray:
+        """``[dP; dPd]`` ``(A, K + Kd, 2)``: both stacks, absolute (canvas units)."""
+        A = len(self.stack)
+        out = (self.stack * np.array(self.spec.size)).reshape(A, -1, 2)
+        if self.detail is None:
+            return out
+        d = (self.detail_stack * np.array(self.spec.detail.size)).reshape(A, -1, 2)
+        return np.concatenate([out, d], axis=1)
+
+    def motion(self, points: np.ndarray) -> np.ndarray:
+        """Every AU's displacement of ``points`` ``(A, N, 2)``, canvas units."""
+        return self.weights_matrix(points) @ self.absolute()
+
+    def in_detail(self, points: np.ndarray) -> np.ndarray:
+        """Which points the detail lattice moves (inside its box) ``(N,)`` bool."""
+        if self.detail is None:
+            return np.zeros(len(points), bool)
+        x0, y0, x1, y1 = self.detail.box
+        return ((points[:, 0] >= x0) & (points[:, 0] <= x1) & (points[:, 1] >= y0)
+                & (points[:, 1] <= y1))
+
+    def deform(self, points: np.ndarray, dP: np.ndarray,
+               dPd: np.ndarray | None = None) -> np.ndarray:
+        """``points`` moved by accumulated displacements ``(N, 2)``, canvas units.
+
+        ``dP`` ``(l+1, m+1, 2)`` of the class lattice and ``dPd`` ``(ld+1, md+1, 2)`` of
+        the detail lattice, absolute (:meth:`lianpu.MakeupRig.displacements`).
+        """
+        points = np.ascontiguousarray(points, dtype=np.float64)
+        out = self.lattice.deform(points, dP)
+        if self.detail is not None and dPd is not None:
+            out += self.detail.weights_matrix(points) @ dPd.reshape(-1, 2)
+        return out
+
+    def composite_displacement(self, dP: np.ndarray, dPd: np.ndarray) -> tuple[Lattice,
+                                                                             np.ndarray]:
+        """The composite lattice and its absolute displacements for ``dP`` and ``dPd``.
+
+        :meth:`LatticeSpec.composite` for accumulated displacements (as :meth:`deform`).
+        """
+        lattice, from_class, from_detail = self.spec.composite(self.instance)
+        return lattice, (np.einsum("IJij,ijc->IJc", from_class, dP)
+                         + np.einsum("IJij,ijc->IJc", from_detail, dPd))
+
+    def jacobian_det(self, points: np.ndarray, alpha: np.ndarray) -> np.ndarray:
+        """The Jacobian determinant of ``x -> x + motion`` at ``points`` ``(N,)``.
+
+        ``alpha`` ``(A,)`` are the AUs' intensities; inside the detail box the composite
+        lattice is differentiated (the motion has a kink on the detail box's edges, where
+        either side's value is returned).
+        """
+        points = np.ascontiguousarray(points, dtype=np.float64)
+        out = np.empty(len(points))
+        inside = self.in_detail(points)
+        for (lattice, rel), sel in zip(self.sets(), (~inside, inside), strict=False):
+            x0, y0, x1, y1 = lattice.box
+            if sel.any():
+                out[sel] = lattice.jacobian_det(
+                    points[sel], np.tensordot(alpha, rel, 1) * np.array([x1 - x0, y1 - y0]))
+        return out
+
+    def grid(self, n: int = 41) -> np.ndarray:
+        """``n x n`` points over the class box, and as many over the detail box ``(K, 2)``."""
+        boxes = [self.box] + ([] if self.detail is None else [self.detail.box])
+        out = []
+        for x0, y0, x1, y1 in boxes:
+            g = np.stack(np.meshgrid(np.linspace(x0, x1, n), np.linspace(y0, y1, n)), -1)
+            out.append(g.reshape(-1, 2))
+        return np.concatenate(out)
+
+    def sets(self) -> list[tuple[Lattice, np.ndarray]]:
+        """``(lattice, relative stack)`` pairs for :class:`lianpu.Rig`.
+
+        The class lattice, then, with a detail lattice, the composite that moves the points
+        inside the detail box (:meth:`LatticeSpec.composite`) exactly as the two lattices
+        together.
+        """
+        out = [(self.lattice, self.stack)]
+        if self.detail is not None:
+            lattice, from_class, from_detail = self.spec.composite(self.instance)
+            size = np.array(self.spec.size)
+            dsize = np.array(self.spec.detail.size)
+            absolute = (np.einsum("IJij,aijc->aIJc", from_class, self.stack * size)
+                        + np.einsum("IJij,aijc->aIJc", from_detail, self.detail_stack * dsize))
+            out.append((lattice, absolute / dsize))
+        return out
 
 
 def format_lattices(specs: Mapping[str, LatticeSpec]) -> str:
@@ -280,6 +547,11 @@ def format_lattices(specs: Mapping[str, LatticeSpec]) -> str:
         "# across x0 and x1; the box keeps the patterns' extent (grown to the canvas, the same",
         "# control net would be spread over the ears and the face would move more coarsely).",
         "# The authoring tools fit pinned edges (au_bank/authoring); the AU bank checks them.",
+        "#",
+        "# detail = { box, degree }: a finer lattice inside the class box whose interior control",
+        "# points an action may move too (detail_dx, detail_dy), its edge ones never, for motions",
+        "# too local for the class lattice's basis: the upper lid's band under AU5 (the brow",
+        "# ground, eye ground and socket) and the pulls at the mouth of AU14 and AU28 (the field).",
         "",
     ]
     for cls, s in specs.items():
@@ -290,6 +562,9 @@ def format_lattices(specs: Mapping[str, LatticeSpec]) -> str:
             lines.append(f"weights = [{rows}]")
         if s.pinned:
             lines.append("pinned = [" + ", ".join(f'"{e}"' for e in s.pinned) + "]")
+        if s.detail is not None:
+            lines.append("detail = { box = [" + ", ".join(f"{v:g}" for v in s.detail.box)
+                         + f"], degree = [{s.detail.degree[0]}, {s.detail.degree[1]}] }}")
         lines.append("")
     return "\n".join(lines)
 
@@ -373,8 +648,37 @@ def load_lattices(path: str | os.PathLike) -> dict[str, LatticeSpec]:
             raise AUBankError(f"{where}.pinned: a centre class pins x0 and x1 together (its "
                               f"actions are mirror symmetric), got {pinned!r}")
         pinned = tuple(e for e in EDGES if e in pinned)
-        out[cls] = LatticeSpec(cls, side, (deg[0], deg[1]), box, pad, weights, pinned)
+        detail = _detail(table.get("detail"), f"{where}.detail", side, box, weights)
+        out[cls] = LatticeSpec(cls, side, (deg[0], deg[1]), box, pad, weights, pinned, detail)
     return out
+
+
+def _detail(table, where: str, side: str, box, weights) -> DetailSpec | None:
+    if table is None:
+        return None
+    if not isinstance(table, dict):
+        raise AUBankError(f"{where}: expected a table {{box = [x0, y0, x1, y1], degree = "
+                          f"[l, m]}}, got {table!r}")
+    check_fields(table, where, {"box", "degree"}, ("box", "degree"), AUBankError)
+    deg = table["degree"]
+    if (not isinstance(deg, list) or len(deg) != 2
+            or not all(is_int(d) and 2 <= d <= 12 for d in deg)):
+        raise AUBankError(f"{where}.degree: expected [l, m], integers 2..12 (its edge control "
+                          f"points stay still), got {deg!r}")
+    d = table["box"]
+    if not isinstance(d, list) or len(d) != 4:
+        raise AUBankError(f"{where}.box: expected [x0, y0, x1, y1], got {d!r}")
+    d = tuple(_number(v, f"{where}.box") for v in d)
+    if not (box[0] <= d[0] < d[2] <= box[2] and box[1] <= d[1] < d[3] <= box[3]):
+        raise AUBankError(f"{where}.box: expected a box with area inside the class box "
+                          f"{list(box)}, got {list(d)}")
+    if side == "centre" and (d[0] + d[2] != 2.0 * MIDLINE or deg[0] % 2):
+        raise AUBankError(f"{where}: a centre class needs a detail box symmetric about X = "
+                          f"{MIDLINE:g} and an even degree l, got box {list(d)}, degree {deg}")
+    if weights is not None:
+        raise AUBankError(f"{where}: a class with weights cannot have a detail lattice (a "
+                          "rational lattice does not restrict to a polynomial one)")
+    return DetailSpec(d, (deg[0], deg[1]))
 
 
 def check_lattices(specs: Mapping[str, LatticeSpec], pattern_bank) -> list[str]:

@@ -144,8 +144,8 @@ class Scene:
                                          np.arange(rows, dtype=np.float32))
 
     # -- the expression's lattices -----------------------------------------------------------
-    def _lattice(self, key):
-        return self.au_bank.lattices[key[0]].lattice(key[1])
+    def _motion(self, key):
+        return self.rig.motions[key]
 
     def backward_map(self, expression: Expression) -> tuple[np.ndarray, np.ndarray]:
         """The one backward map of the expression's piecewise FFD (see the module notes).
@@ -162,7 +162,7 @@ class Scene:
             of the last expression is kept: an expression with the same lattice
             displacements (equal arrays) reuses it.
         """
-        dPs: dict = self.rig.displacements(expression)
+        dPs = self._displacements(expression)
         if self._last_map is not None and _same_displacements(self._last_map[0], dPs):
             return self._last_map[1][0].copy(), self._last_map[1][1].copy()
         map_x, map_y = self._build_backward_map(dPs)
@@ -170,19 +170,65 @@ class Scene:
                           (map_x.copy(), map_y.copy()))
         return map_x, map_y
 
+    def _displacements(self, expression: Expression) -> dict:
+        """What the backward map is built from: every lattice's displacements.
+
+        The class lattices' keyed by instance, the detail lattices' by
+        ``(class, instance, "detail")``.
+        """
+        dPs: dict = self.rig.displacements(expression)
+        dPs.update({(*key, "detail"): d
+                    for key, d in self.rig.detail_displacements(expression).items()})
+        return dPs
+
     def _build_backward_map(self, dPs: dict) -> tuple[np.ndarray, np.ndarray]:
         dPs = dict(dPs)
         maps: dict = {}
 
+        def invert(lattice, dP):
+            mx, my, st = lattice.inverse_map(self.shape, dP, rect=_RECT, return_status=True)
+            return mx, my, np.asarray(st) != int(InverseStatus.NONE)
+
+        def invert_detail(motion, dP, dPd):
+            """The composite lattice's inverse where the source lies in its box.
+
+            Solved over the pixels the box can reach (grown by its largest displacement).
+            """
+            lattice, dPc = motion.composite_displacement(dP, dPd)
+            rows, cols = self.shape
+            s = self.size / CANVAS[2]
+            reach = float(np.abs(dPc).max()) + 1.0
+            x0, y0, x1, y1 = lattice.box
+            c0, r0 = max(0, int((x0 - reach) * s)), max(0, int((y0 - reach) * s))
+            c1 = min(cols, int(np.ceil((x1 + reach) * s)))
+            r1 = min(rows, int(np.ceil((y1 + reach) * s)))
+            cx, cy, cvalid = self._gx.copy(), self._gy.copy(), np.zeros(self.shape, bool)
+            if c1 > c0 and r1 > r0:
+                mx, my, st = lattice.inverse_map((r1 - r0, c1 - c0), dPc,
+                                                 rect=(c0 / s, r0 / s, c1 / s, r1 / s),
+                                                 return_status=True)
+                # the sub-image's own pixel coordinates; its source pixels in the box only
+                cx[r0:r1, c0:c1], cy[r0:r1, c0:c1] = mx + c0, my + r0
+                st = np.asarray(st)
+                cvalid[r0:r1, c0:c1] = ((st == int(InverseStatus.INSIDE))
+                                        | (st == int(InverseStatus.OVERLAP)))
+            return cx, cy, cvalid
+
         def inverse(key):
             if key not in maps:
-                dP = dPs[key]
-                if key is None or not np.any(dP):
+                dP, dPd = dPs[key], dPs.get((*key, "detail")) if key is not None else None
+                if key is None or not (np.any(dP) or (dPd is not None and np.any(dPd))):
                     maps[key] = (self._gx, self._gy, None)
-                else:
-                    mx, my, st = self._lattice(key).inverse_map(
-                        self.shape, dP, rect=_RECT, return_status=True)
-                    maps[key] = (mx, my, np.asarray(st) != int(InverseStatus.NONE))
+                elif dPd is None:
+                    maps[key] = invert(self._motion(key).lattice, dP)
+                else:  # the detail box's composite lattice where it is the inverse
+                    motion = self._motion(key)
+                    mx, my, valid = invert(motion.lattice, dP)
+                    cx, cy, cvalid = invert_detail(motion, dP, dPd)
+                    src = self.canvas_point(np.stack([cx.ravel(), cy.ravel()], 1))
+                    take = cvalid & motion.in_detail(src).reshape(cvalid.shape)
+                    maps[key] = (np.where(take, cx, mx), np.where(take, cy, my),
+                                 valid | take)
             return maps[key]
 
         dPs[None] = np.zeros(1)
@@ -240,6 +286,7 @@ class Scene:
         """
         pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
         dPs = self.rig.displacements(expression)
+        details = self.rig.detail_displacements(expression)
         s = self.size / CANVAS[2]
         rows, cols = self.shape
         c = np.clip(np.floor(pts[:, 0] * s).astype(int), 0, cols - 1)
@@ -254,12 +301,16 @@ class Scene:
         out = pts.copy()
         for key in set(owner) - {None}:
             idx = [i for i, k in enumerate(owner) if k == key]
-            out[idx] = self._lattice(key).deform(np.ascontiguousarray(pts[idx]), dPs[key])
+            out[idx] = self._motion(key).deform(pts[idx], dPs[key], details.get(key))
         return out
 
     def pixel(self, points) -> np.ndarray:
         """Canvas points as pixel coordinates ``(x, y)`` (centres at integers)."""
         return np.asarray(points, dtype=np.float64) * (self.size / CANVAS[2]) - 0.5
+
+    def canvas_point(self, pixels) -> np.ndarray:
+        """Pixel coordinates ``(x, y)`` (centres at integers) as canvas points."""
+        return (np.asarray(pixels, dtype=np.float64) + 0.5) * (CANVAS[2] / self.size)
 
 
 def _same_displacements(a: dict, b: dict) -> bool:

@@ -304,7 +304,11 @@ def ffd_derivative_bounds(lattice: Lattice, dP) -> tuple[float, float]:
 class _Ring:
     ctrl: np.ndarray  # (S, 4, 2) neutral cubic segments
     key: tuple[str, str] | None  # the class instance whose lattice moves it
-    inside: bool  # every control point in the lattice box (always True for key None)
+    # every control point in the lattice box and, with a detail lattice, all in its box or
+    # the control polygon's bounds clear of it: one polynomial piece moves the ring (always
+    # True for key None)
+    inside: bool
+    in_detail: bool = False  # every control point in the detail box
 
 
 class VectorMakeup:
@@ -337,13 +341,20 @@ class VectorMakeup:
             for shape in part.shapes:
                 for sub in shape.subpaths:
                     ctrl = np.ascontiguousarray(sub, dtype=np.float64)
-                    inside = True
+                    inside, in_detail = True, False
                     if key is not None:
                         x0, y0, x1, y1 = self.lattices[key].box
                         p = ctrl.reshape(-1, 2)
                         inside = bool(np.all((p[:, 0] >= x0) & (p[:, 0] <= x1)
                                              & (p[:, 1] >= y0) & (p[:, 1] <= y1)))
-                    rings.append(_Ring(ctrl, key, inside))
+                        motion = rig.motions[key]
+                        if motion.detail is not None:
+                            in_detail = bool(motion.in_detail(p).all())
+                            x0, y0, x1, y1 = motion.detail.box
+                            clear = (p[:, 0].max() < x0 or p[:, 0].min() > x1
+                                     or p[:, 1].max() < y0 or p[:, 1].min() > y1)
+                            inside = inside and (in_detail or clear)
+                    rings.append(_Ring(ctrl, key, inside, in_detail))
         self.rings = rings
         self._cubic = rig.makeup.drawing(face=True)
         self._controls = self._bind([r.ctrl.reshape(-1, 2) for r in rings])
@@ -353,7 +364,6 @@ class VectorMakeup:
     def _bind(self, rings: list[np.ndarray]) -> Rig:
         """A compiled rig of these point rings, one set per run on one class instance."""
         names = self.rig.names
-        stacks = {key: self.rig.au_bank.stack(key[0], key[1], names) for key in self.lattices}
         out = Rig(len(names))
         start = 0
         while start < len(rings):
@@ -365,8 +375,16 @@ class VectorMakeup:
                 lo, hi = pts.min(axis=0) - 1.0, pts.max(axis=0) + 1.0
                 lattice = Lattice((lo[0], lo[1], hi[0], hi[1]), (1, 1))
                 D = np.zeros((len(names), 2, 2, 2))
-            else:
-                lattice, D = self.lattices[key], stacks[key]
+            else:  # the class lattice, and its composite inside a detail box
+                motion = self.rig.motions[key]
+                sets = motion.sets()
+                inside = motion.in_detail(pts)
+                cuts = np.flatnonzero(np.diff(inside)) + 1
+                for a, b in zip([0, *cuts], [*cuts, len(pts)], strict=True):
+                    lattice, D = sets[1] if inside[a] else sets[0]
+                    out.add(lattice.bind(pts[a:b]), D)
+                start = stop
+                continue
             out.add(lattice.bind(pts), D)
             start = stop
         out.evaluate(np.zeros(len(names)))  # freezes it
@@ -423,12 +441,13 @@ class VectorMakeup:
     # -- the exact curves and the deviation --------------------------------------------------
     def _deforms(self, expression: Expression) -> list[Deform | None]:
         dPs = self.rig.displacements(expression)
+        details = self.rig.detail_displacements(expression)
 
         def bound(key):
-            lattice, dP = self.lattices[key], dPs[key]
-            if not np.any(dP):
+            motion, dP, dPd = self.rig.motions[key], dPs[key], details.get(key)
+            if not np.any(dP) and (dPd is None or not np.any(dPd)):
                 return None
-            return lambda p: lattice.deform(np.ascontiguousarray(p), dP)
+            return lambda p: motion.deform(p, dP, dPd)
 
         per_key = {key: bound(key) for key in self.lattices}
         return [None if r.key is None else per_key[r.key] for r in self.rings]
@@ -555,14 +574,19 @@ class VectorMakeup:
         -------
         ndarray of shape (R,)
             ``L tol + M c^2 / 8`` with ``c`` the ring's longest neutral edge; NaN for a
-            ring crossing its lattice box.
+            ring crossing its lattice box or its detail box (where the map has a kink).
         """
         dPs = self.rig.displacements(expression)
+        details = self.rig.detail_displacements(expression)
         bounds = {key: ffd_derivative_bounds(lat, dPs[key]) for key, lat in self.lattices.items()}
+        composite = {key: ffd_derivative_bounds(*self.rig.motions[key].composite_displacement(
+            dPs[key], d)) for key, d in details.items()}
         flat = self._points_rig(tol)[2]
         out = np.empty(len(self.rings))
         for i, (ring, poly) in enumerate(zip(self.rings, flat, strict=True)):
             L, M = (1.0, 0.0) if ring.key is None else bounds[ring.key]
+            if ring.in_detail:
+                L, M = composite[ring.key]
             c = float(np.hypot(*(np.roll(poly, -1, axis=0) - poly).T).max())
             out[i] = L * tol + M * c * c / 8 if ring.inside else math.nan
         return out

@@ -38,6 +38,7 @@ from lianpu._kernels import Lattice, Rig, accumulate, flatten_cubics
 from lianpu._util.budget import MAX_LAYERS, check_layers
 from lianpu.au.aubank import AUBank
 from lianpu.au.expression import Expression, parse_expression
+from lianpu.au.lattices import InstanceMotion
 from lianpu.bank.drawing import Drawing, Frames
 from lianpu.bank.makeup import Makeup, drawing_of
 from lianpu.bank.svgpath import line_cubics
@@ -106,8 +107,7 @@ def refine_edges(ctrl: np.ndarray, seg: np.ndarray, t: np.ndarray, todo: np.ndar
     origin : ndarray of int
         For each refined point, its index among the given points, or -1 for a new one.
     """
-    K = dP.shape[1] * dP.shape[2]
-    moving = dP.reshape(len(dP), K, 2)
+    moving = dP.reshape(len(dP), -1, 2)
     moving = moving[np.abs(moving).reshape(len(dP), -1).max(axis=1) > 0]
     origin = np.arange(len(seg))
     # Only edges not yet certified are checked: those of the last round's splits.
@@ -293,15 +293,13 @@ class MakeupRig:
         # Every ring in painting order: its neutral polyline, and the class instance it is
         # bound to (None: drawn as it is, a pattern no lattice moves).
         part_keys = [bound_instance(part.pattern, self.au_bank.lattices) for part in parts]
-        lattices: dict[tuple[str, str], Lattice] = {}
-        stacks: dict[tuple[str, str], np.ndarray] = {}
-        sizes: dict[tuple[str, str], tuple[float, float]] = {}
+        # Each class instance's motion: its lattice, and its detail lattice if it has one
+        # (lianpu.au.lattices); ``moving`` are both stacks in canvas units, side by side.
+        motions_of: dict[tuple[str, str], InstanceMotion] = {}
         for key in part_keys:
-            if key is not None and key not in lattices:
-                cls, instance = key
-                lattices[key] = self.au_bank.lattices[cls].lattice(instance)
-                stacks[key] = self.au_bank.stack(cls, instance, self.names)
-                sizes[key] = self.au_bank.lattices[cls].size
+            if key is not None and key not in motions_of:
+                motions_of[key] = self.au_bank.motion(*key, self.names)
+        moving = {key: m.absolute() for key, m in motions_of.items()}
 
         def flatten(part, key) -> list[list[tuple]]:
             """Every sub-path's ring as ``(points, ctrl, seg, t)``: points, curve, parameters."""
@@ -312,9 +310,8 @@ class MakeupRig:
                     ctrl = np.ascontiguousarray(sub, dtype=np.float64)
                     pts, seg, t = flatten_cubics(ctrl, self.tol if key is None else self.tol / 2)
                     if key is not None:
-                        dP = stacks[key] * np.array(sizes[key])
                         seg, t, _ = refine_edges(ctrl, seg, t, np.ones(len(seg), bool),
-                                                 lattices[key], dP, self.tol)
+                                                 motions_of[key], moving[key], self.tol)
                         pts = _bezier(ctrl, seg, t)
                     rings.append((pts, ctrl, seg, t))
                 shapes.append(rings)
@@ -335,8 +332,8 @@ class MakeupRig:
         for _ in range(_COUPLING_PASSES):
             outlines = {key: [rest[i][j][r] for i, j, r in at] for key, at in where.items()}
             pieces, motions, self.coupling_report = couple_rings(
-                outlines, lattices, {k: stacks[k] * np.array(sizes[k]) for k in lattices},
-                self.au_bank.coupling, fold_free_mixes(self.au_bank))
+                outlines, motions_of, moving, self.au_bank.coupling,
+                fold_free_mixes(self.au_bank))
             for key, per_ring in pieces.items():
                 for k, ring_pieces in enumerate(per_ring):
                     i, j, r = where[key][k]
@@ -355,10 +352,11 @@ class MakeupRig:
         self.curves = [(ctrl, seg, t) for shapes in params for rings in shapes
                        for _, ctrl, seg, t in rings]
         # The rig's output is the drawing's points as they are: one Rig set per run of
-        # consecutive points on the same lattice, in painting order: a class instance, a
-        # piece of a follower, or a rigid pattern (a degree-1 lattice of its best-fit
-        # similarity). A run no lattice moves is bound to a still lattice (degree 1, all
-        # displacements zero), which gives its points back bit for bit.
+        # consecutive points on the same lattice, in painting order: a class instance (its
+        # points inside a detail box on the composite lattice there), a piece of a
+        # follower, or a rigid pattern (a degree-1 lattice of its best-fit similarity). A
+        # run no lattice moves is bound to a still lattice (degree 1, all displacements
+        # zero), which gives its points back bit for bit.
         runs: list[list] = []  # [run id, key, points, (lattice, D) or None]
         ring_no: dict[tuple[str, str] | None, int] = {}
 
@@ -370,6 +368,17 @@ class MakeupRig:
             else:
                 runs.append([run, key, [pts], own])
 
+        def own_runs(key, pts) -> None:
+            """Points on their class instance's own motion: in and out of its detail box."""
+            if key is None or motions_of[key].detail is None:
+                extend(key, key, pts)
+                return
+            inside = motions_of[key].in_detail(pts)
+            cuts = np.flatnonzero(np.diff(inside)) + 1
+            for a, b in zip([0, *cuts], [*cuts, len(pts)], strict=True):
+                extend(("detail", key) if inside[a] else key, key, pts[a:b])
+
+        composite = {key: m.sets()[1] for key, m in motions_of.items() if m.detail is not None}
         for i, (part, key, shapes) in enumerate(zip(parts, part_keys, rest, strict=True)):
             rigid = part.pattern is not None and key is not None and (
                 part.pattern.motion == "rigid")
@@ -381,11 +390,11 @@ class MakeupRig:
                 at = 0
                 for a, b, lattice, D in pieces[key][k] if key in pieces else ():
                     if a > at:
-                        extend(key, key, r[at:a])
+                        own_runs(key, r[at:a])
                     extend(("piece", len(runs)), key, r[a:b], (lattice, D))
                     at = b
                 if at < len(r):
-                    extend(key, key, r[at:])
+                    own_runs(key, r[at:])
         self.rig = Rig(len(self.names))
         #: The class instance of each Rig set (None: a still run), in output order.
         self.sets: list[tuple[str, str] | None] = []
@@ -397,19 +406,22 @@ class MakeupRig:
                 lattice, D = rigid_stack(pts, own)
             elif own is not None:
                 lattice, D = own
+            elif run is not None and run[0] == "detail":
+                lattice, D = composite[key]
             elif key is None:
                 lo, hi = pts.min(axis=0) - 1.0, pts.max(axis=0) + 1.0
                 lattice = Lattice((lo[0], lo[1], hi[0], hi[1]), (1, 1))
                 D = np.zeros((len(self.names), 2, 2, 2))
             else:
-                lattice, D = lattices[key], stacks[key]
+                lattice, D = motions_of[key].lattice, motions_of[key].stack
             self.rig.add(lattice.bind(pts), D)
             self.sets.append(key)
             self.set_lattices.append((lattice, D))
         #: The bound class instances ``(class, side)``, each once.
-        self.instances: list[tuple[str, str]] = list(lattices)
+        self.instances: list[tuple[str, str]] = list(motions_of)
+        #: Each bound class instance's motion (its lattice and detail lattice, every AU).
+        self.motions: dict[tuple[str, str], InstanceMotion] = motions_of
         self.rig.evaluate(np.zeros(len(self.names)))  # freezes it: the rig is complete
-        self._stacks = stacks
         with self._lock:
             self._cache[self._key] = self
             while len(self._cache) > self.CACHE_SIZE:
@@ -462,8 +474,22 @@ class MakeupRig:
             Keyed by :attr:`instances`.
         """
         alpha = self.alpha(expression)
-        return {key: np.asarray(accumulate(D, alpha, self.au_bank.lattices[key[0]].size))
-                for key, D in self._stacks.items()}
+        return {key: np.asarray(accumulate(m.stack, alpha, m.spec.size))
+                for key, m in self.motions.items()}
+
+    def detail_displacements(self, expression: Expression) -> dict[tuple[str, str], np.ndarray]:
+        """The control-point displacements of every bound detail lattice, canvas units.
+
+        As :meth:`displacements`, for the class instances with a detail lattice
+        (:mod:`lianpu.au.lattices`); :meth:`InstanceMotion.deform` takes both.
+
+        Returns
+        -------
+        dict of (str, str) to ndarray of shape (ld+1, md+1, 2)
+        """
+        alpha = self.alpha(expression)
+        return {key: np.asarray(accumulate(m.detail_stack, alpha, m.spec.detail.size))
+                for key, m in self.motions.items() if m.detail is not None}
 
     def drawing_at(self, points: np.ndarray) -> Drawing:
         """The drawing of the rig's output ``(N, 2)`` (see :meth:`points`): no copy."""

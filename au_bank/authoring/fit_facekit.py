@@ -36,6 +36,10 @@ The ICT FaceKit (USC Institute for Creative Technologies, MIT licence, see
    ``author.SMOOTH``) and a small ridge; the thin-plate weight is raised until the lattice
    cannot fold (Jacobian determinant >= :data:`MARGIN`). ``gain`` is the opera gain of the
    AU's region (:data:`GAINS`): direction from the measured face, size from the stage.
+   A class with a detail lattice (``lattices.toml``) has its interior control points
+   fitted in the same system, with the thin-plate term on its net too (at the class's
+   weight or a tenth of it, :data:`DETAIL_SMOOTH`); of the fold-free solutions over the
+   weights tried, the one closest to the measured motion is kept.
 5. **Write.** ``actions/<AU>.toml`` for the fitted AUs (hand-authored AUs keep author.py's
    actions, their files marked so), ``fit/fit.toml`` (recipes, gains, registration) and
    ``fit/measured.npz`` (pattern points and registered measured fields per class instance,
@@ -68,6 +72,10 @@ MARGIN = 0.5       # least Jacobian determinant of a fitted lattice (as author.p
 HOLE_K = 24        # vertices blended at a point in a hole of the skin (the eyes, the mouth)
 SMOOTH_SCALE = float(os.environ.get("FIT_SMOOTH_SCALE", "1"))
 RIDGE = 1e-3       # ridge towards zero, relative to the data term's mean diagonal
+#: Thin-plate weights of a detail lattice relative to its class lattice's: it exists to bend
+#: where the class lattice cannot, so it is also tried at a tenth of the class's weight; the
+#: fit keeps the fold-free combination closest to the measured motion (highest cosine).
+DETAIL_SMOOTH = (1.0, 0.1)
 
 #: (canvas landmark, FaceKit Multi-PIE landmarks averaged, mirrored left partner's) pairs.
 #: Bilateral ones are used on both sides: the canvas' left landmark is X -> 1000 - X.
@@ -442,95 +450,83 @@ def class_points(bank, specs) -> dict[tuple[str, str], np.ndarray]:
 def fit_lattice(spec, instance, points, target, margin=MARGIN):
     """Relative displacements reproducing ``target`` (n, 2) at ``points``, fold-free.
 
-    Returns ``(D, smooth, scale)``: the displacements, the thin-plate weight used and the
-    factor they were scaled down by (1 unless no weight kept the lattice from folding).
-    """
-    from author import SMOOTH, min_jacobian, second_differences
+    With a detail lattice (``spec.detail``), its interior control points are fitted
+    together with the class lattice's (one least-squares system, the thin-plate term on
+    both nets); the fold-free rule then holds for the class lattice alone and for the two
+    together inside the detail box.
 
-    lat = spec.lattice(instance)
-    R = lat.weights_matrix(points)
+    Returns ``(D, Dd, smooth, scale)``: the class lattice's displacements, the detail
+    lattice's (None without one), the thin-plate weight used and the factor they were
+    scaled down by (1 unless no weight kept the lattice from folding).
+    """
+    from author import SMOOTH, second_differences
+
+    R = spec.lattice(instance).weights_matrix(points)
+    nets = [(spec.shape, spec.size, spec.free(instance).ravel())]
+    if spec.detail is not None:
+        R = np.hstack([R, spec.detail_lattice(instance).weights_matrix(points)])
+        nets.append((spec.detail.shape, spec.detail.size, spec.detail.free().ravel()))
     A = R.T @ R
     base = np.trace(A) / len(A)
-    L = second_differences(spec.shape)
-    T = L.T @ L if len(L) else np.zeros_like(A)
+    T_class, T_detail = np.zeros_like(A), np.zeros_like(A)
+    at = 0
+    for shape, _, _ in nets:
+        k = shape[0] * shape[1]
+        L = second_differences(shape)
+        if len(L):
+            (T_detail if at else T_class)[at:at + k, at:at + k] = L.T @ L
+        at += k
     rhs = R.T @ target
-    free = spec.free(instance).ravel()  # the pinned edges' control points stay at rest
+    free = np.concatenate([f for _, _, f in nets])  # pinned and detail-edge points stay
+    best = None
     for smooth in (SMOOTH * SMOOTH_SCALE, 0.3, 1.0, 3.0, 10.0, 30.0):
-        M = A + base * (RIDGE * np.eye(len(A)) + smooth * T)
-        X = np.zeros_like(rhs)
-        X[free] = np.linalg.solve(M[np.ix_(free, free)], rhs[free])
-        D = X.reshape(spec.shape + (2,)) / np.array(spec.size)
-        if min_jacobian(spec, instance, D) >= margin:
-            return D, smooth, 1.0
+        for detail_smooth in DETAIL_SMOOTH if len(nets) > 1 else (1.0,):
+            T = T_class + detail_smooth * T_detail
+            M = A + base * (RIDGE * np.eye(len(A)) + smooth * T)
+            X = np.zeros_like(rhs)
+            X[free] = np.linalg.solve(M[np.ix_(free, free)], rhs[free])
+            D, Dd = _split(X, nets)
+            if least_jacobian(spec, instance, D, Dd) >= margin:
+                f = R @ X
+                cos = (f * target).sum() / (np.linalg.norm(f) * np.linalg.norm(target) + 1e-12)
+                if best is None or cos > best[0]:
+                    best = (cos, D, Dd, smooth)
+        if best is not None and len(nets) == 1:
+            break  # one net: the least smoothing that keeps it fold-free, as author.py
+    if best is not None:
+        return best[1], best[2], best[3], 1.0
     scale = 1.0
-    while min_jacobian(spec, instance, D * scale) < margin:
+    while least_jacobian(spec, instance, D * scale, None if Dd is None else Dd * scale) < margin:
         scale *= 0.9
-    return D * scale, smooth, scale
+    return D * scale, None if Dd is None else Dd * scale, smooth, scale
 
 
-def pin_field(folder: Path = ROOT / "au_bank") -> list[str]:
-    """Refit the stored actions of the classes with pinned edges, those edges at rest.
-
-    For each action of such a class, the target of :func:`fit_lattice` on the pinned
-    lattice is what ``fit`` fitted: the registered measured field stored in
-    ``fit/measured.npz`` times the opera gain, at the class's pattern points (without the
-    FaceKit itself, and without refitting the other classes); an action with no stored
-    field is refitted to its own motion there. Only those tables are rewritten. Returns
-    the files changed.
-    """
-    import re
-
-    from author import fmt_matrix
-
-    import lianpu
-    from lianpu.au.aubank import mirror_displacement
-    from lianpu.au.lattices import load_lattices
-
-    specs = load_lattices(folder / "lattices.toml")
-    pinned = {c for c, s in specs.items() if s.pinned}
-    points = class_points(lianpu.PatternBank(), {c: specs[c] for c in pinned})
-    stored = np.load(folder / "fit" / "measured.npz")
-    changed = []
-    for path in sorted((folder / "actions").glob("*.toml")):
-        text = path.read_text(encoding="utf-8")
-        doc = tomllib.loads(text)
-        blocks = text.split("[[action]]")
-        for k, a in enumerate(doc.get("action", [])):
-            spec = specs.get(a["class"])
-            if a["class"] not in pinned:
-                continue
-            inst = a.get("instance", spec.instances[0])
-            D = np.stack([np.array(a["dx"]), np.array(a["dy"])], axis=-1)
-            free = spec.free(inst)
-            if not np.any(D[~free]):
-                continue
-            q = points[(a["class"], inst)]
-            key = f"field/{path.stem}/{a['class']}/{inst}"
-            if key in stored and path.stem in RECIPES:  # the points the field was sampled at
-                q = stored[f"points/{a['class']}/{inst}"].astype(np.float64)
-                target = GAINS[RECIPES[path.stem][0]] * stored[key].astype(np.float64)
-            else:
-                target = fitted_motion(spec, inst, D, q)
-            new, _, scale = fit_lattice(spec, inst, q, target)
-            if "centre" == spec.side and np.allclose(D, mirror_displacement(D), atol=1e-5):
-                new = 0.5 * (new + mirror_displacement(new))
-            block = blocks[k + 1]
-            for c, axis in ((0, "dx"), (1, "dy")):
-                text_c = f"{axis} = " + fmt_matrix(new[..., c])
-                block = re.sub(rf"{axis} = \[.*?\n\]", lambda _, t=text_c: t, block, count=1,
-                               flags=re.S)
-            if scale < 1:
-                raise SystemExit(f"{path}: {a['class']}: the pinned fit folds")
-            blocks[k + 1] = block
-        out = "[[action]]".join(blocks)
-        if out != text:
-            path.write_text(out, encoding="utf-8")
-            changed.append(path.name)
-    return changed
+def _split(X, nets):
+    """The stacked absolute solution as relative nets: the class lattice's, the detail's."""
+    out, at = [], 0
+    for shape, size, _ in nets:
+        k = shape[0] * shape[1]
+        out.append(X[at:at + k].reshape(shape + (2,)) / np.array(size))
+        at += k
+    return out[0], (out[1] if len(out) > 1 else None)
 
 
-def fitted_motion(spec, instance, D, points) -> np.ndarray:
-    return spec.lattice(instance).weights_matrix(points) @ (D * np.array(spec.size)).reshape(-1, 2)
+def least_jacobian(spec, instance, D, Dd=None, n=61) -> float:
+    """The least Jacobian determinant of one action, sampled on an ``n x n`` grid of the
+    class box (as ``author.min_jacobian``) and, with a detail lattice, of the detail box,
+    where the two lattices move the points together."""
+    from lianpu.au.lattices import InstanceMotion
+
+    motion = InstanceMotion(spec, instance, D[None], None if Dd is None else Dd[None])
+    return float(motion.jacobian_det(motion.grid(n), np.ones(1)).min())
+
+
+def fitted_motion(spec, instance, D, points, Dd=None) -> np.ndarray:
+    """The motion of one action at ``points`` ``(n, 2)``: class lattice plus detail."""
+    from lianpu.au.lattices import InstanceMotion
+
+    detail = None if Dd is None or spec.detail is None else Dd[None]
+    return InstanceMotion(spec, instance, D[None], detail).motion(points)[0]
 
 
 def mirror_points(p: np.ndarray) -> np.ndarray:
@@ -574,15 +570,16 @@ def run_fit(write: bool = True) -> dict:
                 m = 0.5 * (m + mm)
             if gain * np.hypot(*m.T).max() < MIN_MOTION:
                 continue
-            D, smooth, scale = fit_lattice(spec, inst, q, gain * m)
+            D, Dd, smooth, scale = fit_lattice(spec, inst, q, gain * m)
             if au.side == "C" and spec.side == "centre":
                 D = 0.5 * (D + mirror_displacement(D))
-            f = fitted_motion(spec, inst, D, q)
+                Dd = None if Dd is None else 0.5 * (Dd + mirror_displacement(Dd))
+            f = fitted_motion(spec, inst, D, q, Dd)
             t = gain * m
             cos = float((f * t).sum() / (np.linalg.norm(f) * np.linalg.norm(t) + 1e-12))
             summary.append((name, cls, inst, gain * np.hypot(*m.T).max(), cos, smooth, scale))
             measured[f"field/{name}/{cls}/{inst}"] = m.astype(np.float16)
-            acts.append((cls, inst if (au.side == "C" and spec.side == "right") else None, D,
+            acts.append((cls, inst if (au.side == "C" and spec.side == "right") else None, D, Dd,
                          f"fitted: FaceKit {' + '.join(f'{w:g} {s}' for s, w in weights.items())}"
                          f", opera gain {gain:g} ({region})" +
                          (f", scaled by {scale:.2f} to stay fold-free" if scale < 1 else "")))
@@ -640,12 +637,16 @@ def _write(actions, cat, specs, points, measured, reg, fmt_matrix):
                  "# au_bank/lattices.toml, l+1 rows (i along x) of m+1 numbers (j along y, down).",
                  "# Fidelity: au_bank/FIT.md (`lianpu au-bank fit --report`).",
                  f'au = "{name}"', ""]
-        for cls, inst, D, note in acts:
+        for cls, inst, D, Dd, note in acts:
             lines += ["[[action]]", f'class = "{cls}"']
             if inst is not None:
                 lines.append(f'instance = "{inst}"')
             lines += [f'note = "{note}"', f"dx = {fmt_matrix(D[..., 0])}",
-                      f"dy = {fmt_matrix(D[..., 1])}", ""]
+                      f"dy = {fmt_matrix(D[..., 1])}"]
+            if Dd is not None and np.any(np.abs(Dd) >= 5e-6):
+                lines += [f"detail_dx = {fmt_matrix(Dd[..., 0])}",
+                          f"detail_dy = {fmt_matrix(Dd[..., 1])}"]
+            lines.append("")
         (folder / f"{name}.toml").write_text("\n".join(lines), encoding="utf-8")
     import lianpu
 
@@ -706,8 +707,7 @@ def quiver(aus: list[str], out: Path, every: int = 2) -> Path:
                 continue
             cls, inst = parts[2], parts[3]
             q = arrays[f"points/{cls}/{inst}"][::every]
-            spec = au_bank.lattices[cls]
-            f = fitted_motion(spec, inst, au_bank.displacement(name, cls, inst), q)
+            f = au_bank.motion(cls, inst, [name]).motion(q.astype(np.float64))[0]
             t = gain * m[::every]
             kw = dict(angles="xy", scale_units="xy", scale=1.0, width=0.004)
             ax.quiver(*q.T, *t.T, color="tab:blue", alpha=0.6, **kw)
@@ -725,7 +725,7 @@ def quiver(aus: list[str], out: Path, every: int = 2) -> Path:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("step", choices=("extract", "register", "fit", "pin", "quiver"))
+    ap.add_argument("step", choices=("extract", "register", "fit", "quiver"))
     ap.add_argument("--au", default="AU1R,AU5R,AU9R,AU12R",
                     help="quiver: the AUs, comma list")
     ap.add_argument("-o", "--out", type=Path, default=Path("fit-quiver.png"),
@@ -748,8 +748,6 @@ def main(argv=None) -> int:
               f"{reg['min_det']:.2f}")
     elif a.step == "quiver":
         print(quiver(a.au.split(","), a.out))
-    elif a.step == "pin":
-        print("\n".join(pin_field()))
     else:
         run_fit(write=not a.dry_run)
     return 0

@@ -26,9 +26,7 @@ PRESETS = ["neutral", "happy", "sad", "angry", "surprise", "fear", "disgust", "c
 # degrees bring them to 0.8. (The brow's 8 x 5 lattice follows the lid raise's pull on the
 # brows drawn down to the lid: 0.835, where its 6 x 4 one gave 0.747.) The test fails when
 # another action joins them, and when one of them is fixed (so that the list stays true).
-KNOWN_BELOW = {("AU5R", "socket", "right"),
-               ("AU5R", "eye_ground", "right"), ("AU5R", "brow_ground", "right"),
-               ("AU14R", "field", "centre"), ("AU28", "field", "centre")}
+KNOWN_BELOW: set[tuple[str, str, str]] = set()
 
 
 @pytest.fixture(scope="module")
@@ -132,6 +130,10 @@ def test_report_numbers_recomputed(bank, rows):
         R = spec.lattice(r.instance).weights_matrix(q)
         dP = bank.displacement(r.au, r.class_, r.instance) * np.array(spec.size)
         fitted = R @ dP.reshape(-1, 2)
+        if spec.detail is not None:  # the detail lattice's share, zero outside its box
+            Rd = spec.detail_lattice(r.instance).weights_matrix(q)
+            dPd = bank.detail_stack(r.class_, r.instance, [r.au])[0] * np.array(spec.detail.size)
+            fitted = fitted + Rd @ dPd.reshape(-1, 2)
         gain = doc["gains"][doc["fitted"][r.au]["region"]]
         target = gain * arrays[f"field/{r.au}/{r.class_}/{r.instance}"]
         a, b = fitted.ravel(), target.ravel()
@@ -180,12 +182,6 @@ def test_fitted_and_hand_authored_aus_are_marked(bank):
 
 
 # -- presets ----------------------------------------------------------------------------
-def _grid(lattice, n=41):
-    x0, y0, x1, y1 = lattice.box
-    g = np.stack(np.meshgrid(np.linspace(x0, x1, n), np.linspace(y0, y1, n)), -1)
-    return g.reshape(-1, 2)
-
-
 def _alphas(bank):
     p = presets(bank)
     yield from ((n, p[n].vector(bank.names)) for n in PRESETS)
@@ -197,9 +193,8 @@ def test_presets_and_half_pairs_fold_free_on_every_lattice(bank):
     for label, alpha in _alphas(bank):
         for cls, spec in bank.lattices.items():
             for inst in spec.instances:
-                lat = spec.lattice(inst)
-                dP = np.tensordot(alpha, bank.stack(cls, inst), 1) * np.array(spec.size)
-                assert lat.jacobian_det(_grid(lat), dP).min() > 0, (label, cls, inst)
+                motion = bank.motion(cls, inst)
+                assert motion.jacobian_det(motion.grid(), alpha).min() > 0, (label, cls, inst)
 
 
 def test_presets_and_half_pairs_fold_free_on_every_makeup(bank):
@@ -214,10 +209,9 @@ def test_presets_and_half_pairs_fold_free_on_every_makeup(bank):
                 inst = "centre" if spec.side == "centre" else (
                     "left" if pattern.side == "left" else "right")
                 pts = np.concatenate(pattern.flatten(1.0))
-                lat = spec.lattice(inst)
-                stack = bank.stack(pattern.class_, inst) * np.array(spec.size)
+                motion = bank.motion(pattern.class_, inst)
                 for label, alpha in alphas:
-                    det = lat.jacobian_det(pts, np.tensordot(alpha, stack, 1))
+                    det = motion.jacobian_det(pts, alpha)
                     assert det.min() > 0, (makeup.id, pattern.key, label)
 
 

@@ -362,7 +362,9 @@ def _structure(d):
     return re.sub(r"[-\d.]+", "n", d), len(re.findall(r"-?\d+(?:\.\d+)?", d))
 
 
-def test_smil_svg(anim, tmp_path):
+def test_smil_svg(rig, tmp_path):
+    # a smile on one side: the mouth and the field move, the brows and eyes stay still
+    anim = Animation.from_keyframes(rig, [(0.0, "neutral"), (1.0, "AU12R=1")], fps=10)
     path = anim.write(tmp_path / "a.svg", size=200)
     root = ET.parse(path).getroot()
     assert root.tag == f"{SVG_NS}svg" and root.get("width") == "200"

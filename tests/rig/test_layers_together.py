@@ -7,7 +7,7 @@ import pytest
 
 import lianpu
 from lianpu.au.aubank import AUBank
-from lianpu.au.coupling import coupling_order, load_coupling
+from lianpu.au.coupling import coupling_order, load_coupling, load_kept_actions
 from lianpu.bank.svgfile import read_pattern_svg
 from lianpu.errors import AUBankError, SvgError
 from lianpu.rig.couple import fold_free_mixes, inside_rings, similarity_fit
@@ -332,3 +332,71 @@ def test_displacement_gradients_give_the_lattice_jacobian():
         det = (1 + j[:, 0, 0]) * (1 + j[:, 1, 1]) - j[:, 0, 1] * j[:, 1, 0]
         np.testing.assert_allclose(det, lattice.jacobian_det(pts, np.tensordot(alpha, D, 1)),
                                    atol=1e-12)
+
+
+# -- the pupils ---------------------------------------------------------------------------
+def _rings_of(drawing, pattern_id):
+    lay = drawing.layout
+    return [r for k, g in enumerate(lay.shape_groups)
+            if lay.groups[int(g)].id.endswith(pattern_id) for r in drawing.rings(k)]
+
+
+def _pupil_outside(rig, expression, size=256):
+    """The share of the pupils' coverage outside their eye whites' (coverage < 1/2)."""
+    from lianpu.render.raster import layer_coverages
+
+    makeup = rig.makeup
+    of = {c: {makeup.layer_id(i) for i, layer in enumerate(makeup.layers)
+              if layer.pattern.class_ == c} for c in ("eyeball", "pupil")}
+    white = pupil = 0.0
+    for gid, _, cov in layer_coverages(rig.drawing(expression), size):
+        if gid in of["eyeball"]:
+            white = np.maximum(white, cov.astype(np.float64))
+        if gid in of["pupil"]:
+            pupil = np.maximum(pupil, cov.astype(np.float64))
+    return float((pupil * (white < 0.5)).sum() / pupil.sum())
+
+
+@pytest.mark.parametrize("makeup_id", ["guan_yu", "cheng_yaojin", "zhang_fei"])
+def test_pupils_stay_in_their_eye_white(bank, patterns, makeup_id):
+    # 关羽's pupils lay 0.99 outside his narrowed eye whites under angry, on the lower lid
+    # line, before they followed the whites; now 0.31 (0.16 at neutral: the dot is wider
+    # than the slit), and 0.00 for the round eyes of 程咬金 and 张飞 (0.22 and 0.19 under
+    # surprise before).
+    rig = MakeupRig(patterns.makeup(makeup_id), bank)
+    neutral = _pupil_outside(rig, bank.preset("neutral"))
+    for name in ("angry", "surprise", "fear", "happy"):
+        assert _pupil_outside(rig, bank.preset(name)) <= neutral + 0.25, name
+
+
+def test_pupils_keep_round_and_keep_their_gaze_and_blink(bank, patterns):
+    rig = MakeupRig(patterns.makeup("guan_yu"), bank)
+    pid = next(layer.pattern.id for layer in rig.makeup.layers
+               if layer.pattern.class_ == "pupil")
+    rest = _rings_of(rig.drawing(lianpu.Expression()), pid)
+    assert len(rest) == 2
+    for name in ("angry", "surprise", "fear"):  # carried by the white, round
+        for p0, p1 in zip(rest, _rings_of(rig.drawing(bank.preset(name)), pid), strict=True):
+            assert _distortion(p0, p1) < 1e-6, name
+    # the gaze moves them by their own action, 14 units, in a white that does not move
+    gaze = _rings_of(rig.drawing(lianpu.Expression({"AU61": 1.0})), pid)
+    for p0, p1 in zip(rest, gaze, strict=True):
+        np.testing.assert_allclose((p1 - p0).mean(axis=0), (14.0, 0.0), atol=0.01)
+    # the blink squashes them with the eye (an affine map, not a similarity)
+    blink = _rings_of(rig.drawing(lianpu.Expression({"AU45R": 1.0, "AU45L": 1.0})), pid)
+    for p0, p1 in zip(rest, blink, strict=True):
+        h0, h1 = np.ptp(p0[:, 1]), np.ptp(p1[:, 1])
+        assert h1 < 0.3 * h0 and np.ptp(p1[:, 0]) > 0.9 * np.ptp(p0[:, 0])
+
+
+@pytest.mark.parametrize("text, match", [
+    ('[pupil]\nleaders = { eyeball = 10 }\nkeep_own = "AU61"', "list of distinct AU names"),
+    ('[pupil]\nleaders = { eyeball = 10 }\nkeep_own = ["AU61", "AU61"]', "distinct"),
+    ('[pupil]\nleaders = { eyeball = 10 }\nkeep_own = ["AU99"]', "'AU99' is not an AU"),
+])
+def test_broken_keep_own_is_refused(tmp_path, bank, text, match):
+    path = tmp_path / "coupling.toml"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(AUBankError, match=match) as info:
+        load_kept_actions(path, bank.aus)
+    assert "coupling.toml" in str(info.value) and "keep_own" in str(info.value)

@@ -41,7 +41,7 @@ import numpy as np
 from lianpu._util.files import bundled_folder, excerpt, folder_stamp
 from lianpu._util.toml import check_fields, read_toml
 from lianpu._util.validate import is_number
-from lianpu.au.coupling import load_coupling
+from lianpu.au.coupling import load_coupling, load_kept_actions
 from lianpu.au.lattices import InstanceMotion, LatticeSpec, check_lattices, load_lattices
 from lianpu.errors import AUBankError
 
@@ -200,9 +200,14 @@ def read_catalogue(path: Path) -> dict[str, ActionUnit]:
     return out
 
 
-def _mirror(pair):
+#: One stored action of a class instance: its displacements and its detail lattice's.
+_Stored = tuple[np.ndarray, "np.ndarray | None"]
+
+
+def _mirror(pair: _Stored) -> _Stored:
     """The mirror image of a stored ``(D, detail D or None)``."""
-    return tuple(None if D is None else mirror_displacement(D) for D in pair)
+    D, Dd = pair
+    return mirror_displacement(D), None if Dd is None else mirror_displacement(Dd)
 
 
 def _detail_matrix(a: dict, spec: LatticeSpec, where: str) -> np.ndarray | None:
@@ -268,6 +273,8 @@ class AUBank:
     coupling : dict of str to dict of str to float
         The classes that follow others (``coupling.toml``, :mod:`lianpu.au.coupling`):
         follower -> {leader: reach in canvas units}, leaders first.
+    kept_actions : dict of str to tuple of str
+        Per follower, the AUs under which it keeps its own action (``keep_own``).
     aus : dict of str to ActionUnit
         By name, in catalogue order.
 
@@ -313,6 +320,8 @@ class AUBank:
                 load_coupling(self.folder / "coupling.toml", self.lattices))
             self.aus: Mapping[str, ActionUnit] = MappingProxyType(
                 read_catalogue(self.folder / "action_units.toml"))
+            self.kept_actions: Mapping[str, tuple[str, ...]] = MappingProxyType(
+                load_kept_actions(self.folder / "coupling.toml", self.aus))
             # (au, class) -> {instance: D}, relative displacements, as stored or derived;
             # the same for the detail lattices (relative to the detail box).
             self._actions: dict[tuple[str, str], dict[str, np.ndarray]] = {}
@@ -385,7 +394,7 @@ class AUBank:
         return self._presets
 
     # -- loading ----------------------------------------------------------------------------
-    def _load_file(self, au: ActionUnit, path: Path) -> dict[str, dict[str, np.ndarray]]:
+    def _load_file(self, au: ActionUnit, path: Path) -> dict[str, dict[str, _Stored]]:
         doc = _read(path)
         check_fields(doc, str(path), ("au", "action"), error=AUBankError)
         if doc.get("au") != au.name:
@@ -394,7 +403,7 @@ class AUBank:
         actions = doc.get("action", [])
         if not isinstance(actions, list):
             raise AUBankError(f"{path}: action: expected [[action]] tables")
-        out: dict[str, dict[str, np.ndarray]] = {}
+        out: dict[str, dict[str, _Stored]] = {}
         for k, a in enumerate(actions):
             where = f"{path}: action[{k}]"
             if not isinstance(a, dict):

@@ -12,6 +12,9 @@ weight ``1 - w``. The rig fits that motion into the follower's lattice for each 
 The file holds one table per follower class, ``[field]``, with ``leaders``: an inline
 table of leader class to reach (canvas units, > 0). A leader may follow others in turn;
 :func:`coupling_order` gives the followers leaders first, and a cycle is an error.
+Optional ``keep_own``: AUs under which the follower keeps its own action wherever the
+leaders reach (:func:`load_kept_actions`): the gaze moves the pupil inside an eye white
+that stays still.
 """
 
 from __future__ import annotations
@@ -25,7 +28,7 @@ from lianpu._util.toml import check_fields, read_toml
 from lianpu._util.validate import is_number
 from lianpu.errors import AUBankError
 
-__all__ = ["coupling_order", "load_coupling"]
+__all__ = ["coupling_order", "load_coupling", "load_kept_actions"]
 
 
 def load_coupling(path: str | os.PathLike, classes: Mapping) -> dict[str, dict[str, float]]:
@@ -61,7 +64,7 @@ def load_coupling(path: str | os.PathLike, classes: Mapping) -> dict[str, dict[s
             raise AUBankError(f"{where}: unknown class: expected one of {sorted(classes)}")
         if not isinstance(table, dict):
             raise AUBankError(f"{where}: expected a table, got {table!r}")
-        check_fields(table, where, ("leaders",), ("leaders",), AUBankError)
+        check_fields(table, where, ("leaders", "keep_own"), ("leaders",), AUBankError)
         leaders = table["leaders"]
         if not isinstance(leaders, dict) or not leaders:
             raise AUBankError(f"{where}.leaders: expected a table of leader class = reach, "
@@ -80,6 +83,46 @@ def load_coupling(path: str | os.PathLike, classes: Mapping) -> dict[str, dict[s
         out[follower] = reach
     order = coupling_order(out, where=str(path))
     return {f: out[f] for f in order}
+
+
+def load_kept_actions(path: str | os.PathLike, aus: Mapping) -> dict[str, tuple[str, ...]]:
+    """The AUs under which each follower keeps its own action (``keep_own``).
+
+    Parameters
+    ----------
+    path : path-like
+        ``coupling.toml`` (read by :func:`load_coupling` first, which checks the rest).
+    aus : mapping of str to ActionUnit
+        The catalogue: the names must be among it.
+
+    Returns
+    -------
+    dict of str to tuple of str
+        Follower class -> AU names; followers without ``keep_own`` are absent.
+
+    Raises
+    ------
+    AUBankError
+        ``keep_own`` is not a list of distinct AU names of the catalogue.
+    """
+    path = Path(path)
+    if not path.is_file():
+        return {}
+    out: dict[str, tuple[str, ...]] = {}
+    for follower, table in read_toml(path, error=AUBankError).items():
+        kept = table.get("keep_own") if isinstance(table, dict) else None
+        if kept is None:
+            continue
+        where = f"{path}: [{follower}].keep_own"
+        if (not isinstance(kept, list) or not all(isinstance(a, str) for a in kept)
+                or len(set(kept)) != len(kept)):
+            raise AUBankError(f"{where}: expected a list of distinct AU names, got {kept!r}")
+        unknown = [a for a in kept if a not in aus]
+        if unknown:
+            raise AUBankError(f"{where}: {unknown[0]!r} is not an AU of the catalogue "
+                              f"(action_units.toml)")
+        out[follower] = tuple(kept)
+    return out
 
 
 def coupling_order(coupling: Mapping[str, Mapping[str, float]], *, where: str = "coupling"

@@ -42,7 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lianpu._kernels import Lattice
+from lianpu._kernels import Lattice, accumulate
 from lianpu._util.toml import check_fields, read_toml
 from lianpu._util.validate import is_int, is_number
 from lianpu.bank.schema import CLASSES, MIDLINE
@@ -134,26 +134,19 @@ def _bernstein(n: int, t: np.ndarray) -> np.ndarray:
     return binom * t[:, None] ** i * (1.0 - t[:, None]) ** (n - i)
 
 
-class _Net:
-    """The control net and box size of a lattice with ``degree`` and ``box``."""
+def _net_shape(self) -> tuple[int, int]:
+    """``(l+1, m+1)``."""
+    return (self.degree[0] + 1, self.degree[1] + 1)
 
-    degree: tuple[int, int]
-    box: tuple[float, float, float, float]
 
-    @property
-    def shape(self) -> tuple[int, int]:
-        """``(l+1, m+1)``."""
-        return (self.degree[0] + 1, self.degree[1] + 1)
-
-    @property
-    def size(self) -> tuple[float, float]:
-        """``(W, H)`` of the box, canvas units."""
-        x0, y0, x1, y1 = self.box
-        return (x1 - x0, y1 - y0)
+def _box_size(self) -> tuple[float, float]:
+    """``(W, H)`` of the box, canvas units."""
+    x0, y0, x1, y1 = self.box
+    return (x1 - x0, y1 - y0)
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class DetailSpec(_Net):
+class DetailSpec:
     """A class's detail lattice (module notes): a finer lattice inside the class box.
 
     Attributes
@@ -167,6 +160,8 @@ class DetailSpec(_Net):
 
     box: tuple[float, float, float, float]
     degree: tuple[int, int]
+    shape = property(_net_shape)
+    size = property(_box_size)
 
     def free(self) -> np.ndarray:
         """Which control points an action may move: the interior ones ``(l+1, m+1)`` bool."""
@@ -176,7 +171,7 @@ class DetailSpec(_Net):
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class LatticeSpec(_Net):
+class LatticeSpec:
     """The lattice of one pattern class.
 
     Attributes
@@ -208,6 +203,8 @@ class LatticeSpec(_Net):
     weights: np.ndarray | None = None
     pinned: tuple[str, ...] = ()
     detail: DetailSpec | None = None
+    shape = property(_net_shape)
+    size = property(_box_size)
 
     def free(self, instance: str | None = None) -> np.ndarray:
         """Which control points of an instance's lattice actions may move, ``(l+1, m+1)`` bool.
@@ -414,8 +411,10 @@ class InstanceMotion:
         self.spec, self.instance = spec, instance
         self.lattice = spec.lattice(instance)
         self.stack = stack
-        self.detail = spec.detail_lattice(instance)
+        self.detail = spec.detail_lattice(instance) if detail_stack is not None else None
         self.detail_stack = detail_stack if self.detail is not None else None
+        self._composite = spec.composite(instance) if detail_stack is not None else None
+        self._detail_size = None if spec.detail is None else np.array(spec.detail.size)
 
     @property
     def box(self) -> tuple[float, float, float, float]:
@@ -433,10 +432,21 @@ class InstanceMotion:
         """``[dP; dPd]`` ``(A, K + Kd, 2)``: both stacks, absolute (canvas units)."""
         A = len(self.stack)
         out = (self.stack * np.array(self.spec.size)).reshape(A, -1, 2)
-        if self.detail is None:
+        if self.detail_stack is None or self._detail_size is None:
             return out
-        d = (self.detail_stack * np.array(self.spec.detail.size)).reshape(A, -1, 2)
+        d = (self.detail_stack * self._detail_size).reshape(A, -1, 2)
         return np.concatenate([out, d], axis=1)
+
+    def accumulated(self, alpha: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """The displacements of intensities ``alpha`` ``(A,)``: ``(dP, dPd or None)``.
+
+        Canvas units (eq. 3 of the design, the core's ``accumulate``), as :meth:`deform`
+        takes them.
+        """
+        dP = np.asarray(accumulate(self.stack, alpha, self.spec.size))
+        if self.detail_stack is None or self._detail_size is None:
+            return dP, None
+        return dP, np.asarray(accumulate(self.detail_stack, alpha, tuple(self._detail_size)))
 
     def motion(self, points: np.ndarray) -> np.ndarray:
         """Every AU's displacement of ``points`` ``(A, N, 2)``, canvas units."""
@@ -469,7 +479,9 @@ class InstanceMotion:
 
         :meth:`LatticeSpec.composite` for accumulated displacements (as :meth:`deform`).
         """
-        lattice, from_class, from_detail = self.spec.composite(self.instance)
+        if self._composite is None:
+            raise AUBankError(f"class {self.spec.class_!r}: no detail lattice")
+        lattice, from_class, from_detail = self._composite
         return lattice, (np.einsum("IJij,ijc->IJc", from_class, dP)
                          + np.einsum("IJij,ijc->IJc", from_detail, dPd))
 
@@ -507,10 +519,11 @@ class InstanceMotion:
         together.
         """
         out = [(self.lattice, self.stack)]
-        if self.detail is not None:
-            lattice, from_class, from_detail = self.spec.composite(self.instance)
+        if (self._composite is not None and self.detail_stack is not None
+                and self._detail_size is not None):
+            lattice, from_class, from_detail = self._composite
             size = np.array(self.spec.size)
-            dsize = np.array(self.spec.detail.size)
+            dsize = self._detail_size
             absolute = (np.einsum("IJij,aijc->aIJc", from_class, self.stack * size)
                         + np.einsum("IJij,aijc->aIJc", from_detail, self.detail_stack * dsize))
             out.append((lattice, absolute / dsize))

@@ -585,7 +585,7 @@ class VectorMakeup:
         out = np.empty(len(self.rings))
         for i, (ring, poly) in enumerate(zip(self.rings, flat, strict=True)):
             L, M = (1.0, 0.0) if ring.key is None else bounds[ring.key]
-            if ring.in_detail:
+            if ring.in_detail and ring.key is not None:
                 L, M = composite[ring.key]
             c = float(np.hypot(*(np.roll(poly, -1, axis=0) - poly).T).max())
             out[i] = L * tol + M * c * c / 8 if ring.inside else math.nan

@@ -34,6 +34,13 @@ each AU's motion, stored as the displacements of a degree-1 lattice around the p
 (bilinear interpolation reproduces an affine map exactly), sums under any mix of AUs to the
 best-fit similarity of the mixed motion, and a sum of such maps is a similarity again: the
 emblem keeps its shape exactly under every expression (up to rounding), not only under one AU.
+A rigid follower's motion is the coupled one at its points, not fitted into pieces (the
+similarity is what moves it); one that sits inside a leader's shape (the pupil in its eye
+white) is carried by the shape: its coupled motion is the arc-length-weighted mean of that
+outline's motion, a translation, rather than the stretch of the leader's lattice across it.
+Under the AUs a follower class keeps as its own (``keep_own``), its rigid patterns take the
+best-fit *affine* map of their action instead, also exact on a degree-1 lattice: the pupil
+stays round wherever it follows the eye white, and still squashes when the eye blinks.
 """
 
 from __future__ import annotations
@@ -48,6 +55,7 @@ from lianpu._kernels import Lattice
 
 if TYPE_CHECKING:
     from lianpu.au.aubank import AUBank
+    from lianpu.au.lattices import InstanceMotion
 
 __all__ = ["couple_rings", "displacement_gradients", "fold_free_mixes", "inside_rings",
            "rigid_stack", "similarity_fit"]
@@ -114,7 +122,8 @@ def _inside_box(points: np.ndarray, box) -> np.ndarray:
             & (points[:, 1] <= y1))
 
 
-def _motion(lattice: Lattice, points: np.ndarray, dP: np.ndarray) -> np.ndarray:
+def _motion(lattice: Lattice | InstanceMotion, points: np.ndarray,
+            dP: np.ndarray) -> np.ndarray:
     """Every AU's displacement of ``points`` ``(A, N, 2)``; ``dP`` absolute ``(A, l+1, m+1, 2)``."""
     return lattice.weights_matrix(points) @ dP.reshape(len(dP), -1, 2)
 
@@ -170,6 +179,28 @@ class _Leaders:
             d, k = tree.query(points)
             w = np.where(inside_rings(points, outline), 1.0, _smoothstep(1.0 - d / reach))
             yield w, k, moved, boxes
+
+    def carrier(self, points: np.ndarray) -> np.ndarray | None:
+        """The motion ``(A, 2)`` of the smallest leader ring around the points, or None.
+
+        The ring encloses the points' centroid; its motion is the arc-length-weighted mean of
+        its outline's motion (linear in it).
+        """
+        c = points.mean(axis=0)[None]
+        best, area = None, np.inf
+        for _, outline, moved, _, _ in self.items:
+            at = 0
+            for ring in outline:
+                n = len(ring)
+                if inside_rings(c, [ring])[0]:
+                    x, y = ring[:, 0], ring[:, 1]
+                    a = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+                    if a < area:
+                        edge = np.hypot(*(np.roll(ring, -1, axis=0) - ring).T)
+                        w = 0.5 * (edge + np.roll(edge, 1))
+                        best, area = np.tensordot(moved[:, at:at + n], w, (1, 0)) / w.sum(), a
+                at += n
+        return best
 
     def weight(self, points: np.ndarray) -> np.ndarray:
         """``W (N,)``: how strongly the leaders hold each point (0..1), without their motion."""
@@ -302,25 +333,36 @@ def _fit_piece(pts, target_at, checks):
 
 
 def couple_rings(rings: Mapping[tuple[str, str], list[np.ndarray]],
-                 lattices: Mapping[tuple[str, str], Lattice],
+                 lattices: Mapping[tuple[str, str], Lattice | InstanceMotion],
                  dPs: Mapping[tuple[str, str], np.ndarray],
                  coupling: Mapping[str, Mapping[str, float]],
-                 mixes: np.ndarray) -> tuple[dict, dict, dict]:
+                 mixes: np.ndarray,
+                 kept: Mapping[str, np.ndarray] | None = None,
+                 rigid: Mapping[tuple[str, str], set[int]] | None = None
+                 ) -> tuple[dict, dict, dict]:
     """Where a makeup's followers move with their leaders: local lattices along their rings.
 
     Parameters
     ----------
     rings : mapping of (class, instance) to list of ndarray (P, 2)
         The makeup's neutral polylines on each class instance, in painting order.
-    lattices : mapping of (class, instance) to Lattice
-        Each instance's lattice.
-    dPs : mapping of (class, instance) to ndarray of shape (A, l+1, m+1, 2)
-        Each instance's own displacements per AU, canvas units.
+    lattices : mapping of (class, instance) to Lattice or InstanceMotion
+        Each instance's lattice (anything with ``box`` and ``weights_matrix``, such as its
+        :class:`~lianpu.au.lattices.InstanceMotion` with a detail lattice).
+    dPs : mapping of (class, instance) to ndarray of shape (A, K, 2) or (A, l+1, m+1, 2)
+        Each instance's own displacements per AU, canvas units, in the order of the
+        columns of ``weights_matrix``.
     coupling : mapping of str to mapping of str to float
         :attr:`lianpu.AUBank.coupling` (followers leaders first).
     mixes : ndarray of shape (M, A)
         Intensity vectors that must stay fold-free (the presets and their half pairs);
         every single AU at full intensity is checked too.
+    kept : mapping of str to ndarray of shape (A,), bool, optional
+        Per follower class, the AUs under which it keeps its own action wherever the
+        leaders reach (:attr:`lianpu.AUBank.kept_actions`).
+    rigid : mapping of (class, instance) to set of int, optional
+        Per follower instance, the rings of rigid patterns: their motion is the coupled
+        one at their points, unfitted (the rig takes its best-fit similarity).
 
     Returns
     -------
@@ -336,6 +378,7 @@ def couple_rings(rings: Mapping[tuple[str, str], list[np.ndarray]],
         the leaders' where the weight is 1, over single AUs at full intensity.
     """
     checks = _combinations(np.asarray(mixes, dtype=np.float64))
+    rigid = rigid or {}
     motions = {key: [_motion(lattices[key], r, dPs[key]) for r in rs]
                for key, rs in rings.items()}
     pieces: dict[tuple[str, str], list] = {}
@@ -348,15 +391,34 @@ def couple_rings(rings: Mapping[tuple[str, str], list[np.ndarray]],
                 continue
             lead_at = _Leaders(leaders, lattices, dPs, rings, motions, pieces)
 
-            def target_at(X, key=key, lead_at=lead_at):
+            follows = ~np.asarray((kept or {}).get(follower, False), bool)  # per AU
+
+            def target_at(X, key=key, lead_at=lead_at, follows=follows):
                 W, lead = lead_at(X)
                 own = _motion(lattices[key], X, dPs[key])
-                return W, own + W[None, :, None] * (lead - own), own
+                Wa = W[None, :, None] * np.broadcast_to(follows, (len(own),))[:, None, None]
+                return W, own + Wa * (lead - own), own
 
             per_ring, betas, misses, count = [], [], [0.0], 0
             for k, ring in enumerate(rings[key]):
                 W = lead_at.weight(ring)
-                out = []
+                out: list[tuple[int, int, Lattice, np.ndarray]] = []
+                if k in rigid.get(key, ()) and W.any():
+                    # A rigid pattern takes the similarity of the coupled motion itself
+                    # (rigid_stack): no piece to fit, nothing that could fold. Inside a
+                    # leader's shape (the pupil in its eye white) it is carried by the shape
+                    # (the mean motion of its outline), not stretched by its motion there.
+                    carried = lead_at.carrier(ring)
+                    if carried is None:
+                        motions[key][k] = target_at(ring)[1]
+                    else:
+                        own = _motion(lattices[key], ring, dPs[key])
+                        motions[key][k] = np.where(np.reshape(follows, (-1, 1, 1)),
+                                                   carried[:, None], own)
+                    betas.append(1.0)
+                    count += int(np.count_nonzero(W))
+                    per_ring.append(out)
+                    continue
                 for a, b in _runs(W > 0, ring, PIECE_POINTS, PIECE_LENGTH):
                     fit = _fit_piece(ring[a:b], target_at, checks)
                     if fit is None:
@@ -416,8 +478,8 @@ def similarity_fit(points: np.ndarray, motion: np.ndarray) -> np.ndarray:
     return a[:, None, None] * x + b[:, None, None] * jx + t[:, None]
 
 
-def rigid_stack(points: np.ndarray, motion: np.ndarray,
-                pad: float = 1.0) -> tuple[Lattice, np.ndarray]:
+def rigid_stack(points: np.ndarray, motion: np.ndarray, pad: float = 1.0,
+                affine: np.ndarray | None = None) -> tuple[Lattice, np.ndarray]:
     """A degree-1 lattice around ``points`` that moves them by the best-fit similarity.
 
     Parameters
@@ -429,6 +491,9 @@ def rigid_stack(points: np.ndarray, motion: np.ndarray,
         canvas units.
     pad : float, default 1.0
         Padding of the new lattice's box, canvas units.
+    affine : ndarray of shape (A,), bool, optional
+        AUs fitted by the best-fit *affine* map instead (the AUs a follower keeps as its own,
+        ``keep_own``: the blink squashes the pupil as it squashes the eye).
 
     Returns
     -------
@@ -445,4 +510,9 @@ def rigid_stack(points: np.ndarray, motion: np.ndarray,
     xc = corners - c
     jc = np.stack([-xc[:, 1], xc[:, 0]], axis=1)
     at = a[:, None, None] * xc + b[:, None, None] * jc + t[:, None]  # (A, 4, 2)
+    if affine is not None and np.any(affine):
+        x = points - c
+        v = motion[affine] - t[affine][:, None]
+        M = np.linalg.solve(x.T @ x, np.einsum("nc,and->acd", x, v))  # (a, 2, 2): v = x M
+        at[affine] = xc @ M + t[affine][:, None]
     return rigid, at.reshape(len(motion), 2, 2, 2) / (hi - lo)

@@ -34,7 +34,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from lianpu._kernels import Lattice, Rig, accumulate, flatten_cubics
+from lianpu._kernels import Lattice, Rig, flatten_cubics
 from lianpu._util.budget import MAX_LAYERS, check_layers
 from lianpu.au.aubank import AUBank
 from lianpu.au.expression import Expression, parse_expression
@@ -329,11 +329,17 @@ class MakeupRig:
             if key is not None:
                 for j, rings in enumerate(shapes):
                     where.setdefault(key, []).extend((i, j, k) for k in range(len(rings)))
+        kept = {cls: np.isin(self.names, aus) for cls, aus in self.au_bank.kept_actions.items()}
+        rigid_rings: dict[tuple[str, str], set[int]] = {}
+        rigid_parts = {i for i, part in enumerate(parts)
+                       if part.pattern is not None and part.pattern.motion == "rigid"}
+        for key, places in where.items():
+            rigid_rings[key] = {k for k, (i, _, _) in enumerate(places) if i in rigid_parts}
         for _ in range(_COUPLING_PASSES):
             outlines = {key: [rest[i][j][r] for i, j, r in at] for key, at in where.items()}
             pieces, motions, self.coupling_report = couple_rings(
                 outlines, motions_of, moving, self.au_bank.coupling,
-                fold_free_mixes(self.au_bank))
+                fold_free_mixes(self.au_bank), kept, rigid_rings)
             for key, per_ring in pieces.items():
                 for k, ring_pieces in enumerate(per_ring):
                     i, j, r = where[key][k]
@@ -403,7 +409,7 @@ class MakeupRig:
         for run, key, rings, own in runs:
             pts = np.concatenate(rings)
             if run is not None and run[0] == "rigid":
-                lattice, D = rigid_stack(pts, own)
+                lattice, D = rigid_stack(pts, own, affine=kept.get(key[0]) if key else None)
             elif own is not None:
                 lattice, D = own
             elif run is not None and run[0] == "detail":
@@ -474,8 +480,7 @@ class MakeupRig:
             Keyed by :attr:`instances`.
         """
         alpha = self.alpha(expression)
-        return {key: np.asarray(accumulate(m.stack, alpha, m.spec.size))
-                for key, m in self.motions.items()}
+        return {key: m.accumulated(alpha)[0] for key, m in self.motions.items()}
 
     def detail_displacements(self, expression: Expression) -> dict[tuple[str, str], np.ndarray]:
         """The control-point displacements of every bound detail lattice, canvas units.
@@ -488,8 +493,12 @@ class MakeupRig:
         dict of (str, str) to ndarray of shape (ld+1, md+1, 2)
         """
         alpha = self.alpha(expression)
-        return {key: np.asarray(accumulate(m.detail_stack, alpha, m.spec.detail.size))
-                for key, m in self.motions.items() if m.detail is not None}
+        out = {}
+        for key, m in self.motions.items():
+            dPd = m.accumulated(alpha)[1]
+            if dPd is not None:
+                out[key] = dPd
+        return out
 
     def drawing_at(self, points: np.ndarray) -> Drawing:
         """The drawing of the rig's output ``(N, 2)`` (see :meth:`points`): no copy."""

@@ -131,7 +131,7 @@ def resample(scene, expression, method):
     """A resampling warp with the backward map built anew (no cache)."""
     import cv2
 
-    mx, my = scene._build_backward_map(scene.rig.displacements(expression))
+    mx, my = scene._build_backward_map(scene._displacements(expression))
     return cv2.remap(scene.image, mx, my, RESAMPLE_METHODS[method],
                      borderMode=cv2.BORDER_REPLICATE)
 

@@ -71,13 +71,23 @@ def _points(drawing, groups):
                                          if lay.groups[int(g)].id in groups]
 
 
-def _carried_outline(still, moved, field_points, grounds, size, reach=30.0):
+def _carried_outline(still, moved, field_points, grounds, size, reach=15.0):
     """The neutral grounds' filled outline carried by the colour field's own motion.
 
     The field's motion at a ground outline point: the inverse-distance mean of the
     displacements of the points of the field's drawn shapes (the rig's output) within
     ``reach`` canvas units. Where the field draws no edge that near, its colour is uniform
     around the ground and cannot open a sliver there: the point keeps the ground's motion.
+
+    ``reach`` is 15 units (8 px at 512 px): an edge of the field that close runs along the
+    ground's edge. It was 30, which let a drawn edge of the face 10 to 30 units off stand
+    for the field's motion where the field's colour is uniform: under 程咬金's sad the
+    brow grounds' top edge, moving down 5 to 7 units beneath a uniform green, took the
+    hairline's 4 units and counted 0.068 % of the face (no gap shows there at 1024 px,
+    the green's edge is the ground's). At 15 the coupled bank leaves at most 0.02 % in
+    the cases the issue names, and the bank without coupling still opens 0.100 % (姜维
+    angry) and 0.091 % (程咬金 surprise): the measure keeps its power
+    (``test_slivers_open_without_the_coupling``).
     """
     p0 = np.concatenate(_points(still, field_points)[0])
     p1 = np.concatenate(_points(moved, field_points)[0])

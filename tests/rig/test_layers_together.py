@@ -213,19 +213,19 @@ def test_no_slivers_at_the_temples(bank, patterns, makeup_id, preset):
     assert got <= MAX_SLIVERS, (makeup_id, preset, got)
 
 
-# Known misses of the ceiling: 程咬金's wide brow grounds rise and fall with the brows along
-# their top edge, where the field's local pieces have to give up part of the coupling to stay
-# fold-free (beta 0.4). Measured with the compiled rasteriser: before the coupling 0.111,
-# 0.148, 0.121 %; with it 0.108, 0.074, 0.087 % (0.094, 0.061, 0.076 % while the pieces'
-# chords were still certified for the class lattice only: the coarser polyline hid part of
-# the gap); 0.101, 0.069, 0.083 % since the field's side edges are pinned (au_bank/
-# lattices.toml); 0.065 % under sad, 0.052 % under fear, 0.035 % under angry since the fit
-# samples each lattice instance at the patterns bound to it (au_bank/authoring/
-# fit_facekit.py class_points: an asymmetric makeup's left-side patterns mirrored into the
-# right instance, no longer taken where the right lattice does not reach); 0.071 % under
-# sad and 0.045 % under fear with the brow's 8 x 5 lattice. The test fails when another case
-# joins them, when one is fixed, or when one grows past what it is now.
-KNOWN_SLIVERS = {("cheng_yaojin", "sad"): 0.00075}
+# Known misses of the ceiling: none. 程咬金's brow grounds under sad measured 0.065 to 0.111 %
+# over the bank's revisions while the measure took a drawn edge of the face up to 30 units
+# off for the field's motion (tests/slivers.py, _carried_outline); at 15 units, 0.003 %.
+# The test fails when a case joins, or when one grows past what it is now.
+KNOWN_SLIVERS: dict[tuple[str, str], float] = {}
+
+
+def test_slivers_open_without_the_coupling(patterns, uncoupled):
+    # The measure can fail: without coupling.toml the field stays behind its grounds.
+    # Measured: 0.100 % under 姜维's angry, 0.091 % under 程咬金's surprise.
+    for makeup_id, preset in [("jiang_wei", "angry"), ("cheng_yaojin", "surprise")]:
+        got = _slivers(uncoupled, patterns, makeup_id, [preset])[preset]
+        assert got > 1.5 * MAX_SLIVERS, (makeup_id, preset, got)
 
 
 @pytest.mark.slow

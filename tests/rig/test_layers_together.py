@@ -360,9 +360,9 @@ def _pupil_outside(rig, expression, size=256):
 @pytest.mark.parametrize("makeup_id", ["guan_yu", "cheng_yaojin", "zhang_fei"])
 def test_pupils_stay_in_their_eye_white(bank, patterns, makeup_id):
     # 关羽's pupils lay 0.99 outside his narrowed eye whites under angry, on the lower lid
-    # line, before they followed the whites; now 0.31 (0.16 at neutral: the dot is wider
-    # than the slit), and 0.00 for the round eyes of 程咬金 and 张飞 (0.22 and 0.19 under
-    # surprise before).
+    # line, before they followed the whites; now 0.28 (0.37 under happy, whose eyes narrow
+    # most; 0.16 at neutral: the dot is wider than the slit), and 0.00 for the round eyes
+    # of 程咬金 and 张飞 (0.22 and 0.19 under surprise before).
     rig = MakeupRig(patterns.makeup(makeup_id), bank)
     neutral = _pupil_outside(rig, bank.preset("neutral"))
     for name in ("angry", "surprise", "fear", "happy"):

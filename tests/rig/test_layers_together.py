@@ -7,7 +7,7 @@ import pytest
 
 import lianpu
 from lianpu.au.aubank import AUBank
-from lianpu.au.coupling import coupling_order, load_coupling, load_kept_actions
+from lianpu.au.coupling import coupling_order, load_coupling
 from lianpu.bank.svgfile import read_pattern_svg
 from lianpu.errors import AUBankError, SvgError
 from lianpu.rig.couple import fold_free_mixes, inside_rings, similarity_fit
@@ -70,12 +70,16 @@ def test_bundled_coupling(bank):
     ("[field]\nleaders = {}", "expected a table"),
     ("[field]\nleaders = { brow = 10 }\nextra = 1", "extra"),
     ("[field]\nleaders = { brow = 10 }\n[brow]\nleaders = { field = 5 }", "cycle"),
+    ('[pupil]\nleaders = { eyeball = 10 }\nkeep_own = "AU61"',
+     r"keep_own: expected a list of distinct AU names"),
+    ('[pupil]\nleaders = { eyeball = 10 }\nkeep_own = ["AU61", "AU61"]', "keep_own: .*distinct"),
+    ('[pupil]\nleaders = { eyeball = 10 }\nkeep_own = ["AU99"]', "keep_own: 'AU99' is not an AU"),
 ])
 def test_broken_coupling_is_refused(tmp_path, bank, text, match):
     path = tmp_path / "coupling.toml"
     path.write_text(text, encoding="utf-8")
     with pytest.raises(AUBankError, match=match) as info:
-        load_coupling(path, bank.lattices)
+        load_coupling(path, bank.lattices, bank.aus)
     assert "coupling.toml" in str(info.value)
 
 
@@ -387,16 +391,3 @@ def test_pupils_keep_round_and_keep_their_gaze_and_blink(bank, patterns):
     for p0, p1 in zip(rest, blink, strict=True):
         h0, h1 = np.ptp(p0[:, 1]), np.ptp(p1[:, 1])
         assert h1 < 0.3 * h0 and np.ptp(p1[:, 0]) > 0.9 * np.ptp(p0[:, 0])
-
-
-@pytest.mark.parametrize("text, match", [
-    ('[pupil]\nleaders = { eyeball = 10 }\nkeep_own = "AU61"', "list of distinct AU names"),
-    ('[pupil]\nleaders = { eyeball = 10 }\nkeep_own = ["AU61", "AU61"]', "distinct"),
-    ('[pupil]\nleaders = { eyeball = 10 }\nkeep_own = ["AU99"]', "'AU99' is not an AU"),
-])
-def test_broken_keep_own_is_refused(tmp_path, bank, text, match):
-    path = tmp_path / "coupling.toml"
-    path.write_text(text, encoding="utf-8")
-    with pytest.raises(AUBankError, match=match) as info:
-        load_kept_actions(path, bank.aus)
-    assert "coupling.toml" in str(info.value) and "keep_own" in str(info.value)

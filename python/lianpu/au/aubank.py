@@ -41,7 +41,7 @@ import numpy as np
 from lianpu._util.files import bundled_folder, excerpt, folder_stamp
 from lianpu._util.toml import check_fields, read_toml
 from lianpu._util.validate import is_number
-from lianpu.au.coupling import load_coupling, load_kept_actions
+from lianpu.au.coupling import load_coupling
 from lianpu.au.lattices import InstanceMotion, LatticeSpec, check_lattices, load_lattices
 from lianpu.errors import AUBankError
 
@@ -316,12 +316,12 @@ class AUBank:
             self.folder = path
             self.lattices: Mapping[str, LatticeSpec] = MappingProxyType(
                 load_lattices(self.folder / "lattices.toml"))
-            self.coupling: Mapping[str, Mapping[str, float]] = MappingProxyType(
-                load_coupling(self.folder / "coupling.toml", self.lattices))
             self.aus: Mapping[str, ActionUnit] = MappingProxyType(
                 read_catalogue(self.folder / "action_units.toml"))
-            self.kept_actions: Mapping[str, tuple[str, ...]] = MappingProxyType(
-                load_kept_actions(self.folder / "coupling.toml", self.aus))
+            coupling, kept = load_coupling(self.folder / "coupling.toml", self.lattices,
+                                           self.aus)
+            self.coupling: Mapping[str, Mapping[str, float]] = MappingProxyType(coupling)
+            self.kept_actions: Mapping[str, tuple[str, ...]] = MappingProxyType(kept)
             # (au, class) -> {instance: D}, relative displacements, as stored or derived;
             # the same for the detail lattices (relative to the detail box).
             self._actions: dict[tuple[str, str], dict[str, np.ndarray]] = {}

@@ -13,7 +13,7 @@ The file holds one table per follower class, ``[field]``, with ``leaders``: an i
 table of leader class to reach (canvas units, > 0). A leader may follow others in turn;
 :func:`coupling_order` gives the followers leaders first, and a cycle is an error.
 Optional ``keep_own``: AUs under which the follower keeps its own action wherever the
-leaders reach (:func:`load_kept_actions`): the gaze moves the pupil inside an eye white
+leaders reach (:func:`load_coupling`): the gaze moves the pupil inside an eye white
 that stays still.
 """
 
@@ -28,10 +28,11 @@ from lianpu._util.toml import check_fields, read_toml
 from lianpu._util.validate import is_number
 from lianpu.errors import AUBankError
 
-__all__ = ["coupling_order", "load_coupling", "load_kept_actions"]
+__all__ = ["coupling_order", "load_coupling"]
 
 
-def load_coupling(path: str | os.PathLike, classes: Mapping) -> dict[str, dict[str, float]]:
+def load_coupling(path: str | os.PathLike, classes: Mapping, aus: Mapping
+                  ) -> tuple[dict[str, dict[str, float]], dict[str, tuple[str, ...]]]:
     """Read and validate ``coupling.toml``; an absent file couples nothing.
 
     Parameters
@@ -40,24 +41,31 @@ def load_coupling(path: str | os.PathLike, classes: Mapping) -> dict[str, dict[s
         The file.
     classes : mapping of str to LatticeSpec
         The bank's lattices: followers and leaders must be among them.
+    aus : mapping of str to ActionUnit
+        The catalogue: the ``keep_own`` names must be among it.
 
     Returns
     -------
-    dict of str to dict of str to float
+    coupling : dict of str to dict of str to float
         Follower class -> {leader class: reach in canvas units}, followers in
         :func:`coupling_order`.
+    kept : dict of str to tuple of str
+        Follower class -> the AUs under which it keeps its own action (``keep_own``);
+        followers without one are absent.
 
     Raises
     ------
     AUBankError
         An unknown class, a class following itself, a reach that is not a positive finite
-        number, or a cycle; the message names the file and the table.
+        number, a ``keep_own`` that is not a list of distinct AU names of the catalogue, or
+        a cycle; the message names the file and the table.
     """
     path = Path(path)
     if not path.is_file():
-        return {}
+        return {}, {}
     doc = read_toml(path, error=AUBankError)
     out: dict[str, dict[str, float]] = {}
+    kept: dict[str, tuple[str, ...]] = {}
     for follower, table in doc.items():
         where = f"{path}: [{follower}]"
         if follower not in classes:
@@ -81,48 +89,21 @@ def load_coupling(path: str | os.PathLike, classes: Mapping) -> dict[str, dict[s
                                   f"canvas units, got {r!r}")
             reach[leader] = float(r)
         out[follower] = reach
+        if "keep_own" in table:
+            kept[follower] = _kept(table["keep_own"], f"{where}.keep_own", aus)
     order = coupling_order(out, where=str(path))
-    return {f: out[f] for f in order}
+    return {f: out[f] for f in order}, kept
 
 
-def load_kept_actions(path: str | os.PathLike, aus: Mapping) -> dict[str, tuple[str, ...]]:
-    """The AUs under which each follower keeps its own action (``keep_own``).
-
-    Parameters
-    ----------
-    path : path-like
-        ``coupling.toml`` (read by :func:`load_coupling` first, which checks the rest).
-    aus : mapping of str to ActionUnit
-        The catalogue: the names must be among it.
-
-    Returns
-    -------
-    dict of str to tuple of str
-        Follower class -> AU names; followers without ``keep_own`` are absent.
-
-    Raises
-    ------
-    AUBankError
-        ``keep_own`` is not a list of distinct AU names of the catalogue.
-    """
-    path = Path(path)
-    if not path.is_file():
-        return {}
-    out: dict[str, tuple[str, ...]] = {}
-    for follower, table in read_toml(path, error=AUBankError).items():
-        kept = table.get("keep_own") if isinstance(table, dict) else None
-        if kept is None:
-            continue
-        where = f"{path}: [{follower}].keep_own"
-        if (not isinstance(kept, list) or not all(isinstance(a, str) for a in kept)
-                or len(set(kept)) != len(kept)):
-            raise AUBankError(f"{where}: expected a list of distinct AU names, got {kept!r}")
-        unknown = [a for a in kept if a not in aus]
-        if unknown:
-            raise AUBankError(f"{where}: {unknown[0]!r} is not an AU of the catalogue "
-                              f"(action_units.toml)")
-        out[follower] = tuple(kept)
-    return out
+def _kept(names, where: str, aus: Mapping) -> tuple[str, ...]:
+    if (not isinstance(names, list) or not all(isinstance(a, str) for a in names)
+            or len(set(names)) != len(names)):
+        raise AUBankError(f"{where}: expected a list of distinct AU names, got {names!r}")
+    unknown = [a for a in names if a not in aus]
+    if unknown:
+        raise AUBankError(f"{where}: {unknown[0]!r} is not an AU of the catalogue "
+                          "(action_units.toml)")
+    return tuple(names)
 
 
 def coupling_order(coupling: Mapping[str, Mapping[str, float]], *, where: str = "coupling"

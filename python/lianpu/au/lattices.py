@@ -255,11 +255,7 @@ class LatticeSpec:
         tuple of 4 floats
             ``(x0, y0, x1, y1)``, canvas units.
         """
-        self._check_instance(instance)
-        x0, y0, x1, y1 = self.box
-        if instance == "left":
-            return (2.0 * MIDLINE - x1, y0, 2.0 * MIDLINE - x0, y1)
-        return self.box
+        return self._mirrored(self.box, instance)
 
     def lattice(self, instance: str | None = None) -> Lattice:
         """The :class:`lianpu.Lattice` of one instance (the authored one by default).
@@ -411,10 +407,18 @@ class InstanceMotion:
         self.spec, self.instance = spec, instance
         self.lattice = spec.lattice(instance)
         self.stack = stack
-        self.detail = spec.detail_lattice(instance) if detail_stack is not None else None
-        self.detail_stack = detail_stack if self.detail is not None else None
-        self._composite = spec.composite(instance) if detail_stack is not None else None
-        self._detail_size = None if spec.detail is None else np.array(spec.detail.size)
+        composite = spec.composite(instance) if detail_stack is not None else None
+        self.detail = None if composite is None else spec.detail_lattice(instance)
+        self.detail_stack = None if composite is None else detail_stack
+        self._composite = composite
+        self._sets = [(self.lattice, stack)]
+        self._detail_size = None
+        if composite is not None and detail_stack is not None:
+            # the composite's stack, computed once: the rig binds with it, the checks read it
+            x0, y0, x1, y1 = composite[0].box
+            self._detail_size = np.array([x1 - x0, y1 - y0])
+            absolute = self._compose(stack * np.array(spec.size), detail_stack * self._detail_size)
+            self._sets.append((composite[0], absolute / self._detail_size))
 
     @property
     def box(self) -> tuple[float, float, float, float]:
@@ -437,16 +441,18 @@ class InstanceMotion:
         d = (self.detail_stack * self._detail_size).reshape(A, -1, 2)
         return np.concatenate([out, d], axis=1)
 
-    def accumulated(self, alpha: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-        """The displacements of intensities ``alpha`` ``(A,)``: ``(dP, dPd or None)``.
+    def accumulated(self, alpha: np.ndarray) -> np.ndarray:
+        """The class lattice's displacements for intensities ``alpha`` ``(A,)``, canvas units.
 
-        Canvas units (eq. 3 of the design, the core's ``accumulate``), as :meth:`deform`
-        takes them.
+        Eq. 3 of the design (the core's ``accumulate``), as :meth:`deform` takes them.
         """
-        dP = np.asarray(accumulate(self.stack, alpha, self.spec.size))
+        return np.asarray(accumulate(self.stack, alpha, self.spec.size))
+
+    def accumulated_detail(self, alpha: np.ndarray) -> np.ndarray | None:
+        """As :meth:`accumulated`, for the detail lattice; None without one."""
         if self.detail_stack is None or self._detail_size is None:
-            return dP, None
-        return dP, np.asarray(accumulate(self.detail_stack, alpha, tuple(self._detail_size)))
+            return None
+        return np.asarray(accumulate(self.detail_stack, alpha, tuple(self._detail_size)))
 
     def motion(self, points: np.ndarray) -> np.ndarray:
         """Every AU's displacement of ``points`` ``(A, N, 2)``, canvas units."""
@@ -459,6 +465,16 @@ class InstanceMotion:
         x0, y0, x1, y1 = self.detail.box
         return ((points[:, 0] >= x0) & (points[:, 0] <= x1) & (points[:, 1] >= y0)
                 & (points[:, 1] <= y1))
+
+    def runs(self, points: np.ndarray) -> list[tuple[int, int, bool]]:
+        """``(start, stop, inside)`` runs of consecutive points in and out of the detail box.
+
+        The rig binds those inside to the composite lattice, the others to the class lattice.
+        """
+        inside = self.in_detail(points)
+        cuts = [0, *(np.flatnonzero(np.diff(inside)) + 1), len(points)]
+        return [(int(a), int(b), bool(inside[a])) for a, b in zip(cuts, cuts[1:], strict=False)
+                if b > a]
 
     def deform(self, points: np.ndarray, dP: np.ndarray,
                dPd: np.ndarray | None = None) -> np.ndarray:
@@ -473,17 +489,24 @@ class InstanceMotion:
             out += self.detail.weights_matrix(points) @ dPd.reshape(-1, 2)
         return out
 
+    def _compose(self, dP: np.ndarray, dPd: np.ndarray) -> np.ndarray:
+        """The composite's absolute displacements for those of the two lattices.
+
+        Any leading axes (one per AU, say) are kept.
+        """
+        if self._composite is None:
+            raise AUBankError(f"class {self.spec.class_!r}: no detail lattice")
+        _, from_class, from_detail = self._composite
+        return (np.einsum("IJij,...ijc->...IJc", from_class, dP)
+                + np.einsum("IJij,...ijc->...IJc", from_detail, dPd))
+
     def composite_displacement(self, dP: np.ndarray, dPd: np.ndarray) -> tuple[Lattice,
                                                                              np.ndarray]:
         """The composite lattice and its absolute displacements for ``dP`` and ``dPd``.
 
         :meth:`LatticeSpec.composite` for accumulated displacements (as :meth:`deform`).
         """
-        if self._composite is None:
-            raise AUBankError(f"class {self.spec.class_!r}: no detail lattice")
-        lattice, from_class, from_detail = self._composite
-        return lattice, (np.einsum("IJij,ijc->IJc", from_class, dP)
-                         + np.einsum("IJij,ijc->IJc", from_detail, dPd))
+        return self._sets[-1][0], self._compose(dP, dPd)
 
     def jacobian_det(self, points: np.ndarray, alpha: np.ndarray) -> np.ndarray:
         """The Jacobian determinant of ``x -> x + motion`` at ``points`` ``(N,)``.
@@ -495,7 +518,7 @@ class InstanceMotion:
         points = np.ascontiguousarray(points, dtype=np.float64)
         out = np.empty(len(points))
         inside = self.in_detail(points)
-        for (lattice, rel), sel in zip(self.sets(), (~inside, inside), strict=False):
+        for (lattice, rel), sel in zip(self._sets, (~inside, inside), strict=False):
             x0, y0, x1, y1 = lattice.box
             if sel.any():
                 out[sel] = lattice.jacobian_det(
@@ -518,16 +541,7 @@ class InstanceMotion:
         inside the detail box (:meth:`LatticeSpec.composite`) exactly as the two lattices
         together.
         """
-        out = [(self.lattice, self.stack)]
-        if (self._composite is not None and self.detail_stack is not None
-                and self._detail_size is not None):
-            lattice, from_class, from_detail = self._composite
-            size = np.array(self.spec.size)
-            dsize = self._detail_size
-            absolute = (np.einsum("IJij,aijc->aIJc", from_class, self.stack * size)
-                        + np.einsum("IJij,aijc->aIJc", from_detail, self.detail_stack * dsize))
-            out.append((lattice, absolute / dsize))
-        return out
+        return list(self._sets)
 
 
 def format_lattices(specs: Mapping[str, LatticeSpec]) -> str:

@@ -224,9 +224,7 @@ class Scene:
                 else:  # the detail box's composite lattice where it is the inverse
                     motion = self._motion(key)
                     mx, my, valid = invert(motion.lattice, dP)
-                    cx, cy, cvalid = invert_detail(motion, dP, dPd)
-                    src = self.canvas_point(np.stack([cx.ravel(), cy.ravel()], 1))
-                    take = cvalid & motion.in_detail(src).reshape(cvalid.shape)
+                    cx, cy, take = invert_detail(motion, dP, dPd)
                     maps[key] = (np.where(take, cx, mx), np.where(take, cy, my),
                                  valid | take)
             return maps[key]
@@ -307,10 +305,6 @@ class Scene:
     def pixel(self, points) -> np.ndarray:
         """Canvas points as pixel coordinates ``(x, y)`` (centres at integers)."""
         return np.asarray(points, dtype=np.float64) * (self.size / CANVAS[2]) - 0.5
-
-    def canvas_point(self, pixels) -> np.ndarray:
-        """Pixel coordinates ``(x, y)`` (centres at integers) as canvas points."""
-        return (np.asarray(pixels, dtype=np.float64) + 0.5) * (CANVAS[2] / self.size)
 
 
 def _same_displacements(a: dict, b: dict) -> bool:

@@ -378,10 +378,8 @@ class VectorMakeup:
             else:  # the class lattice, and its composite inside a detail box
                 motion = self.rig.motions[key]
                 sets = motion.sets()
-                inside = motion.in_detail(pts)
-                cuts = np.flatnonzero(np.diff(inside)) + 1
-                for a, b in zip([0, *cuts], [*cuts, len(pts)], strict=True):
-                    lattice, D = sets[1] if inside[a] else sets[0]
+                for a, b, inside in motion.runs(pts):
+                    lattice, D = sets[int(inside)]
                     out.add(lattice.bind(pts[a:b]), D)
                 start = stop
                 continue

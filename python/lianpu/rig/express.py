@@ -376,13 +376,11 @@ class MakeupRig:
 
         def own_runs(key, pts) -> None:
             """Points on their class instance's own motion: in and out of its detail box."""
-            if key is None or motions_of[key].detail is None:
+            if key is None:
                 extend(key, key, pts)
                 return
-            inside = motions_of[key].in_detail(pts)
-            cuts = np.flatnonzero(np.diff(inside)) + 1
-            for a, b in zip([0, *cuts], [*cuts, len(pts)], strict=True):
-                extend(("detail", key) if inside[a] else key, key, pts[a:b])
+            for a, b, inside in motions_of[key].runs(pts):
+                extend(("detail", key) if inside else key, key, pts[a:b])
 
         composite = {key: m.sets()[1] for key, m in motions_of.items() if m.detail is not None}
         for i, (part, key, shapes) in enumerate(zip(parts, part_keys, rest, strict=True)):
@@ -480,7 +478,7 @@ class MakeupRig:
             Keyed by :attr:`instances`.
         """
         alpha = self.alpha(expression)
-        return {key: m.accumulated(alpha)[0] for key, m in self.motions.items()}
+        return {key: m.accumulated(alpha) for key, m in self.motions.items()}
 
     def detail_displacements(self, expression: Expression) -> dict[tuple[str, str], np.ndarray]:
         """The control-point displacements of every bound detail lattice, canvas units.
@@ -493,12 +491,8 @@ class MakeupRig:
         dict of (str, str) to ndarray of shape (ld+1, md+1, 2)
         """
         alpha = self.alpha(expression)
-        out = {}
-        for key, m in self.motions.items():
-            dPd = m.accumulated(alpha)[1]
-            if dPd is not None:
-                out[key] = dPd
-        return out
+        return {key: dPd for key, m in self.motions.items()
+                if (dPd := m.accumulated_detail(alpha)) is not None}
 
     def drawing_at(self, points: np.ndarray) -> Drawing:
         """The drawing of the rig's output ``(N, 2)`` (see :meth:`points`): no copy."""

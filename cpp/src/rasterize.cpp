@@ -1,6 +1,7 @@
 #include "lianpu/rasterize.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -118,11 +119,20 @@ class PieceCutter {
     }
 
   private:
+    // Floor and ceiling of a coordinate inside the image (0 <= v <= 2^16): by truncation,
+    // which is the floor there, where std::floor and std::ceil were a dozen instructions
+    // each outside the SSE4.1 clone (row_segment is not inlined into it).
+    static int floor_of(double v) { return int(v); }
+    static int ceil_of(double v) {
+        const int i = int(v);
+        return i + (double(i) < v);
+    }
+
     // A segment inside the image, [0, width] x [0, height], cut at every row it crosses.
     void walk(double x0, double y0, double x1, double y1) {
         const bool down = y1 > y0;
-        const int first = down ? int(std::floor(y0)) : int(std::ceil(y0)) - 1;
-        const int last = down ? int(std::ceil(y1)) - 1 : int(std::floor(y1));
+        const int first = down ? floor_of(y0) : ceil_of(y0) - 1;
+        const int last = down ? ceil_of(y1) - 1 : floor_of(y1);
         const int step = down ? 1 : -1;
         const int rows = std::max(0, (last - first) * step) + 1;
         double ys = y0, xs = x0;
@@ -139,12 +149,12 @@ class PieceCutter {
     // A segment within one row, cut at every column it crosses.
     void row_segment(int row, double x0, double y0, double x1, double y1) {
         if (x0 == x1) {
-            emit(std::clamp(int(std::floor(x0)), 0, width_ - 1), row, x0, y0, x1, y1);
+            emit(std::clamp(floor_of(x0), 0, width_ - 1), row, x0, y0, x1, y1);
             return;
         }
         const bool right = x1 > x0;
-        const int first = right ? int(std::floor(x0)) : int(std::ceil(x0)) - 1;
-        const int last = right ? int(std::ceil(x1)) - 1 : int(std::floor(x1));
+        const int first = right ? floor_of(x0) : ceil_of(x0) - 1;
+        const int last = right ? ceil_of(x1) - 1 : floor_of(x1);
         const int step = right ? 1 : -1;
         const int columns = std::max(0, (last - first) * step) + 1;
         double xs = x0, ys = y0;
@@ -308,7 +318,9 @@ class ExactCell {
 };
 
 // A run of pixels of one row with one coverage: what a layer's sweep produces. A layer's
-// spans come in row order and, within a row, left to right.
+// spans come in row order and, within a row, left to right and without gaps (a gap is a
+// span of coverage 0), so that the compositing merges them with the runs beneath without
+// a branch on whether a span is there.
 struct Span {
     std::int32_t row, x0, x1;
     float coverage;
@@ -324,6 +336,7 @@ class Records {
     std::size_t capacity() const { return capacity_; }
     bool empty() const { return size_ == 0; }
     const T* data() const { return data_.get(); }
+    T* data() { return data_.get(); }
     T& back() { return data_[size_ - 1]; }
     void clear() { size_ = 0; }
     // Room for n more without growing.
@@ -333,6 +346,11 @@ class Records {
     LIANPU_INLINE T& append() {
         if (size_ == capacity_) grow(2 * capacity_ + 16);
         return data_[size_++];
+    }
+    // After writing through data() into room made by reserve_more.
+    void set_size(std::size_t size) {
+        assert(size <= capacity_);
+        size_ = size;
     }
 
   private:
@@ -355,11 +373,19 @@ class SpanWriter {
         // Neighbouring cells of one coverage (most often 1) make one span.
         if (!out_.empty()) {
             Span& last = out_.back();
-            if (last.row == row && last.x1 == x0 && last.coverage == c) {
-                last.x1 = x1;
-                return;
+            if (last.row == row) {
+                if (last.x1 == x0 && last.coverage == c) {
+                    last.x1 = x1;
+                    return;
+                }
+                if (last.x1 < x0) append(row, last.x1, x0, 0.0f);
             }
         }
+        append(row, x0, x1, c);
+    }
+
+  private:
+    LIANPU_INLINE void append(int row, int x0, int x1, float c) {
         Span& span = out_.append();  // field by field, as PieceCutter::emit
         span.row = row;
         span.x0 = x0;
@@ -367,7 +393,6 @@ class SpanWriter {
         span.coverage = c;
     }
 
-  private:
     Records<Span>& out_;
 };
 
@@ -427,8 +452,12 @@ class LayerRasterizer {
         spans.reserve_more(2 * pieces_.size() + row_starts_.size());
         accumulated_.assign(fills, 0.0);
         inside_.assign(fills, 0);
-        for (std::size_t k = 0; k + 1 < row_starts_.size(); ++k)
-            sweep_row(row0_ + int(k), row_starts_[k], row_starts_[k + 1], painter);
+        for (std::size_t k = 0; k + 1 < row_starts_.size(); ++k) {
+            if (fills == 1)
+                sweep_row_one(row0_ + int(k), row_starts_[k], row_starts_[k + 1], painter);
+            else
+                sweep_row(row0_ + int(k), row_starts_[k], row_starts_[k + 1], painter);
+        }
     }
 
   private:
@@ -507,6 +536,42 @@ class LayerRasterizer {
                 inside_[sorted_[q].fill] = 0;
             }
         }
+    }
+
+    // sweep_row for a layer of one fill (most are): its sum in a register, with no count of
+    // the fills inside, and its rule known. The same numbers, in the same order.
+    void sweep_row_one(int row, std::size_t begin, std::size_t end, SpanWriter& painter) {
+        const FillRule rule = rules_[0];
+        double sum = 0.0;  // the signed area so far along the row
+        bool in = false;
+        int next_column = 0;
+        std::size_t run_begin = begin;
+        std::size_t k = begin;
+        while (k < end) {
+            const Piece& p = sorted_[k];
+            const int column = p.column;
+            std::size_t j = k + 1;
+            while (j < end && sorted_[j].column == column) ++j;
+            if (column > next_column) {
+                if (in) painter.paint(row, next_column, column, 1.0);
+                run_begin = k;
+            }
+            double coverage;
+            if (j == k + 1) {
+                coverage = coverage_from_area(sum + cell_area(p), rule);
+            } else {  // the general case's state, for its cells of several pieces
+                accumulated_[0] = sum;
+                inside_[0] = in;
+                inside_count_ = in;
+                coverage = cell_coverage(k, j, run_begin);
+            }
+            painter.paint(row, column, column + 1, coverage);
+            for (std::size_t q = k; q < j; ++q) sum += double(sorted_[q].y1) - sorted_[q].y0;
+            in = inside(whole(sum), rule);
+            next_column = column + 1;
+            k = j;
+        }
+        if (in && next_column < width_) painter.paint(row, next_column, width_, 1.0);
     }
 
     double cell_coverage(std::size_t k, std::size_t j, std::size_t run_begin) {
@@ -682,6 +747,122 @@ void fill_pixels(std::uint8_t* out, int n, std::uint32_t word) {
     if (x < n) std::memcpy(out + 4 * std::size_t(n - 4), &quad, 16);
 }
 
+// Whether two colours are the same bits: one compare of 16 bytes, without the branches of
+// four float compares (and their NaN cases).
+LIANPU_INLINE bool same_bits(F4 u, F4 v) {
+    Int4 a, b;
+    std::memcpy(&a, &u, sizeof a);
+    std::memcpy(&b, &v, sizeof b);
+#if defined(__SSE2__)
+    return _mm_movemask_epi8(_mm_cmpeq_epi32(__m128i(a), __m128i(b))) == 0xFFFF;
+#else
+    const Int4 eq = a == b;
+    return (eq[0] & eq[1] & eq[2] & eq[3]) != 0;
+#endif
+}
+
+// Pixels [x0, x1) of a row in one premultiplied colour.
+struct Run {
+    F4 c;
+    int x0, x1;
+
+    // Before a row's first run, so that every run has one before it to merge with: its
+    // colour's bits (all set) are no colour that blending makes.
+    static Run sentinel() {
+        Run s;
+        std::memset(&s.c, 0xff, sizeof s.c);
+        s.x0 = s.x1 = 0;
+        return s;
+    }
+};
+
+// A row's runs with one layer's spans in that row blended over them (premultiplied colour
+// c), into `out`: the spans [first, last) are contiguous, and the runs they overlap are
+// split at their ends and blended; the runs outside are copied. Neighbours of bitwise one
+// colour are merged (only a saving: merged or not, the bytes are the same).
+//
+// Under a span of partial coverage (most are one pixel, over one run) the merge is
+// branch-free: each step ends at the nearer of the two next ends and advances past
+// whichever ended there, where a loop over the runs under each span mispredicted its
+// exits. A gap or an opaque span, often long, skips the runs it spans by bisection.
+LIANPU_INLINE void blend_spans(const Records<Run>& row, const Span* first, const Span* last, F4 c,
+                               Records<Run>& out) {
+    const int a = first->x0, b = (last - 1)->x1;
+    const Run* const runs = row.data();
+    const std::size_t n = row.size();
+    std::size_t i = std::size_t(
+        std::partition_point(runs + 1, runs + n, [a](const Run& u) { return u.x1 <= a; }) - runs);
+    // Every step makes at most one run, and each one ends a run or a span; and one slot
+    // beyond, written when a step's run merges.
+    out.clear();
+    out.reserve_more(n + std::size_t(last - first) + 3);
+    Run* const o = out.data();
+    std::copy(runs, runs + i, o);  // the sentinel and the runs left of the spans
+    std::size_t w = i;
+    if (runs[i].x0 < a) o[w++] = Run{runs[i].c, runs[i].x0, a};
+    const float alpha = c[3];
+    const Span* s = first;
+    // The colour of o[w - 1], in a register: read back from memory, just stored, it put a
+    // store-to-load forwarding on every step's critical path.
+    F4 before = o[w - 1].c;
+    const auto put = [&](F4 colour, int x0, int x1) {
+        if (same_bits(before, colour)) {
+            o[w - 1].x1 = x1;
+        } else {
+            o[w++] = Run{colour, x0, x1};
+            before = colour;
+        }
+    };
+    const bool opaque = alpha == 1.0f;
+    for (int x = a; x < b;) {
+        if (s->coverage == 0.0f || (opaque && s->coverage == 1.0f)) {
+            // A gap between the layer's shapes leaves the runs beneath as they are, and an
+            // opaque span replaces them (the blend below gives c, exactly): long spans over
+            // many runs, whose ends are found by bisection, not stepped through.
+            const int end = s->x1;
+            const std::size_t j =
+                std::size_t(std::partition_point(runs + i, runs + n,
+                                                 [end](const Run& u) { return u.x1 <= end; }) -
+                            runs);
+            if (s->coverage != 0.0f) {
+                put(c, x, end);
+            } else if (j == i) {
+                put(runs[i].c, x, end);
+            } else {
+                put(runs[i].c, x, runs[i].x1);
+                if (j > i + 1) {
+                    put(runs[i + 1].c, runs[i + 1].x0, runs[i + 1].x1);
+                    std::copy(runs + i + 2, runs + j, o + w);
+                    w += j - i - 2;
+                    before = runs[j - 1].c;
+                }
+                if (j < n && runs[j].x0 < end) put(runs[j].c, runs[j].x0, end);
+            }
+            x = end;
+            i = j;
+            ++s;
+            continue;
+        }
+        const Run& u = runs[i];
+        const int x1 = std::min(u.x1, s->x1);
+        const F4 colour = c * s->coverage + u.c * (1.0f - s->coverage * alpha);
+        const bool same = same_bits(before, colour);
+        before = colour;  // merged or not, o[w - 1] is now of this colour
+        o[w] = Run{colour, x, x1};
+        o[w - same].x1 = x1;
+        w += !same;
+        i += u.x1 == x1;
+        s += s->x1 == x1;
+        x = x1;
+    }
+    if (i < n && runs[i].x0 < b) {  // the run reaching past the spans: its rest
+        o[w++] = Run{runs[i].c, b, runs[i].x1};
+        ++i;
+    }
+    std::copy(runs + i, runs + n, o + w);
+    out.set_size(w + (n - i));
+}
+
 }  // namespace
 
 double coverage_from_area(double area, FillRule rule) {
@@ -701,14 +882,18 @@ namespace {
 struct Scratch {
     LayerRasterizer layer;
     std::vector<Records<Span>> spans;  // per layer
+    Records<Run> row, rebuilt;         // a row's runs, before and after a layer
 
     void release_if_large() {
         constexpr std::size_t kScratchKeep = std::size_t{16} << 20;
         std::size_t bytes = layer.held_bytes();
         for (const auto& s : spans) bytes += s.capacity() * sizeof(Span);
+        bytes += (row.capacity() + rebuilt.capacity()) * sizeof(Run);
         if (bytes <= kScratchKeep) return;
         layer.release();
         spans.clear();
+        row = Records<Run>();
+        rebuilt = Records<Run>();
     }
 };
 thread_local Scratch thread_scratch;
@@ -745,96 +930,44 @@ void rasterize_checked(const RasterDrawing& d, const RasterTarget& t, Scratch& s
         bg = F4{float(t.background[0] * a), float(t.background[1] * a), float(t.background[2] * a),
                 float(a)};
     }
-    // A row is kept as runs of one colour, not as pixels: a layer's spans split and blend
-    // runs, and each run is converted to bytes once, so that the work per pixel is one
-    // 4-byte store and the rest grows with the spans (the edges), as cairo's fills do.
-    struct Run {
-        int x0, x1;
-        F4 c;  // premultiplied
-    };
-    std::vector<Run> runs;
-    Records<Run> next;
-    const auto push = [&next](int x0, int x1, F4 c) {
-        // Bitwise equal colours: one 16-byte compare, not four float compares with their
-        // NaN branches. Merging is only a saving (merged or not, the bytes are the same).
-        if (!next.empty() && next.back().x1 == x0 &&
-            std::memcmp(&next.back().c, &c, sizeof(c)) == 0) {
-            next.back().x1 = x1;
-            return;
-        }
-        // Field by field: a whole Run built on the stack from 4-byte stores and copied in
-        // 16-byte loads stalls on store forwarding, a fifth of the compositing's time.
-        Run& run = next.append();
-        run.x0 = x0;
-        run.x1 = x1;
-        run.c = c;
-    };
     const std::size_t W = std::size_t(t.width);
     if (t.coverage)
         for (std::size_t l = 0; l < d.layer_count; ++l)
             for (const Span* sp = spans[l].data(); sp != spans[l].data() + spans[l].size(); ++sp)
-                std::fill_n(t.coverage + (l * t.height + sp->row) * W + sp->x0, sp->x1 - sp->x0,
-                            sp->coverage);
+                if (sp->coverage > 0)
+                    std::fill_n(t.coverage + (l * t.height + sp->row) * W + sp->x0, sp->x1 - sp->x0,
+                                sp->coverage);
+    // A row is kept as runs of one colour, not as pixels: a layer's spans split and blend
+    // runs, and each run is converted to bytes once, so that the work per pixel is one
+    // 4-byte store and the rest grows with the spans (the edges), as cairo's fills do.
+    // Runs cover the row, left to right; before them a sentinel, so that every run has
+    // one before it to merge with.
+    Records<Run>& row = scratch.row;
+    Records<Run>& rebuilt = scratch.rebuilt;
     std::vector<std::size_t> cursor(d.layer_count, 0);
     for (int r = 0; r < t.height; ++r) {
-        runs.assign(1, {0, t.width, bg});
+        row.clear();
+        row.append() = Run::sentinel();
+        row.append() = Run{bg, 0, t.width};
         for (std::size_t l = 0; l < d.layer_count; ++l) {
             // Raw pointers: through the Records the compiler reloads the data pointer on
             // every access, as the stores to the runs might alias it.
-            const Span* sp = spans[l].data() + cursor[l];
-            const Span* const sp_end = spans[l].data() + spans[l].size();
-            if (sp == sp_end || sp->row != r) continue;
-            const F4 c = colours[l];
-            // Only the runs under the layer's spans change: those are rebuilt, in one pass
-            // over the spans and the runs together, and spliced in.
-            const int lo = sp->x0;
-            Run* const first = &*std::partition_point(runs.begin(), runs.end(),
-                                                      [lo](const Run& u) { return u.x1 <= lo; });
-            Run* const runs_end = runs.data() + runs.size();
-            Run* it = first;  // the run holding column x
-            int x = it->x0;   // the first column not yet rebuilt
-            next.clear();
-            for (; sp != sp_end && sp->row == r; ++sp) {
-                // Unchanged up to the span (the runs cover the row, so `it` stays in it).
-                while (it->x1 <= sp->x0) {
-                    push(x, it->x1, it->c);
-                    x = it->x1;
-                    ++it;
-                }
-                if (x < sp->x0) {
-                    push(x, sp->x0, it->c);
-                    x = sp->x0;
-                }
-                // Blended under it.
-                const float keep = 1.0f - sp->coverage * c[3];
-                const F4 paint = c * sp->coverage;
-                while (it != runs_end && it->x1 <= sp->x1) {
-                    push(x, it->x1, paint + it->c * keep);
-                    x = it->x1;
-                    ++it;
-                }
-                if (x < sp->x1) {
-                    push(x, sp->x1, paint + it->c * keep);
-                    x = sp->x1;
-                }
-            }
-            cursor[l] = std::size_t(sp - spans[l].data());
-            if (it != runs_end && x > it->x0) {  // the rest of the last run reached
-                push(x, it->x1, it->c);
-                ++it;
-            }
-            const auto i0 = runs.begin() + (first - runs.data());
-            const auto i1 = runs.begin() + (it - runs.data());
-            const auto at = runs.erase(i0, i1);
-            runs.insert(at, next.data(), next.data() + next.size());
+            const Span* const first = spans[l].data() + cursor[l];
+            const Span* last = first;
+            const Span* const end = spans[l].data() + spans[l].size();
+            while (last != end && last->row == r) ++last;
+            if (last == first) continue;
+            cursor[l] = std::size_t(last - spans[l].data());
+            blend_spans(row, first, last, colours[l], rebuilt);
+            std::swap(row, rebuilt);
         }
         std::uint8_t* o = t.image + 4 * W * std::size_t(r);
-        for (const Run& run : runs) {
-            const float a = run.c[3];
+        for (const Run* run = row.data() + 1; run != row.data() + row.size(); ++run) {
+            const float a = run->c[3];
             // Straight colour: divided by alpha (0 stays 0).
             const float div = t.premultiplied || a == 1.0f ? 1.0f : (a > 0 ? 1.0f / a : 0.0f);
-            fill_pixels(o + 4 * std::size_t(run.x0), run.x1 - run.x0,
-                        to_pixel(run.c * F4{div, div, div, 1.0f}));
+            fill_pixels(o + 4 * std::size_t(run->x0), run->x1 - run->x0,
+                        to_pixel(run->c * F4{div, div, div, 1.0f}));
         }
     }
     scratch.release_if_large();

@@ -409,7 +409,7 @@ class LayerRasterizer {
     // Bytes held by the buffers, and their release (see Scratch).
     std::size_t held_bytes() const {
         return (pieces_.capacity() + sorted_.capacity()) * sizeof(Piece) +
-               (row_starts_.capacity() + next_.capacity()) * sizeof(std::size_t);
+               (row_starts_.capacity() + positions_.capacity()) * sizeof(std::size_t);
     }
     void release() { *this = LayerRasterizer(); }
 
@@ -474,17 +474,46 @@ class LayerRasterizer {
         // by row (a radix sort of two digits), over the layer's columns and rows only. Both
         // passes are linear, and the pieces of one cell keep the order they were cut in.
         sorted_.resize(pieces_.size());
-        next_.assign(std::size_t(right - left) + 1, 0);
-        for (const Piece& p : pieces_) ++next_[p.column - left];
-        std::size_t sum = 0;
-        for (std::size_t& n : next_) sum += std::exchange(n, sum);
-        for (const Piece& p : pieces_) sorted_[next_[p.column - left]++] = p;
-        row_starts_.assign(std::size_t(hi - lo) + 2, 0);
-        for (const Piece& p : sorted_) ++row_starts_[p.row - lo + 1];
-        for (std::size_t k = 1; k < row_starts_.size(); ++k) row_starts_[k] += row_starts_[k - 1];
-        next_.assign(row_starts_.begin(), row_starts_.end() - 1);
-        for (const Piece& p : sorted_) pieces_[next_[p.row - lo]++] = p;
+        counting_sort(
+            pieces_.data(), sorted_.data(), pieces_.size(), std::size_t(right - left) + 1,
+            [left](const Piece& p) { return std::size_t(p.column - left); }, nullptr);
+        counting_sort(
+            sorted_.data(), pieces_.data(), pieces_.size(), std::size_t(hi - lo) + 1,
+            [lo](const Piece& p) { return std::size_t(p.row - lo); }, &row_starts_);
         std::swap(pieces_, sorted_);
+    }
+
+    // A stable counting sort of the n pieces at `in` into `out` by key(piece), in
+    // [0, range); `starts`, if given, gets each key's first position and n last.
+    //
+    // A scatter is bound by latency, not bandwidth: consecutive pieces of one key (the
+    // cells of a steep edge share a column) each wait for the count the one before stored.
+    // So the input is cut in four, each quarter counted and scattered with positions of its
+    // own, the four side by side: four independent chains. A key's pieces are placed
+    // quarter after quarter, which keeps the sort stable.
+    template <class Key>
+    void counting_sort(const Piece* in, Piece* out, std::size_t n, std::size_t range, Key key,
+                       std::vector<std::size_t>* starts) {
+        constexpr std::size_t S = 4;
+        const std::size_t q = n / S;  // quarters [s q, (s + 1) q), the last also [S q, n)
+        positions_.assign(S * range, 0);
+        std::size_t* const at = positions_.data();  // at[key * S + quarter]
+        for (std::size_t k = 0; k < q; ++k)
+            for (std::size_t s = 0; s < S; ++s) ++at[key(in[s * q + k]) * S + s];
+        for (std::size_t k = S * q; k < n; ++k) ++at[key(in[k]) * S + S - 1];
+        if (starts) starts->resize(range + 1);
+        std::size_t sum = 0;
+        for (std::size_t c = 0; c < range; ++c) {
+            if (starts) (*starts)[c] = sum;
+            for (std::size_t s = 0; s < S; ++s) sum += std::exchange(at[c * S + s], sum);
+        }
+        if (starts) (*starts)[range] = sum;
+        for (std::size_t k = 0; k < q; ++k)
+            for (std::size_t s = 0; s < S; ++s) {
+                const Piece& p = in[s * q + k];
+                out[at[key(p) * S + s]++] = p;
+            }
+        for (std::size_t k = S * q; k < n; ++k) out[at[key(in[k]) * S + S - 1]++] = in[k];
     }
 
     // A piece's signed area within its cell: the part of the cell right of it, times its
@@ -637,7 +666,7 @@ class LayerRasterizer {
     int width_ = 0, height_ = 0;
     std::vector<FillRule> rules_;
     std::vector<Piece> pieces_, sorted_;
-    std::vector<std::size_t> row_starts_, next_;
+    std::vector<std::size_t> row_starts_, positions_;
     int row0_ = 0;
     std::vector<double> accumulated_;  // per fill: signed area so far along the row
     std::vector<std::uint8_t> inside_;

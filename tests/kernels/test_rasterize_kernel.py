@@ -147,6 +147,53 @@ def test_composite_matches_the_python_rasteriser():
         assert np.percentile(diff, 95) <= 1.0
 
 
+def _layers(layers):
+    """The kernel's arguments for layers ``[(colour, [ring, ...]), ...]``, one nonzero fill
+    per ring, pixel units."""
+    rings = [np.asarray(r, np.float64) for _, rs in layers for r in rs]
+    counts = [len(rs) for _, rs in layers]
+    return (np.concatenate(rings), np.concatenate([[0], np.cumsum([len(r) for r in rings])]),
+            np.arange(len(rings) + 1), ["nonzero"] * len(rings),
+            np.concatenate([[0], np.cumsum(counts)]), np.array([c for c, _ in layers]))
+
+
+def test_composite_is_over_of_the_coverage_in_float32():
+    """The image is "over" of the layers' own coverage, premultiplied in float32, exactly as
+    the docstring says, to the last bit of rounding: on layers whose rows hold several
+    shapes (gaps over many runs beneath), opaque and translucent, whole and partial
+    pixels, shapes reaching past the image's sides, over a background and over none."""
+    rng = np.random.default_rng(7)
+    width, height = 61, 47
+    layers = []
+    for k in range(9):
+        alpha = 1.0 if k % 3 == 0 else float(rng.uniform(0.2, 0.9))
+        colour = [*rng.uniform(0, 1, 3), alpha]
+        rings = []
+        for _ in range(int(rng.integers(1, 5))):
+            x0, y0 = rng.uniform(-10, width), rng.uniform(-5, height)
+            w, h = rng.uniform(0.3, 30), rng.uniform(0.3, 25)
+            if rng.uniform() < 0.5:  # an axis-aligned box, often on whole pixels
+                x0, y0, w, h = np.round([x0, y0, w, h]) + [0, 0, 1, 1]
+                rings.append([[x0, y0], [x0 + w, y0], [x0 + w, y0 + h], [x0, y0 + h]])
+            else:
+                rings.append(_star(x0 + w / 2, y0 + h / 2, min(w, h) / 2, 9, 1))
+        layers.append((colour, rings))
+    args = _layers(layers)
+    f32 = np.float32
+    for background in (None, [0.9, 0.8, 0.7, 1.0], [0.2, 0.4, 0.6, 0.5]):
+        image, cov = rasterize(*args, 1.0, (0.0, 0.0), width, height, background=background,
+                               premultiplied=True, coverage=True)
+        bg = [0.0] * 4 if background is None else background
+        acc = np.empty((height, width, 4), f32)
+        acc[:] = [f32(bg[0] * bg[3]), f32(bg[1] * bg[3]), f32(bg[2] * bg[3]), f32(bg[3])]
+        for (c, _), layer_cov in zip(layers, cov, strict=True):
+            paint = np.array([c[0] * c[3], c[1] * c[3], c[2] * c[3], c[3]]).astype(f32)
+            keep = f32(1) - layer_cov * paint[3]
+            acc = paint * layer_cov[..., None] + acc * keep[..., None]
+        expected = np.clip(acc * f32(255) + f32(0.5), 0, 255).astype(np.uint8)
+        assert np.array_equal(image, expected), np.abs(image.astype(int) - expected).max()
+
+
 def _star(cx, cy, radius, points, step, turn=0.1):
     k = np.arange(points)
     a = turn + 2 * np.pi * k * step / points

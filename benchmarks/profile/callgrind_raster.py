@@ -14,6 +14,12 @@ runs the driver under ``valgrind --tool=callgrind``, counting only inside
 ``lianpu::rasterize``, on warm buffers. Each row also gives a hash of the image: a change
 meant to keep the bytes must keep it. With ``--repeat N`` it also times N plain calls (best
 of N). Needs g++, the GLM headers and valgrind.
+
+Instructions are not time where a loop waits on its own last store: keeping the
+compositing's merged colour in a register, not reading it back just stored, left the
+count as it was and took 4 % of the time at 1024 px; scattering the sorts' four quarters
+side by side, 5 %. Time the driver too (``--repeat``), and see where the time goes with a
+sampling profiler (``perf record -e cpu-clock`` needs no hardware counters).
 """
 
 import argparse

@@ -119,9 +119,10 @@ class PieceCutter {
     }
 
   private:
-    // Floor and ceiling of a coordinate inside the image (0 <= v <= 2^16): by truncation,
-    // which is the floor there, where std::floor and std::ceil were a dozen instructions
-    // each outside the SSE4.1 clone (row_segment is not inlined into it).
+    // Floor and ceiling of a coordinate inside the image (0 <= v <= 2^16, give or take
+    // an ulp above): by truncation, the floor of any v >= 0 below 2^31, where std::floor
+    // and std::ceil were a dozen instructions each outside the SSE4.1 clone (row_segment
+    // is not inlined into it).
     static int floor_of(double v) { return int(v); }
     static int ceil_of(double v) {
         const int i = int(v);
@@ -328,7 +329,8 @@ struct Span {
 
 // A growable array of plain records, its storage left uninitialised, appended to inline:
 // std::vector::emplace_back was a call where the compiler did not inline it, 3 % of the
-// instructions at 1024 px for the spans and 7 % for the compositing's runs.
+// instructions at 1024 px for the spans. The compositing writes its runs through data()
+// into room it reserved.
 template <class T>
 class Records {
   public:
@@ -930,8 +932,9 @@ thread_local Scratch thread_scratch;
 // The work of rasterize, compiled twice: for the baseline x86-64 and for CPUs with AVX2,
 // chosen at load time. What is inlined into it is compiled for both; the layer's run (the
 // cutting and sweeping) and the cutter's emit are forced in, the rest left to the compiler
-// (forcing every helper in measured slower). The gain, about 3 %, is mostly SSE4.1's
-// single-instruction floor and ceil in the cutter. AVX2 without FMA, not lianpu's usual
+// (forcing every helper in measured slower). The gain is about 2 % (it was 3 %, mostly
+// SSE4.1's single-instruction floor and ceil, before the cutter's floor and ceiling
+// became truncations: floor_of, ceil_of). AVX2 without FMA, not lianpu's usual
 // x86-64-v3 clone (simd.hpp): fused multiply-adds would round differently, and the two
 // clones must give the same bytes.
 #if defined(__x86_64__) && defined(__GNUC__) && defined(__ELF__) && !defined(LIANPU_NO_DISPATCH)

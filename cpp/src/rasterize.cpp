@@ -456,9 +456,9 @@ class LayerRasterizer {
         inside_.assign(fills, 0);
         for (std::size_t k = 0; k + 1 < row_starts_.size(); ++k) {
             if (fills == 1)
-                sweep_row_one(row0_ + int(k), row_starts_[k], row_starts_[k + 1], painter);
+                sweep_row<true>(row0_ + int(k), row_starts_[k], row_starts_[k + 1], painter);
             else
-                sweep_row(row0_ + int(k), row_starts_[k], row_starts_[k + 1], painter);
+                sweep_row<false>(row0_ + int(k), row_starts_[k], row_starts_[k + 1], painter);
         }
     }
 
@@ -530,8 +530,16 @@ class LayerRasterizer {
         inside_[fill] = now;
     }
 
+    // One row's pieces [begin, end) into spans. A layer of one fill (most are) keeps its
+    // sum and whether it is inside in registers, with its rule known: the same numbers, in
+    // the same order, as the general case's per-fill sums and count of fills inside.
+    template <bool OneFill>
     void sweep_row(int row, std::size_t begin, std::size_t end, SpanWriter& painter) {
+        const FillRule rule = rules_[0];  // OneFill's
+        double sum = 0.0;                 // OneFill's signed area so far along the row
+        bool in = false;                  // and whether it is inside
         inside_count_ = 0;
+        const auto inside_any = [&] { return OneFill ? in : inside_count_ > 0; };
         int next_column = 0;            // the first column not yet painted
         std::size_t run_begin = begin;  // first piece of the current run of adjacent cells
         std::size_t k = begin;
@@ -541,68 +549,50 @@ class LayerRasterizer {
             while (j < end && sorted_[j].column == column) ++j;
             if (column > next_column) {
                 // A gap: no edge inside, so one winding number over it.
-                if (inside_count_ > 0) painter.paint(row, next_column, column, 1.0);
+                if (inside_any()) painter.paint(row, next_column, column, 1.0);
                 run_begin = k;
             }
-            painter.paint(row, column, column + 1, cell_coverage(k, j, run_begin));
-            int last_fill = -1;
-            for (std::size_t q = k; q < j; ++q) {
-                accumulated_[sorted_[q].fill] += double(sorted_[q].y1) - sorted_[q].y0;
-                if (sorted_[q].fill != last_fill && last_fill >= 0) set_inside(last_fill);
-                last_fill = sorted_[q].fill;
+            if constexpr (OneFill) {
+                double coverage;
+                if (j == k + 1) {
+                    coverage = coverage_from_area(sum + cell_area(sorted_[k]), rule);
+                } else {  // the general case's state, for its cells of several pieces
+                    accumulated_[0] = sum;
+                    inside_[0] = in;
+                    inside_count_ = in;
+                    coverage = cell_coverage(k, j, run_begin);
+                }
+                painter.paint(row, column, column + 1, coverage);
+                for (std::size_t q = k; q < j; ++q) sum += double(sorted_[q].y1) - sorted_[q].y0;
+                in = inside(whole(sum), rule);
+            } else {
+                painter.paint(row, column, column + 1, cell_coverage(k, j, run_begin));
+                int last_fill = -1;
+                for (std::size_t q = k; q < j; ++q) {
+                    accumulated_[sorted_[q].fill] += double(sorted_[q].y1) - sorted_[q].y0;
+                    if (sorted_[q].fill != last_fill && last_fill >= 0) set_inside(last_fill);
+                    last_fill = sorted_[q].fill;
+                }
+                set_inside(last_fill);
             }
-            set_inside(last_fill);
             next_column = column + 1;
             k = j;
         }
-        if (inside_count_ > 0 && next_column < width_) painter.paint(row, next_column, width_, 1.0);
-        // Closed rings leave every sum at 0 except for their parts right of the image: the
-        // sums of the row's fills are cleared, or all of them where that is fewer stores.
-        if (accumulated_.size() <= end - begin) {
-            std::fill(accumulated_.begin(), accumulated_.end(), 0.0);
-            std::fill(inside_.begin(), inside_.end(), 0);
-        } else {
-            for (std::size_t q = begin; q < end; ++q) {
-                accumulated_[sorted_[q].fill] = 0.0;
-                inside_[sorted_[q].fill] = 0;
+        if (inside_any() && next_column < width_) painter.paint(row, next_column, width_, 1.0);
+        if constexpr (!OneFill) {
+            // Closed rings leave every sum at 0 except for their parts right of the image:
+            // the sums of the row's fills are cleared, or all of them where that is fewer
+            // stores.
+            if (accumulated_.size() <= end - begin) {
+                std::fill(accumulated_.begin(), accumulated_.end(), 0.0);
+                std::fill(inside_.begin(), inside_.end(), 0);
+            } else {
+                for (std::size_t q = begin; q < end; ++q) {
+                    accumulated_[sorted_[q].fill] = 0.0;
+                    inside_[sorted_[q].fill] = 0;
+                }
             }
         }
-    }
-
-    // sweep_row for a layer of one fill (most are): its sum in a register, with no count of
-    // the fills inside, and its rule known. The same numbers, in the same order.
-    void sweep_row_one(int row, std::size_t begin, std::size_t end, SpanWriter& painter) {
-        const FillRule rule = rules_[0];
-        double sum = 0.0;  // the signed area so far along the row
-        bool in = false;
-        int next_column = 0;
-        std::size_t run_begin = begin;
-        std::size_t k = begin;
-        while (k < end) {
-            const Piece& p = sorted_[k];
-            const int column = p.column;
-            std::size_t j = k + 1;
-            while (j < end && sorted_[j].column == column) ++j;
-            if (column > next_column) {
-                if (in) painter.paint(row, next_column, column, 1.0);
-                run_begin = k;
-            }
-            double coverage;
-            if (j == k + 1) {
-                coverage = coverage_from_area(sum + cell_area(p), rule);
-            } else {  // the general case's state, for its cells of several pieces
-                accumulated_[0] = sum;
-                inside_[0] = in;
-                inside_count_ = in;
-                coverage = cell_coverage(k, j, run_begin);
-            }
-            painter.paint(row, column, column + 1, coverage);
-            for (std::size_t q = k; q < j; ++q) sum += double(sorted_[q].y1) - sorted_[q].y0;
-            in = inside(whole(sum), rule);
-            next_column = column + 1;
-            k = j;
-        }
-        if (in && next_column < width_) painter.paint(row, next_column, width_, 1.0);
     }
 
     double cell_coverage(std::size_t k, std::size_t j, std::size_t run_begin) {
@@ -857,17 +847,14 @@ LIANPU_INLINE void blend_spans(const Records<Run>& row, const Span* first, const
                             runs);
             if (s->coverage != 0.0f) {
                 put(c, x, end);
-            } else if (j == i) {
-                put(runs[i].c, x, end);
-            } else {
-                put(runs[i].c, x, runs[i].x1);
+            } else {  // the rest of the run holding x, those within, the start of the next
+                put(runs[i].c, x, std::min(runs[i].x1, end));
                 if (j > i + 1) {
-                    put(runs[i + 1].c, runs[i + 1].x0, runs[i + 1].x1);
-                    std::copy(runs + i + 2, runs + j, o + w);
-                    w += j - i - 2;
+                    std::copy(runs + i + 1, runs + j, o + w);
+                    w += j - i - 1;
                     before = runs[j - 1].c;
                 }
-                if (j < n && runs[j].x0 < end) put(runs[j].c, runs[j].x0, end);
+                if (j > i && j < n && runs[j].x0 < end) put(runs[j].c, runs[j].x0, end);
             }
             x = end;
             i = j;

@@ -1,0 +1,102 @@
+"""Where ``Rig.evaluate`` spends its time on a makeup, and what a displacement stack would cost.
+
+Usage::
+
+    python benchmarks/profile/rig_breakdown.py [--makeup guan_yu] [--preset angry]
+
+The ``makeup`` rows of ``benchmarks/run.py`` time one call for the whole makeup. This
+splits the call by lattice degree: each group of the rig's sets (same degree) is bound
+into a Rig of its own and timed in the same process (each row includes about 3 us of
+Python call). A set costs its points times the lattice's (l + 1)(m + 1) products, plus
+a fixed part per set.
+
+The second table times the alternative the FFD's linearity allows. A point's displacement
+is linear in its lattice's control displacements, so it is ``sum_a alpha_a u_a`` with
+``u_a`` the point's displacement under action ``a`` alone. Binding could keep every
+``u_a`` (actions x points x 16 bytes) and evaluate them with ``accumulate``'s weighted
+sum, which costs 2 products per point and active action in place of the lattice's, but
+reads each active action's row from memory. The table gives both times and their largest
+difference, for one expression (the preset at 60 %) and for 1000 frames of the preset's
+actions at random intensities. Nothing in lianpu evaluates this way yet: the script only
+measures it.
+"""
+
+import argparse
+import collections
+import time
+
+import numpy as np
+
+import lianpu
+from lianpu._core import Rig, accumulate
+
+
+def _best(call, repeat=7, number=200):
+    """Best seconds per call over ``repeat`` runs of ``number`` calls, after a warm-up."""
+    for _ in range(max(1, number // 10)):
+        call()
+    runs = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        for _ in range(number):
+            call()
+        runs.append((time.perf_counter() - start) / number)
+    return min(runs)
+
+
+def by_degree(rig, alpha):
+    """Rows (degree, sets, points, us per call) of the rig's sets grouped by lattice degree."""
+    ends = rig.rig.offsets[1:] + [rig.rig.size]
+    rest = rig.rig.evaluate(np.zeros(len(rig.names)))
+    groups = collections.defaultdict(list)
+    for (lattice, D), start, stop in zip(rig.set_lattices, rig.rig.offsets, ends, strict=True):
+        groups[lattice.degree].append((lattice, D, rest[start:stop]))
+    rows = []
+    for degree, sets in sorted(groups.items()):
+        part = Rig(len(rig.names))
+        for lattice, D, points in sets:
+            part.add(lattice.bind(points), D)
+        points = sum(len(p) for _, _, p in sets)
+        rows.append((degree, len(sets), points, _best(lambda r=part: r.evaluate(alpha)) * 1e6))
+    return rows
+
+
+def stacked(rig, alpha, frames=1000, seed=0):
+    """Rows (case, rig us, stack us, largest difference) of the lattice rig against the stack."""
+    aus = len(rig.names)
+    rest = rig.rig.evaluate(np.zeros(aus))
+    # u_a: every point's displacement under action a alone, shaped as accumulate's D.
+    u = np.stack([rig.rig.evaluate(np.eye(aus)[a]) - rest for a in range(aus)])[:, :, None, :]
+    many = np.random.default_rng(seed).uniform(0, 1, (frames, aus)) * (alpha != 0)
+    rows = []
+    for case, a, number in (("one expression", alpha, 200), (f"{frames} frames", many, 3)):
+        t_rig = _best(lambda a=a: rig.rig.evaluate(a), number=number)
+        t_stack = _best(lambda a=a: rest + accumulate(u, a, (1.0, 1.0))[..., 0, :],
+                        number=number)
+        diff = np.abs(rig.rig.evaluate(a) - (rest + accumulate(u, a, (1.0, 1.0))[..., 0, :]))
+        rows.append((case, t_rig * 1e6, t_stack * 1e6, float(diff.max())))
+    return rows, u.nbytes
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--makeup", default="guan_yu", help="a bank makeup id")
+    parser.add_argument("--preset", default="angry", help="an expression preset, at 60 %%")
+    args = parser.parse_args()
+    rig = lianpu.MakeupRig(lianpu.PatternBank().makeup(args.makeup))
+    alpha = rig.alpha(lianpu.preset(args.preset).at(0.6))
+    print(f"{args.makeup} {args.preset}@0.6: {rig.rig.size} points in {rig.rig.classes} sets, "
+          f"{np.count_nonzero(alpha)} of {len(rig.names)} actions active; the whole "
+          f"Rig.evaluate {_best(lambda: rig.rig.evaluate(alpha)) * 1e6:.1f} us")
+    print(f"{'degree':>8} {'sets':>5} {'points':>7} {'us':>8} {'ns/point':>9}")
+    for degree, sets, points, us in by_degree(rig, alpha):
+        print(f"{str(degree):>8} {sets:5d} {points:7d} {us:8.1f} {us / points * 1e3:9.1f}")
+    rows, nbytes = stacked(rig, alpha)
+    print(f"displacement stack: {nbytes / 1e6:.1f} MB")
+    print(f"{'case':>15} {'rig us':>10} {'stack us':>10} {'ratio':>6} {'largest diff':>13}")
+    for case, t_rig, t_stack, diff in rows:
+        print(f"{case:>15} {t_rig:10.1f} {t_stack:10.1f} {t_rig / t_stack:6.2f} {diff:13.2e}")
+
+
+if __name__ == "__main__":
+    main()

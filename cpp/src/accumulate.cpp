@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "ffd_block.hpp"
 #include "lianpu/errors.hpp"
 #include "lianpu/finite.hpp"
 #include "lianpu/simd.hpp"
@@ -23,8 +24,6 @@ constexpr std::size_t kTile = 32;
 // width apart in memory fall into the same few sets of the L1 cache, which holds only a
 // few of them at once, so that every frame would read them again from L2.
 constexpr std::size_t kPackFrames = 4;
-// Bytes of displacements per Rig::evaluate call of apply() (see there).
-constexpr std::size_t kFrameBytes = 16384;
 
 // The actions with a nonzero intensity, frame by frame: skipping the idle ones (most of
 // them, in most frames of real expressions) skips their rows of D entirely.
@@ -34,27 +33,37 @@ struct Active {
     std::vector<double> weight;
     std::vector<unsigned char> ever;  // per action: nonzero in some frame
 
-    Active(const double* alpha, std::size_t frames, std::size_t aus) : ever(aus, 0) {
-        start.reserve(frames + 1);
+    Active() = default;
+    Active(const double* alpha, std::size_t frames, std::size_t aus) {
+        fill(alpha, frames, aus, nullptr, aus);
+    }
+    // Actions 0..count of alpha (frames x width), action j at column columns[j] (at j when
+    // columns is null). Refilling keeps the buffers: a Rig refills one per class.
+    void fill(const double* alpha, std::size_t frames, std::size_t width,
+              const std::size_t* columns, std::size_t count) {
+        start.clear(), index.clear(), weight.clear();
+        ever.assign(count, 0);
         start.push_back(0);
         for (std::size_t f = 0; f < frames; ++f) {
-            for (std::size_t a = 0; a < aus; ++a)
-                if (alpha[f * aus + a] != 0.0) {
-                    index.push_back(a);
-                    weight.push_back(alpha[f * aus + a]);
-                    ever[a] = 1;
+            for (std::size_t j = 0; j < count; ++j) {
+                const double v = alpha[f * width + (columns ? columns[j] : j)];
+                if (v != 0.0) {
+                    index.push_back(j);
+                    weight.push_back(v);
+                    ever[j] = 1;
                 }
+            }
             start.push_back(index.size());
         }
     }
 };
 
 // Adds the active actions of frame f to N vectors of the output at q (rows of D `stride`
-// apart from `rows`), stores them scaled, and returns their sum times 0: NaN exactly when
-// one of them is not finite.
+// apart from `rows`), stores them scaled (plus `base` at q, if given), and returns their
+// sum times 0: NaN exactly when one of them is not finite.
 template <int N>
 LIANPU_INLINE V4 tile(const double* rows, std::size_t stride, const Active& active, std::size_t f,
-                      V4 sv, double* out) {
+                      V4 sv, const double* base, double* out) {
     V4 sum[N];
 #pragma GCC unroll 8
     for (int i = 0; i < N; ++i) sum[i] = splat4(0.0);
@@ -67,24 +76,27 @@ LIANPU_INLINE V4 tile(const double* rows, std::size_t stride, const Active& acti
     V4 all = splat4(0.0);
 #pragma GCC unroll 8
     for (int i = 0; i < N; ++i) {
-        store4(out + 4 * i, sum[i] * sv);
+        store4(out + 4 * i, base ? load4(base + 4 * i) + sum[i] * sv : sum[i] * sv);
         all += sum[i];
     }
     return all * 0.0;
 }
 
-// dP[f] = scale (*) sum over the active actions of frame f of weight * D[action], with
-// scale = gain * box_size, for every frame. Tile by tile of the output, frame after frame
-// within a tile, so that a tile's rows of D (at most aus * 256 bytes) are read from memory
-// once and from the L1 cache for every further frame. Returns false when a result is not
-// finite, which a non-finite value in an active row of D makes sure of (w * inf and
-// w * NaN are not finite for w != 0), and so does an overflow.
+// dP[f] = base + scale (*) sum over the active actions of frame f of weight * D[action],
+// with scale = gain * box_size, for every frame; frame f's doubles start at
+// dP + f * out_stride, and a null base adds nothing. Tile by tile of the output, frame
+// after frame within a tile, so that a tile's rows of D (at most aus * 256 bytes) are read
+// from memory once and from the L1 cache for every further frame. Returns false when a
+// result is not finite, which a non-finite value in an active row of D makes sure of
+// (w * inf and w * NaN are not finite for w != 0), and so does an overflow.
 LIANPU_HOT bool weighted_sum(const double* d, std::size_t aus, std::size_t width,
-                             const Active& active, std::size_t frames, Vec2 scale, double* dP) {
+                             const Active& active, std::size_t frames, Vec2 scale,
+                             const double* base, double* dP, std::size_t out_stride) {
     const V4 sv = V4{scale.x, scale.y, scale.x, scale.y};  // rows are x, y, x, y, ...
     V4 poison = splat4(0.0);  // x * 0 is NaN exactly when x is not finite
     const bool pack = frames >= kPackFrames;
     std::vector<double> packed(pack ? aus * kTile : 0);
+    const auto at = [base](std::size_t q) { return base ? base + q : nullptr; };
     std::size_t q = 0;
     for (; q + kTile <= width; q += kTile) {
         const double* rows = d + q;
@@ -96,34 +108,37 @@ LIANPU_HOT bool weighted_sum(const double* d, std::size_t aus, std::size_t width
             rows = packed.data(), stride = kTile;
         }
         for (std::size_t f = 0; f < frames; ++f)
-            poison += tile<kTile / 4>(rows, stride, active, f, sv, dP + f * width + q);
+            poison += tile<kTile / 4>(rows, stride, active, f, sv, at(q), dP + f * out_stride + q);
     }
     // The rest, fewer than kTile doubles: whole vectors, then one x, y pair (width is even).
     const std::size_t vectors = (width - q) / 4;
     for (std::size_t f = 0; f < frames; ++f) {
-        double* out = dP + f * width + q;
+        double* out = dP + f * out_stride + q;
+        const double* b = at(q);
         switch (vectors) {
-            case 7: poison += tile<7>(d + q, width, active, f, sv, out); break;
-            case 6: poison += tile<6>(d + q, width, active, f, sv, out); break;
-            case 5: poison += tile<5>(d + q, width, active, f, sv, out); break;
-            case 4: poison += tile<4>(d + q, width, active, f, sv, out); break;
-            case 3: poison += tile<3>(d + q, width, active, f, sv, out); break;
-            case 2: poison += tile<2>(d + q, width, active, f, sv, out); break;
-            case 1: poison += tile<1>(d + q, width, active, f, sv, out); break;
+            case 7: poison += tile<7>(d + q, width, active, f, sv, b, out); break;
+            case 6: poison += tile<6>(d + q, width, active, f, sv, b, out); break;
+            case 5: poison += tile<5>(d + q, width, active, f, sv, b, out); break;
+            case 4: poison += tile<4>(d + q, width, active, f, sv, b, out); break;
+            case 3: poison += tile<3>(d + q, width, active, f, sv, b, out); break;
+            case 2: poison += tile<2>(d + q, width, active, f, sv, b, out); break;
+            case 1: poison += tile<1>(d + q, width, active, f, sv, b, out); break;
             default: break;
         }
     }
     bool finite = all_zero4(poison);
     if (width % 4)
         for (std::size_t f = 0; f < frames; ++f) {
-            const std::size_t at = width - 2;
+            const std::size_t last = width - 2;
             double x = 0.0, y = 0.0;
             for (std::size_t k = active.start[f]; k < active.start[f + 1]; ++k) {
-                const double* r = d + active.index[k] * width + at;
+                const double* r = d + active.index[k] * width + last;
                 x += active.weight[k] * r[0], y += active.weight[k] * r[1];
             }
             finite = finite && std::isfinite(x) && std::isfinite(y);
-            dP[f * width + at] = x * scale.x, dP[f * width + at + 1] = y * scale.y;
+            const double bx = base ? base[last] : 0.0, by = base ? base[last + 1] : 0.0;
+            dP[f * out_stride + last] = bx + x * scale.x;
+            dP[f * out_stride + last + 1] = by + y * scale.y;
         }
     return finite;
 }
@@ -163,8 +178,8 @@ void accumulate(const Vec2* D, std::size_t aus, std::size_t count, const double*
     for (std::size_t a = 0; a < aus; ++a)
         if (!active.ever[a] && !finite_run(d + a * width, width))
             check_finite_displacements(d, aus, width);
-    if (!weighted_sum(d, aus, width, active, frames, gain * box_size,
-                      reinterpret_cast<double*>(dP))) {
+    if (!weighted_sum(d, aus, width, active, frames, gain * box_size, nullptr,
+                      reinterpret_cast<double*>(dP), width)) {
         check_finite_displacements(d, aus, width);
         // Finite input, and yet a sum is not: it overflowed. Refused, as Rig::evaluate
         // refuses the displacements it would apply.
@@ -177,38 +192,49 @@ std::size_t Rig::add(BoundPoints bound, std::vector<Vec2> D) {
     if (frozen_)
         throw InputError("Rig.add: this Rig is frozen (it has been evaluated): a Rig takes "
                          "every class before its first evaluate; build a new one");
-    const std::size_t expected = aus_ * bound.lattice().count();
-    if (D.size() != expected)
-        fail("D", "expected " + std::to_string(aus_) + " x " +
-                      std::to_string(bound.lattice().count()) + " displacements, got " +
-                      std::to_string(D.size()));
-    // Checked once here, so that evaluate() need not.
-    check_finite_displacements(reinterpret_cast<const double*>(D.data()), aus_,
-                               2 * bound.lattice().count());
-    const std::size_t offset = size_;
-    size_ += bound.size();
-    parts_.push_back(Part{std::move(bound), std::move(D), offset});
-    return offset;
+    const Lattice& lat = bound.lattice();
+    const std::size_t count = lat.count(), n = bound.size();
+    if (D.size() != aus_ * count)
+        fail("D", "expected " + std::to_string(aus_) + " x " + std::to_string(count) +
+                      " displacements, got " + std::to_string(D.size()));
+    check_finite_displacements(reinterpret_cast<const double*>(D.data()), aus_, 2 * count);
+    Part part{bound.points(), {}, {}, size_};
+    // The control displacements of each action that moves the class, at intensity 1.
+    const Vec2 box_size(lat.box().width(), lat.box().height());
+    std::vector<Vec2> dP;
+    for (std::size_t a = 0; a < aus_; ++a) {
+        const Vec2* row = D.data() + a * count;
+        if (std::all_of(row, row + count, [](Vec2 v) { return v.x == 0.0 && v.y == 0.0; }))
+            continue;
+        part.acting.push_back(a);
+        for (std::size_t q = 0; q < count; ++q) dP.push_back(row[q] * box_size);
+    }
+    if (!part.acting.empty()) {
+        part.u.resize(part.acting.size() * n);
+        const auto dPw = lat.weighted(dP.data(), part.acting.size());
+        detail::deform_points(lat, part.points.data(), n, dPw.data(), part.acting.size(),
+                              part.u.data(), n, /*displacement=*/true);
+        if (!all_finite(reinterpret_cast<const double*>(part.u.data()), 2 * part.u.size()))
+            fail("D", "expected displacements whose product with the box size moves the points "
+                      "by finite amounts, got one that overflows");
+    }
+    size_ += n;
+    parts_.push_back(std::move(part));
+    return size_ - n;
 }
 
 void Rig::evaluate(const double* alpha, std::size_t frames, double gain, Vec2* out) const {
     check_finite_intensities(alpha, frames * aus_);
-    const Active active(alpha, frames, aus_);
-    std::vector<Vec2> dP;
+    Active active;  // a part's actions (its acting ones) with a nonzero intensity
     for (const Part& part : parts_) {
-        const Lattice& lat = part.bound.lattice();
-        dP.resize(frames * lat.count());
-        weighted_sum(reinterpret_cast<const double*>(part.D.data()), aus_, 2 * lat.count(), active,
-                     frames, gain * Vec2(lat.box().width(), lat.box().height()),
-                     reinterpret_cast<double*>(dP.data()));
-        // A few frames at a time: apply() keeps each chunk of points' basis for all its
-        // frames and reads every frame's displacements for every chunk, so these (64 bytes
-        // per control point and frame) should stay in the L1 cache; 1000 frames at once
-        // read them from L3, slower than one call per frame.
-        const std::size_t block = std::max<std::size_t>(1, kFrameBytes / (64 * lat.count()));
-        for (std::size_t f = 0; f < frames; f += block)
-            part.bound.apply(dP.data() + f * lat.count(), std::min(block, frames - f),
-                             out + f * size_ + part.offset, size_);
+        const std::size_t n = part.points.size(), k = part.acting.size();
+        const auto* points = reinterpret_cast<const double*>(part.points.data());
+        auto* first = reinterpret_cast<double*>(out + part.offset);
+        active.fill(alpha, frames, aus_, part.acting.data(), k);
+        if (!weighted_sum(reinterpret_cast<const double*>(part.u.data()), k, 2 * n, active, frames,
+                          Vec2(gain), points, first, 2 * size_))
+            fail("alpha", "expected intensities that move the points by finite amounts, got "
+                          "a weighted sum (times gain) that overflows");
     }
 }
 

@@ -150,7 +150,8 @@ LIANPU_INLINE void combine(int l, int m, const V4* bs, const V4* bt, const doubl
 
 template <int L, int M>
 LIANPU_INLINE bool deform_with(const Lattice& lat, const Vec2* points, std::size_t n,
-                               const Vec2* dPw, std::size_t frames, Vec2* out, std::size_t stride) {
+                               const Vec2* dPw, std::size_t frames, Vec2* out, std::size_t stride,
+                               bool displacement) {
     const Box& b = lat.box();
     const V4 inv_w = splat4(1.0 / b.width()), inv_h = splat4(1.0 / b.height());
     const int l = lat.l(), m = lat.m(), k_count = lat.count();
@@ -168,7 +169,10 @@ LIANPU_INLINE bool deform_with(const Lattice& lat, const Vec2* points, std::size
         for (std::size_t f = 0; f < frames; ++f) {
             V4 dx, dy;
             combine<L, M>(l, m, bs, bt, c.x_of(f, k_count), c.y_of(f, k_count), dx, dy);
-            store_points(out + f * stride + p, count, x + dx, y + dy);
+            if (displacement)
+                store_points(out + f * stride + p, count, dx, dy);
+            else
+                store_points(out + f * stride + p, count, x + dx, y + dy);
         }
     }
     return all_zero4(poison);
@@ -195,8 +199,9 @@ LIANPU_INLINE bool deform_with(const Lattice& lat, const Vec2* points, std::size
 }  // namespace
 
 LIANPU_HOT bool deform_points(const Lattice& lat, const Vec2* points, std::size_t n,
-                              const Vec2* dPw, std::size_t frames, Vec2* out, std::size_t stride) {
-    LIANPU_DISPATCH(lat, deform_with, (lat, points, n, dPw, frames, out, stride))
+                              const Vec2* dPw, std::size_t frames, Vec2* out, std::size_t stride,
+                              bool displacement) {
+    LIANPU_DISPATCH(lat, deform_with, (lat, points, n, dPw, frames, out, stride, displacement))
 }
 
 #undef LIANPU_DISPATCH

@@ -17,8 +17,9 @@ constexpr int kChunk = 4;
 constexpr int kFixedDegree = 5;
 
 // out[f * stride + p] = deformed points[p] under frame f of dPw (weighted displacements,
-// w_ij dP_ij). Returns false when a coordinate is not finite (the output is then garbage).
+// w_ij dP_ij), or with `displacement` only how far they move (zero outside the box).
+// Returns false when a coordinate is not finite (the output is then garbage).
 bool deform_points(const Lattice& lat, const Vec2* points, std::size_t n, const Vec2* dPw,
-                   std::size_t frames, Vec2* out, std::size_t stride);
+                   std::size_t frames, Vec2* out, std::size_t stride, bool displacement = false);
 
 }  // namespace lianpu::detail

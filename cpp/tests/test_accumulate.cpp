@@ -36,10 +36,58 @@ TEST(Accumulate, RigEqualsAccumulateThenApply) {
     EXPECT_EQ(rig.add(BoundPoints(b, pb.data(), 2), Db), 3u);
     const double alpha[2] = {0.7, 0.2};
     std::vector<Vec2> out(5), dP(9), expect(3);
-    rig.evaluate(alpha, 1, 1.0, out.data());
-    accumulate(Da.data(), 2, 9, alpha, 1, Vec2(10, 10), 1.0, dP.data());
+    rig.evaluate(alpha, 1, 0.8, out.data());
+    accumulate(Da.data(), 2, 9, alpha, 1, Vec2(10, 10), 0.8, dP.data());
     a.deform(pa.data(), 3, dP.data(), 1, expect.data());
-    for (int p = 0; p < 3; ++p) EXPECT_EQ(out[p], expect[p]);
+    // The Rig sums each action's point displacements, not the control points': the same
+    // linear map, its sums in another order.
+    for (int p = 0; p < 3; ++p) {
+        EXPECT_NEAR(out[p].x, expect[p].x, 1e-13);
+        EXPECT_NEAR(out[p].y, expect[p].y, 1e-13);
+        EXPECT_NE(out[p], pa[p]);
+    }
+    std::vector<Vec2> dPb(8), expect_b(2);
+    accumulate(Db.data(), 2, 8, alpha, 1, Vec2(20, 10), 0.8, dPb.data());
+    b.deform(pb.data(), 2, dPb.data(), 1, expect_b.data());
+    for (int p = 0; p < 2; ++p) {
+        EXPECT_NEAR(out[3 + p].x, expect_b[p].x, 1e-13);
+        EXPECT_NEAR(out[3 + p].y, expect_b[p].y, 1e-13);
+    }
+}
+
+TEST(Accumulate, RigGivesUnmovedPointsBackExactly) {
+    // A class no action moves, and points outside a moved class's box: bit for bit.
+    Lattice a(Box{0, 0, 10, 10}, 3, 2);
+    std::vector<Vec2> still = {{0.1, 0.3}, {7.7, 9.9}}, moved = {{5, 5}, {-3, 4}, {12, 5}};
+    std::vector<Vec2> D(2 * a.count());
+    Rig rig(2);
+    rig.add(BoundPoints(a, still.data(), 2), D);
+    for (int q = 0; q < a.count(); ++q) D[a.count() + q] = Vec2(0.01 * q, 0.02);
+    rig.add(BoundPoints(a, moved.data(), 3), D);
+    const double alpha[4] = {0.0, 0.0, 0.3, 0.9};  // two frames: at rest, then action 1
+    std::vector<Vec2> out(2 * 5);
+    rig.evaluate(alpha, 2, 1.0, out.data());
+    for (int p = 0; p < 2; ++p) {
+        EXPECT_EQ(out[p], still[p]);
+        EXPECT_EQ(out[5 + p], still[p]);
+    }
+    for (int p = 0; p < 3; ++p) EXPECT_EQ(out[2 + p], moved[p]);
+    EXPECT_NE(out[5 + 2], moved[0]);
+    EXPECT_EQ(out[5 + 3], moved[1]);
+    EXPECT_EQ(out[5 + 4], moved[2]);
+}
+
+TEST(Accumulate, RigRefusesDisplacementsThatOverflow) {
+    Lattice a(Box{0, 0, 1e10, 1e10}, 1, 1);
+    const Vec2 p(5, 5);
+    Rig rig(1);
+    // Finite relative displacements that overflow once times the box size.
+    EXPECT_THROW(rig.add(BoundPoints(a, &p, 1), std::vector<Vec2>(4, Vec2(1e300, 0))), InputError);
+    EXPECT_EQ(rig.size(), 0u);
+    rig.add(BoundPoints(a, &p, 1), std::vector<Vec2>(4, Vec2(1e290, 0)));
+    const double alpha = 1e300;
+    Vec2 out;
+    EXPECT_THROW(rig.evaluate(&alpha, 1, 1.0, &out), InputError);
 }
 
 TEST(Accumulate, FrozenRigRefusesAdd) {

@@ -20,6 +20,14 @@ void accumulate(const Vec2* D, std::size_t aus, std::size_t count, const double*
 // All pattern classes of a makeup, bound, with their actions over one shared list of AUs:
 // intensities go in, every deformed point of every class comes out, in one call.
 //
+// A point's displacement is linear in its lattice's control displacements, so under
+// intensities alpha it is gain * sum_a alpha_a u_a, u_a being its displacement under
+// action a alone. add() evaluates the lattice once per action that moves the class and
+// keeps those u_a (16 bytes per point and action); evaluate() only sums them, which costs
+// two products per point and active action whatever the lattice's degree. The result
+// equals accumulate() then BoundPoints::apply() within rounding (the sums run in another
+// order), and a class no action moves gives its points back bit for bit.
+//
 // Built, then frozen: add() every class, then freeze(); add() on a frozen Rig throws
 // InputError. The const members may run in any number of threads at once; add() and
 // freeze() must not run while anything else does. (The Python binding freezes the Rig at
@@ -30,6 +38,7 @@ class Rig {
 
     // Adds a class; D holds aus * lattice.count() relative displacements (zero for AUs
     // that do not act on it). Returns the index of its first point in evaluate()'s output.
+    // Throws InputError naming D when D is not finite or a displacement overflows.
     std::size_t add(BoundPoints bound, std::vector<Vec2> D);
     // No add() from now on.
     void freeze() { frozen_ = true; }
@@ -46,8 +55,9 @@ class Rig {
 
   private:
     struct Part {
-        BoundPoints bound;
-        std::vector<Vec2> D;
+        std::vector<Vec2> points;
+        std::vector<std::size_t> acting;  // the actions that move the class, in order
+        std::vector<Vec2> u;              // u[k * points.size() + p]: point p under acting[k]
         std::size_t offset;
     };
     std::size_t aus_;

@@ -1,24 +1,22 @@
-"""Where ``Rig.evaluate`` spends its time on a makeup, and what a displacement stack would cost.
+"""Where ``Rig.evaluate`` spends its time on a makeup, set by set, grouped by lattice degree.
 
 Usage::
 
     python benchmarks/profile/rig_breakdown.py [--makeup guan_yu] [--preset angry]
 
 The ``makeup`` rows of ``benchmarks/run.py`` time one call for the whole makeup. This
-splits the call by lattice degree: each group of the rig's sets (same degree) is bound
-into a Rig of its own and timed in the same process (each row includes about 3 us of
-Python call). A set costs its points times the lattice's (l + 1)(m + 1) products, plus
-a fixed part per set.
+splits the call: each group of the rig's sets with the same lattice degree is bound into
+a Rig of its own and timed in the same process (each row includes about 3 us of Python
+call). The Rig keeps each point's displacement under each action that moves its set, so a
+set costs about 2 products per point and active action plus a fixed part per set, whatever
+its degree; the lattice's (l + 1)(m + 1) products per point were paid once, by ``add``.
+Before it did so, the field's 3110 points on its (8, 10) lattice took 137 of 181 us of
+guan_yu angry@0.6 (44 ns a point); now they take about half of a call five times
+shorter (18 of 34 us on 18 December).
 
-The second table times the alternative the FFD's linearity allows. A point's displacement
-is linear in its lattice's control displacements, so it is ``sum_a alpha_a u_a`` with
-``u_a`` the point's displacement under action ``a`` alone. Binding could keep every
-``u_a`` (actions x points x 16 bytes) and evaluate them with ``accumulate``'s weighted
-sum, which costs 2 products per point and active action in place of the lattice's, but
-reads each active action's row from memory. The table gives both times and their largest
-difference, for one expression (the preset at 60 %) and for 1000 frames of the preset's
-actions at random intensities. Nothing in lianpu evaluates this way yet: the script only
-measures it.
+The last table times the same sums from one dense stack of every action's displacements
+(actions x points x 16 bytes, zeros included) through ``accumulate``: the Rig's stacks,
+per set and only of the actions that move it, read about half the bytes.
 """
 
 import argparse
@@ -62,7 +60,7 @@ def by_degree(rig, alpha):
 
 
 def stacked(rig, alpha, frames=1000, seed=0):
-    """Rows (case, rig us, stack us, largest difference) of the lattice rig against the stack."""
+    """Rows (case, rig us, dense us, largest difference) of the Rig against one dense stack."""
     aus = len(rig.names)
     rest = rig.rig.evaluate(np.zeros(aus))
     # u_a: every point's displacement under action a alone, shaped as accumulate's D.
@@ -92,8 +90,8 @@ def main():
     for degree, sets, points, us in by_degree(rig, alpha):
         print(f"{str(degree):>8} {sets:5d} {points:7d} {us:8.1f} {us / points * 1e3:9.1f}")
     rows, nbytes = stacked(rig, alpha)
-    print(f"displacement stack: {nbytes / 1e6:.1f} MB")
-    print(f"{'case':>15} {'rig us':>10} {'stack us':>10} {'ratio':>6} {'largest diff':>13}")
+    print(f"dense stack: {nbytes / 1e6:.1f} MB")
+    print(f"{'case':>15} {'rig us':>10} {'dense us':>10} {'ratio':>6} {'largest diff':>13}")
     for case, t_rig, t_stack, diff in rows:
         print(f"{case:>15} {t_rig:10.1f} {t_stack:10.1f} {t_rig / t_stack:6.2f} {diff:13.2e}")
 

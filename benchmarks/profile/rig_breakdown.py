@@ -21,25 +21,18 @@ per set and only of the actions that move it, read about half the bytes.
 
 import argparse
 import collections
-import time
+import sys
+from pathlib import Path
 
 import numpy as np
 
-import lianpu
-from lianpu._core import Rig, accumulate
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+import lianpu  # noqa: E402
+from lianpu._core import Rig, accumulate  # noqa: E402
+from timing import Timer  # noqa: E402
 
-def _best(call, repeat=7, number=200):
-    """Best seconds per call over ``repeat`` runs of ``number`` calls, after a warm-up."""
-    for _ in range(max(1, number // 10)):
-        call()
-    runs = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        for _ in range(number):
-            call()
-        runs.append((time.perf_counter() - start) / number)
-    return min(runs)
+TIMER = Timer(budget=0.5, repeat=7)
 
 
 def by_degree(rig, alpha):
@@ -55,7 +48,7 @@ def by_degree(rig, alpha):
         for lattice, D, points in sets:
             part.add(lattice.bind(points), D)
         points = sum(len(p) for _, _, p in sets)
-        rows.append((degree, len(sets), points, _best(lambda r=part: r.evaluate(alpha)) * 1e6))
+        rows.append((degree, len(sets), points, TIMER.best(lambda r=part: r.evaluate(alpha)) * 1e6))
     return rows
 
 
@@ -66,13 +59,14 @@ def stacked(rig, alpha, frames=1000, seed=0):
     # u_a: every point's displacement under action a alone, shaped as accumulate's D.
     u = np.stack([rig.rig.evaluate(np.eye(aus)[a]) - rest for a in range(aus)])[:, :, None, :]
     many = np.random.default_rng(seed).uniform(0, 1, (frames, aus)) * (alpha != 0)
+    def dense(a):
+        return rest + accumulate(u, a, (1.0, 1.0))[..., 0, :]
+
     rows = []
-    for case, a, number in (("one expression", alpha, 200), (f"{frames} frames", many, 3)):
-        t_rig = _best(lambda a=a: rig.rig.evaluate(a), number=number)
-        t_stack = _best(lambda a=a: rest + accumulate(u, a, (1.0, 1.0))[..., 0, :],
-                        number=number)
-        diff = np.abs(rig.rig.evaluate(a) - (rest + accumulate(u, a, (1.0, 1.0))[..., 0, :]))
-        rows.append((case, t_rig * 1e6, t_stack * 1e6, float(diff.max())))
+    for case, a in (("one expression", alpha), (f"{frames} frames", many)):
+        t_rig, t_dense = TIMER.best_pair(lambda a=a: rig.rig.evaluate(a), lambda a=a: dense(a))
+        diff = float(np.abs(rig.rig.evaluate(a) - dense(a)).max())
+        rows.append((case, t_rig * 1e6, t_dense * 1e6, diff))
     return rows, u.nbytes
 
 
@@ -85,7 +79,7 @@ def main():
     alpha = rig.alpha(lianpu.preset(args.preset).at(0.6))
     print(f"{args.makeup} {args.preset}@0.6: {rig.rig.size} points in {rig.rig.classes} sets, "
           f"{np.count_nonzero(alpha)} of {len(rig.names)} actions active; the whole "
-          f"Rig.evaluate {_best(lambda: rig.rig.evaluate(alpha)) * 1e6:.1f} us")
+          f"Rig.evaluate {TIMER.best(lambda: rig.rig.evaluate(alpha)) * 1e6:.1f} us")
     print(f"{'degree':>8} {'sets':>5} {'points':>7} {'us':>8} {'ns/point':>9}")
     for degree, sets, points, us in by_degree(rig, alpha):
         print(f"{str(degree):>8} {sets:5d} {points:7d} {us:8.1f} {us / points * 1e3:9.1f}")

@@ -5,7 +5,6 @@
 #include <string>
 #include <vector>
 
-#include "ffd_block.hpp"
 #include "lianpu/errors.hpp"
 #include "lianpu/finite.hpp"
 #include "lianpu/simd.hpp"
@@ -209,15 +208,14 @@ std::size_t Rig::add(BoundPoints bound, std::vector<Vec2> D) {
         part.acting.push_back(a);
         for (std::size_t q = 0; q < count; ++q) dP.push_back(row[q] * box_size);
     }
-    if (!part.acting.empty()) {
-        part.u.resize(part.acting.size() * n);
-        const auto dPw = lat.weighted(dP.data(), part.acting.size());
-        detail::deform_points(lat, part.points.data(), n, dPw.data(), part.acting.size(),
-                              part.u.data(), n, /*displacement=*/true);
-        if (!all_finite(reinterpret_cast<const double*>(part.u.data()), 2 * part.u.size()))
-            fail("D", "expected displacements whose product with the box size moves the points "
-                      "by finite amounts, got one that overflows");
-    }
+    // A point's displacement is a convex combination of its control points' (the basis is
+    // non-negative and sums to 1, and the weights are positive), so finite dP give finite
+    // u; were one to round past the largest double, evaluate() would refuse its sums.
+    if (!all_finite(reinterpret_cast<const double*>(dP.data()), 2 * dP.size()))
+        fail("D", "expected displacements whose product with the box size is finite, got one "
+                  "that overflows");
+    part.u.resize(part.acting.size() * n);
+    if (!part.acting.empty()) bound.displacements(dP.data(), part.acting.size(), part.u.data());
     size_ += n;
     parts_.push_back(std::move(part));
     return size_ - n;

@@ -55,6 +55,29 @@ TEST(Accumulate, RigEqualsAccumulateThenApply) {
     }
 }
 
+TEST(Accumulate, BoundDisplacementsAreWhereApplyMovesThePoints) {
+    // A rational lattice, two frames, a point outside the box (it does not move).
+    Lattice a(Box{0, 0, 10, 5}, 3, 2, std::vector<double>(12, 1.0));
+    std::vector<double> w(12);
+    for (int q = 0; q < 12; ++q) w[q] = 0.5 + 0.1 * q;
+    Lattice r(Box{0, 0, 10, 5}, 3, 2, w);
+    std::vector<Vec2> points = {{1, 1}, {9.5, 4}, {5, 2.5}, {11, 2}}, dP(2 * 12);
+    for (int q = 0; q < 24; ++q) dP[q] = Vec2(0.3 * q - 2, 1.0 - 0.07 * q);
+    for (const Lattice& lat : {a, r}) {
+        BoundPoints bound(lat, points.data(), points.size());
+        std::vector<Vec2> moved(8), by(8);
+        bound.apply(dP.data(), 2, moved.data());
+        bound.displacements(dP.data(), 2, by.data());
+        for (int f = 0; f < 2; ++f)
+            for (int p = 0; p < 4; ++p) {
+                EXPECT_NEAR(points[p].x + by[4 * f + p].x, moved[4 * f + p].x, 1e-13);
+                EXPECT_NEAR(points[p].y + by[4 * f + p].y, moved[4 * f + p].y, 1e-13);
+            }
+        EXPECT_EQ(by[3], Vec2(0.0)) << "outside the box";
+        EXPECT_NE(by[0], Vec2(0.0));
+    }
+}
+
 TEST(Accumulate, RigGivesUnmovedPointsBackExactly) {
     // A class no action moves, and points outside a moved class's box: bit for bit.
     Lattice a(Box{0, 0, 10, 10}, 3, 2);

@@ -27,6 +27,8 @@ class BoundPoints {
     // out[f * stride + p]: the points under displacements dP[f * count() ...], f < frames;
     // stride 0 means size(). Identical to Lattice::deform on the same points.
     void apply(const Vec2* dP, std::size_t frames, Vec2* out, std::size_t stride = 0) const;
+    // As apply(), but out gets how far each point moves (zero outside the box), not where.
+    void displacements(const Vec2* dP, std::size_t frames, Vec2* out, std::size_t stride = 0) const;
 
   private:
     Lattice lattice_;
